@@ -1,0 +1,23 @@
+"""m2r: visuotactile reinforcement learning with M2CURL.
+
+Pipeline: ``m2r collect`` (pybullet tasks -> HDF5), ``m2r pretrain`` (Lightning, the M2CURL loss),
+``m2r finetune`` (SB3 SAC/PPO with frozen, fine-tuned or jointly trained encoders), ``m2r report``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__", "load_encoder"]
+
+
+def load_encoder(path: str, **kwargs: Any):
+    """Load an encoder from an m2r checkpoint, a Lightning ``.ckpt`` or an SB3 model zip.
+
+    Returns a ``torch.nn.Module`` with a ``features_dim`` attribute (see :mod:`m2r.checkpoint`).
+    """
+    from m2r.checkpoint import load_encoder as _load
+
+    return _load(path, **kwargs)

@@ -1,0 +1,5 @@
+import sys
+
+from m2r.cli import main
+
+sys.exit(main())

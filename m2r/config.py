@@ -1,0 +1,111 @@
+"""Presets: YAML files of the same options the CLI flags take.
+
+``m2r <command> --config preset.yaml --flag value``: the preset sets defaults, flags override them,
+and :func:`save_effective_config` writes what a run actually used, so that
+``m2r <command> --config <run>/config.yaml`` reruns it exactly.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+CONFIG_FILE = "config.yaml"
+
+
+class ConfigError(ValueError):
+    """A preset that cannot be applied (unreadable, not a mapping, unknown key)."""
+
+
+def load_yaml(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a preset file into a dict with option names normalised to ``snake_case``."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"preset {path} does not exist") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"preset {path} is not valid YAML: {err}") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"preset {path} must be a mapping of option: value, got {type(data).__name__}")
+    return {str(k).replace("-", "_"): v for k, v in data.items()}
+
+
+def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices[command]
+    raise KeyError(command)
+
+
+def option_names(parser: argparse.ArgumentParser) -> set[str]:
+    """Destinations of a parser's options (what a preset may set)."""
+    return {a.dest for a in parser._actions if a.dest not in ("help", "config") and not a.dest.startswith("_")}
+
+
+def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
+    """Parse ``argv``; when ``--config`` is given, its values become defaults and flags win."""
+    args = parser.parse_args(argv)
+    preset = getattr(args, "config", None)
+    if not preset:
+        return args
+    sub = _subparser(parser, args.command)
+    values = load_yaml(preset)
+    known = option_names(sub)
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ConfigError(
+            f"preset {preset}: unknown option(s) {', '.join(unknown)} for 'm2r {args.command}'; "
+            f"known: {', '.join(sorted(known))}"
+        )
+    for action in sub._actions:
+        if action.dest in values and action.choices is not None and values[action.dest] not in action.choices:
+            raise ConfigError(
+                f"preset {preset}: {action.dest}={values[action.dest]!r} is not one of {list(action.choices)}"
+            )
+    sub.set_defaults(**values)
+    # Required options satisfied by the preset must not be demanded again on the command line.
+    for action in sub._actions:
+        if action.dest in values:
+            action.required = False
+    return parser.parse_args(argv)
+
+
+def effective_config(args: argparse.Namespace) -> dict[str, Any]:
+    """The options a run used, as plain YAML-able values."""
+    out: dict[str, Any] = {}
+    for key, value in sorted(vars(args).items()):
+        if key.startswith("_") or key in ("command", "config"):
+            continue
+        out[key] = str(value) if isinstance(value, os.PathLike) else value
+    return out
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename (never a half-written file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_effective_config(args: argparse.Namespace | dict[str, Any], out_dir: str | os.PathLike) -> Path:
+    """Write ``config.yaml`` (the effective options) into ``out_dir`` and return its path."""
+    values = args if isinstance(args, dict) else effective_config(args)
+    path = Path(out_dir) / CONFIG_FILE
+    atomic_write_text(path, yaml.safe_dump(values, sort_keys=True))
+    return path
