@@ -1,0 +1,1 @@
+"""Benchmarks behind ``m2r bench``; each prints a table and can write Markdown."""
