@@ -1,0 +1,177 @@
+"""Encoder checkpoints: the m2r export format and loading from every file m2r writes.
+
+An m2r export (``save_encoder``) is a ``torch.save`` of primitives and tensors only, so that
+``torch.load(path, weights_only=True)`` reads it::
+
+    {"format": "m2r-encoder", "format_version": 1, "m2r_version": "...",
+     "config": {"modalities": {name: {"in_channels", "image_size", "features_dim",
+                                      "architecture", "mean", "std"}}},
+     "features_dim": int, "state_dict": {...}, "metadata": {...}}
+
+:func:`load_encoder` dispatches on the file: an m2r export, a Lightning ``.ckpt`` written by
+``m2r pretrain`` (the encoder config is in its hyperparameters), or an SB3 model zip (handled by a
+loader that ``m2r.rl`` registers with :func:`register_loader`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import zipfile
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from m2r.nn.encoders import MultimodalEncoder
+
+FORMAT = "m2r-encoder"
+FORMAT_VERSION = 1
+# Key of the encoder config in the hyperparameters of m2r's LightningModule, and its weights' prefix.
+LIGHTNING_CONFIG_KEY = "encoder_config"
+LIGHTNING_ENCODER_PREFIX = "model.encoder."
+
+EXPECTED = (
+    "an m2r encoder export (m2r.checkpoint.save_encoder, e.g. <run>/encoder.pt), "
+    "a Lightning checkpoint from `m2r pretrain` (<run>/checkpoints/*.ckpt), "
+    "or an SB3 model zip from `m2r finetune`"
+)
+
+
+class CheckpointError(ValueError):
+    """A file that is not (or not a valid) encoder checkpoint."""
+
+
+def save_encoder(
+    path: str | os.PathLike, encoder: MultimodalEncoder, metadata: Mapping[str, Any] | None = None
+) -> Path:
+    """Write ``encoder`` as an m2r export (atomic: through a temporary file and a rename)."""
+    from m2r import __version__
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "m2r_version": __version__,
+        "config": encoder.config(),
+        "features_dim": encoder.features_dim,
+        "state_dict": {k: v.detach().cpu().contiguous() for k, v in encoder.state_dict().items()},
+        "metadata": dict(metadata or {}),
+    }
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(payload, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def encoder_from_state(
+    config: Mapping[str, Any], state_dict: Mapping[str, torch.Tensor], source: str
+) -> MultimodalEncoder:
+    """Rebuild a :class:`MultimodalEncoder` from its config and weights (errors name ``source``)."""
+    try:
+        encoder = MultimodalEncoder.from_config(config)
+    except (KeyError, TypeError, ValueError) as err:
+        raise CheckpointError(f"{source}: invalid encoder config {dict(config)!r}: {err}") from None
+    try:
+        encoder.load_state_dict(state_dict)
+    except RuntimeError as err:
+        raise CheckpointError(f"{source}: weights do not match the encoder config: {err}") from None
+    return encoder
+
+
+def _from_export(obj: dict[str, Any], source: str) -> MultimodalEncoder:
+    version = obj.get("format_version")
+    if version != FORMAT_VERSION:
+        raise CheckpointError(
+            f"{source}: m2r encoder format_version {version!r} is not supported "
+            f"(this m2r reads version {FORMAT_VERSION})"
+        )
+    return encoder_from_state(obj["config"], obj["state_dict"], source)
+
+
+def _from_lightning(obj: dict[str, Any], source: str) -> MultimodalEncoder:
+    hparams = obj.get("hyper_parameters") or {}
+    config = hparams.get(LIGHTNING_CONFIG_KEY)
+    if config is None:
+        raise CheckpointError(
+            f"{source}: a Lightning checkpoint without '{LIGHTNING_CONFIG_KEY}' in its hyperparameters; "
+            f"expected one written by `m2r pretrain`"
+        )
+    n = len(LIGHTNING_ENCODER_PREFIX)
+    state = {k[n:]: v for k, v in obj["state_dict"].items() if k.startswith(LIGHTNING_ENCODER_PREFIX)}
+    return encoder_from_state(config, state, source)
+
+
+def _is_sb3_zip(path: Path) -> bool:
+    if not zipfile.is_zipfile(path):
+        return False
+    with zipfile.ZipFile(path) as zf:
+        return "policy.pth" in zf.namelist()
+
+
+def _sb3_not_available(path: Path, **kwargs: Any) -> MultimodalEncoder:
+    raise CheckpointError(
+        f"{path}: an SB3 model zip; loading its encoder needs m2r.rl (which registers the SB3 loader "
+        "with m2r.checkpoint.register_loader), and it is not available in this installation"
+    )
+
+
+# name -> (sniff(path) -> bool, load(path, **kwargs) -> module). Tried in order before the torch-file
+# formats; m2r.rl registers "sb3" (its import replaces the placeholder below).
+_LOADERS: dict[str, tuple[Callable[[Path], bool], Callable[..., torch.nn.Module]]] = {
+    "sb3": (_is_sb3_zip, _sb3_not_available),
+}
+
+
+def register_loader(name: str, sniff: Callable[[Path], bool], load: Callable[..., torch.nn.Module]) -> None:
+    """Teach :func:`load_encoder` a file type: ``sniff(path)`` spots it, ``load(path, **kw)`` loads it."""
+    _LOADERS[name] = (sniff, load)
+
+
+def _ensure_rl_loaders() -> None:
+    # m2r.rl registers its SB3 loader on import; absent until that stage is installed.
+    with contextlib.suppress(ImportError):
+        import m2r.rl  # noqa: F401
+
+
+def load_encoder(
+    path: str | os.PathLike, map_location: str | torch.device = "cpu", freeze: bool = False
+) -> torch.nn.Module:
+    """The encoder in ``path`` as a :class:`MultimodalEncoder` (``features_dim``, obs dict → features).
+
+    Accepts an m2r export, a Lightning ``.ckpt`` from ``m2r pretrain`` or an SB3 model zip. The
+    module is returned in eval mode; ``freeze=True`` also turns off its gradients.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file; expected {EXPECTED}")
+    _ensure_rl_loaders()
+    encoder: torch.nn.Module | None = None
+    for sniff, load in _LOADERS.values():
+        if sniff(path):
+            encoder = load(path, map_location=map_location)
+            break
+    if encoder is None:
+        encoder = _load_torch_file(path, map_location)
+    encoder = encoder.to(map_location).eval()
+    if freeze:
+        encoder.requires_grad_(False)
+    return encoder
+
+
+def _load_torch_file(path: Path, map_location: str | torch.device) -> MultimodalEncoder:
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises several types for non-torch or unsafe files
+        raise CheckpointError(
+            f"{path}: cannot be read as a torch checkpoint ({err.__class__.__name__}); expected {EXPECTED}"
+        ) from None
+    source = str(path)
+    if isinstance(obj, dict) and obj.get("format") == FORMAT:
+        return _from_export(obj, source)
+    if isinstance(obj, dict) and "pytorch-lightning_version" in obj:
+        return _from_lightning(obj, source)
+    found = f"a dict with keys {sorted(map(str, obj))[:8]}" if isinstance(obj, dict) else type(obj).__name__
+    raise CheckpointError(f"{path}: not an encoder checkpoint (found {found}); expected {EXPECTED}")

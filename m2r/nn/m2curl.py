@@ -1,0 +1,138 @@
+"""The M2CURL model: online encoders and heads, their momentum copies, and L_MM (see :mod:`m2r.losses`).
+
+This is the core both stages call. Pretraining (:mod:`m2r.pretrain`) and joint RL (``m2r.rl``) do
+
+    out = m2curl.loss(view1, view2)      # {"total", "vv", "tt", "vt", "tv"} for the active terms
+    (out["total"] * weight).backward(); optimizer.step()
+    m2curl.momentum_update()             # after each optimizer step
+
+where the views are two independent augmentations of the same batch (e.g. :class:`m2r.augment.RandomCrop`).
+The online encoder (``m2curl.encoder``) is the features extractor of the RL policy.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Iterator, Mapping
+
+import torch
+from torch import nn
+
+from m2r.losses import TERMS, M2CURLLoss, key_head, retrieval_accuracy
+from m2r.nn.encoders import MultimodalEncoder
+from m2r.nn.heads import ProjectionHead
+
+
+class M2CURL(nn.Module):
+    """Momentum multimodal contrastive learning over a :class:`MultimodalEncoder`.
+
+    Terms whose modalities the encoder lacks are dropped (one modality alone is single-modality
+    CURL: only L_VV or L_TT). Heads are built for the active terms and for the heads their keys
+    need: with λ_VT ≠ 0 but λ_TV = 0, the online H_tv still exists (it gets no gradient, so it is
+    frozen) because the momentum H*_tv that makes L_VT's keys is its EMA copy.
+
+    The momentum side (``momentum_encoder``, ``momentum_heads``) is an exact copy at construction,
+    never receives gradients, and follows ``θ_m ← α θ_m + (1 − α) θ`` on :meth:`momentum_update`.
+    """
+
+    def __init__(
+        self,
+        encoder: MultimodalEncoder,
+        proj_dim: int = 128,
+        hidden_dim: int = 2048,
+        momentum: float = 0.99,
+        temperature: float = 0.1,
+        lambda_vv: float = 1.0,
+        lambda_tt: float = 1.0,
+        lambda_vt: float = 1.0,
+        lambda_tv: float = 1.0,
+    ) -> None:
+        super().__init__()
+        if not 0.0 <= momentum <= 1.0:
+            raise ValueError(f"momentum must be in [0, 1], got {momentum}")
+        self.momentum = float(momentum)
+        self.encoder = encoder
+        available = set(encoder.modalities)
+        lams = {"vv": lambda_vv, "tt": lambda_tt, "vt": lambda_vt, "tv": lambda_tv}
+        lams = {t: (lam if set(TERMS[t]) <= available else 0.0) for t, lam in lams.items()}
+        self.criterion = M2CURLLoss(**{f"lambda_{t}": v for t, v in lams.items()}, temperature=temperature)
+        active = self.criterion.active_terms
+        if not active:
+            raise ValueError(
+                f"no M2CURL term is active for modalities {sorted(available)} and λ={lams}: "
+                "the loss needs 'visual' and/or 'tactile' with a non-zero λ"
+            )
+        needed = sorted(set(active) | {key_head(t) for t in active}, key=list(TERMS).index)
+        self.heads = nn.ModuleDict(
+            {
+                h: ProjectionHead(encoder.encoders[TERMS[h][0]].features_dim, hidden_dim, proj_dim)
+                for h in needed
+            }
+        )
+        for h in needed:
+            if h not in active:
+                self.heads[h].requires_grad_(False)
+        self.momentum_encoder = copy.deepcopy(encoder).requires_grad_(False)
+        self.momentum_heads = copy.deepcopy(self.heads).requires_grad_(False)
+
+    @property
+    def active_terms(self) -> tuple[str, ...]:
+        return self.criterion.active_terms
+
+    def online_parameters(self) -> Iterator[nn.Parameter]:
+        """The trainable parameters (online encoders and heads); the optimizer takes these."""
+        for p in [*self.encoder.parameters(), *self.heads.parameters()]:
+            if p.requires_grad:
+                yield p
+
+    def _pairs(
+        self, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor]
+    ) -> dict[str, tuple[torch.Tensor, torch.Tensor]]:
+        terms = self.active_terms
+        queries = {TERMS[t][0] for t in terms}
+        keys = {TERMS[t][1] for t in terms}
+        z = {m: self.encoder.encode(m, view1[m]) for m in queries}
+        with torch.no_grad():
+            zk = {m: self.momentum_encoder.encode(m, view2[m]) for m in keys}
+            k = {t: self.momentum_heads[key_head(t)](zk[TERMS[t][1]]) for t in terms}
+        return {t: (self.heads[t](z[TERMS[t][0]]), k[t]) for t in terms}
+
+    def loss(
+        self, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor]
+    ) -> dict[str, torch.Tensor]:
+        """L_MM and its active terms: view 1 → online queries, view 2 → momentum keys (no gradient)."""
+        return self.criterion(self._pairs(view1, view2))
+
+    forward = loss
+
+    @torch.no_grad()
+    def retrieval(
+        self, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor]
+    ) -> dict[str, torch.Tensor]:
+        """Top-1 cross-modal retrieval within the batch for the inter-modal terms present.
+
+        ``v2t``: each visual query (H_vt ∘ f_v) against all tactile keys (H*_tv ∘ m_t), the pairing L_VT
+        trains; ``t2v`` likewise for L_TV. Chance is 1 / batch size.
+        """
+        out = {}
+        for term, name in (("vt", "v2t"), ("tv", "t2v")):
+            if term in self.heads and key_head(term) in self.momentum_heads:
+                q_mod, k_mod = TERMS[term]
+                if q_mod not in self.encoder.encoders or k_mod not in self.encoder.encoders:
+                    continue
+                q = self.heads[term](self.encoder.encode(q_mod, view1[q_mod]))
+                k = self.momentum_heads[key_head(term)](self.momentum_encoder.encode(k_mod, view2[k_mod]))
+                out[name] = retrieval_accuracy(q, k)
+        return out
+
+    @torch.no_grad()
+    def momentum_update(self, momentum: float | None = None) -> None:
+        """EMA of the online encoders and heads into the momentum copies (call after each optimizer step)."""
+        a = self.momentum if momentum is None else float(momentum)
+        for online, target in ((self.encoder, self.momentum_encoder), (self.heads, self.momentum_heads)):
+            src = [p.detach() for p in online.parameters()]
+            dst = [p.detach() for p in target.parameters()]
+            torch._foreach_mul_(dst, a)
+            torch._foreach_add_(dst, src, alpha=1.0 - a)
+            for b_dst, b_src in zip(target.buffers(), online.buffers()):
+                b_dst.copy_(b_src)
