@@ -9,6 +9,7 @@ from __future__ import annotations
 from gymnasium.envs.registration import register, registry
 
 from m2r.envs.base import OBS_MODES, REWARD_MODES, TactileEnv, modalities
+from m2r.envs.experts import expert_policy
 
 TASKS = {
     "m2r/EdgeFollow-v0": ("m2r.envs.edge_follow:EdgeFollowEnv", 200),
@@ -20,4 +21,4 @@ for _env_id, (_entry, _steps) in TASKS.items():
     if _env_id not in registry:
         register(id=_env_id, entry_point=_entry, max_episode_steps=_steps)
 
-__all__ = ["OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "modalities"]
+__all__ = ["OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "expert_policy", "modalities"]

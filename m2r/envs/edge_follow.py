@@ -55,8 +55,11 @@ class EdgeFollowEnv(TactileEnv):
 
     def _randomize(self) -> None:
         rng = self.np_random
-        self.heading = float(rng.uniform(-math.pi, math.pi))  # in the workframe's xy plane
-        self.embed = float(rng.uniform(*EMBED_RANGE))
+        self.place_edge(float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(*EMBED_RANGE)))
+
+    def place_edge(self, heading: float, embed: float) -> None:
+        """Put the edge at ``heading`` (rad, workframe) and set the press depth for the next start."""
+        self.heading, self.embed = float(heading), float(embed)
         self.direction = np.array([math.cos(self.heading), math.sin(self.heading), 0.0])
         # Left normal in the workframe; the box lies on the other side of the edge line.
         normal = np.array([-self.direction[1], self.direction[0], 0.0])
