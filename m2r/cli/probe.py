@@ -1,0 +1,81 @@
+"""``m2r probe``: a linear (ridge) probe from frozen encoder features to the privileged state.
+
+    m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5
+    m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5 --random-init   # baseline
+
+Prints R² per state field on held-out episodes; ``--out FILE.json`` also writes them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--encoder", required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
+    parser.add_argument("--data", required=True, help="HDF5 dataset with the state in it")
+    parser.add_argument(
+        "--val-fraction",
+        type=float,
+        default=0.1,
+        help="held-out episodes (the default matches m2r pretrain's split)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="episode split seed (as in m2r pretrain)")
+    parser.add_argument(
+        "--random-init",
+        action="store_true",
+        help="probe a fresh encoder of the same config instead (baseline)",
+    )
+    parser.add_argument("--init-seed", type=int, default=0, help="torch seed of --random-init")
+    parser.add_argument(
+        "--alphas", type=float, nargs="+", default=None, help="ridge strengths to choose from"
+    )
+    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    parser.add_argument("--out", default=None, help="write the result as JSON here")
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch
+
+    from m2r.checkpoint import load_encoder
+    from m2r.config import atomic_write_text
+    from m2r.nn import MultimodalEncoder
+    from m2r.probe import DEFAULT_ALPHAS, probe_encoder
+    from m2r.runtime import configure_torch
+
+    configure_torch(args.threads)
+    encoder = load_encoder(args.encoder, freeze=True)
+    if args.random_init:
+        torch.manual_seed(args.init_seed)
+        encoder = MultimodalEncoder.from_config(encoder.config()).eval().requires_grad_(False)
+    result = probe_encoder(
+        encoder,
+        args.data,
+        val_fraction=args.val_fraction,
+        seed=args.seed,
+        alphas=tuple(args.alphas or DEFAULT_ALPHAS),
+        batch_size=args.batch_size,
+        device=args.device,
+    )
+    label = "random init" if args.random_init else args.encoder
+    print(
+        f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames, "
+        f"α={result.alpha:g}"
+    )
+    width = max(len(f) for f in result.fields)
+    for name, r2 in zip(result.fields, result.r2):
+        print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}")
+    print(f"  {'mean':<{width}}  R² {result.mean_r2:.3f}")
+    if args.out:
+        payload = {
+            "encoder": args.encoder,
+            "data": args.data,
+            "random_init": args.random_init,
+            **result.as_dict(),
+        }
+        atomic_write_text(args.out, json.dumps(payload, indent=2, allow_nan=True) + "\n")
+    return 0

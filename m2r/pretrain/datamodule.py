@@ -1,0 +1,151 @@
+"""The LightningDataModule of ``m2r pretrain``: episode-split HDF5 rollouts as frame batches.
+
+Training and validation frames come from disjoint episodes (:func:`m2r.data.split_episodes`).
+Training batches are reshuffled each epoch by a sampler seeded with ``(seed, epoch)``, so a run
+resumed at an epoch boundary sees the same batches as an uninterrupted one. Validation batches are
+a fixed random mix of held-out frames, all of ``val_batch_size`` (so retrieval chance is fixed).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from typing import Any
+
+import lightning as L
+import torch
+from torch.utils.data import DataLoader, Dataset, Sampler, Subset
+
+
+class EpochShuffleSampler(Sampler[int]):
+    """A permutation of ``range(n)`` that depends only on ``(seed, epoch)``; Lightning calls ``set_epoch``."""
+
+    def __init__(self, n: int, seed: int = 0) -> None:
+        self.n, self.seed, self.epoch = n, seed, 0
+
+    def set_epoch(self, epoch: int) -> None:
+        self.epoch = epoch
+
+    def __iter__(self) -> Iterator[int]:
+        g = torch.Generator().manual_seed(self.seed * 100_003 + self.epoch)
+        return iter(torch.randperm(self.n, generator=g).tolist())
+
+    def __len__(self) -> int:
+        return self.n
+
+
+def image_spec(dataset: Dataset, modalities: Sequence[str]) -> dict[str, dict[str, int]]:
+    """``{modality: {"in_channels", "image_size"}}`` read off the first frame (uint8 HWC)."""
+    frame = dataset[0]
+    spec = {}
+    for m in modalities:
+        if m not in frame:
+            raise KeyError(f"the dataset has no '{m}' images; it has {sorted(frame)}")
+        h, w, c = frame[m].shape
+        if h != w:
+            raise ValueError(f"'{m}' images are {h}x{w}; m2r encoders take square images")
+        spec[m] = {"in_channels": int(c), "image_size": int(h)}
+    return spec
+
+
+def channel_stats(
+    dataset: Dataset, modalities: Sequence[str], max_frames: int = 2048, seed: int = 0
+) -> dict[str, dict[str, list[float]]]:
+    """Per-channel mean and std (of pixel/255) over up to ``max_frames`` random frames."""
+    n = len(dataset)
+    g = torch.Generator().manual_seed(seed)
+    idx = torch.randperm(n, generator=g)[: min(n, max_frames)].tolist()
+    sums: dict[str, torch.Tensor] = {}
+    sq: dict[str, torch.Tensor] = {}
+    count = 0
+    for i in idx:
+        frame = dataset[i]
+        for m in modalities:
+            x = torch.as_tensor(frame[m]).double().div(255.0).flatten(0, 1)  # (H*W, C)
+            sums[m] = sums.get(m, 0) + x.sum(0)
+            sq[m] = sq.get(m, 0) + (x * x).sum(0)
+        count += frame[modalities[0]].shape[0] * frame[modalities[0]].shape[1]
+    stats = {}
+    for m in modalities:
+        mean = sums[m] / count
+        std = (sq[m] / count - mean * mean).clamp_min(0).sqrt().clamp_min(1e-3)
+        stats[m] = {"mean": mean.float().tolist(), "std": std.float().tolist()}
+    return stats
+
+
+class RolloutDataModule(L.LightningDataModule):
+    """Frames of an m2r HDF5 dataset (a file, a folder of shards or a glob), split by episode."""
+
+    def __init__(
+        self,
+        data: str,
+        modalities: Sequence[str] = ("visual", "tactile"),
+        frame_stack: int = 1,
+        batch_size: int = 128,
+        val_batch_size: int = 64,
+        val_fraction: float = 0.1,
+        seed: int = 0,
+        num_workers: int = 0,
+        cache: bool = False,
+        extra_keys: Sequence[str] = (),
+    ) -> None:
+        super().__init__()
+        self.save_hyperparameters()
+        self.data = str(data)
+        self.modalities = tuple(modalities)
+        self.keys = (*self.modalities, *extra_keys)
+        self.train_set: Dataset | None = None
+        self.val_set: Dataset | None = None
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.train_set is not None:
+            return
+        from m2r.data import FrameDataset, split_episodes
+
+        hp = self.hparams
+        train_refs, val_refs = split_episodes(self.data, val_fraction=hp.val_fraction, seed=hp.seed)
+        common = {"keys": self.keys, "frame_stack": hp.frame_stack, "cache": hp.cache}
+        self.train_set = FrameDataset(self.data, episodes=train_refs, **common)
+        val = FrameDataset(self.data, episodes=val_refs, **common) if len(val_refs) else None
+        if val is not None and len(val) < hp.val_batch_size:
+            raise ValueError(
+                f"the {len(val_refs)} held-out episodes have {len(val)} frames, fewer than one "
+                f"validation batch of {hp.val_batch_size}: lower --val-batch-size or raise --val-fraction"
+            )
+        if val is not None:  # a fixed random mix of held-out frames, the same at every evaluation
+            order = torch.randperm(len(val), generator=torch.Generator().manual_seed(hp.seed)).tolist()
+            val = Subset(val, order)
+        self.val_set = val
+        if len(self.train_set) < hp.batch_size:
+            raise ValueError(
+                f"{len(self.train_set)} training frames are fewer than one batch of {hp.batch_size}"
+            )
+
+    def image_spec(self) -> dict[str, dict[str, int]]:
+        self.setup()
+        return image_spec(self.train_set, self.modalities)
+
+    def channel_stats(self, max_frames: int = 2048) -> dict[str, dict[str, list[float]]]:
+        self.setup()
+        return channel_stats(self.train_set, self.modalities, max_frames, seed=self.hparams.seed)
+
+    def _loader(self, dataset: Dataset, batch_size: int, sampler: Sampler | None) -> DataLoader:
+        workers = self.hparams.num_workers
+        return DataLoader(
+            dataset,
+            batch_size=batch_size,
+            sampler=sampler,
+            shuffle=False,
+            drop_last=True,
+            num_workers=workers,
+            persistent_workers=workers > 0,
+            pin_memory=torch.cuda.is_available(),
+        )
+
+    def train_dataloader(self) -> DataLoader:
+        sampler = EpochShuffleSampler(len(self.train_set), self.hparams.seed)
+        return self._loader(self.train_set, self.hparams.batch_size, sampler)
+
+    def val_dataloader(self) -> Any:
+        if self.val_set is None:
+            return []
+        return self._loader(self.val_set, self.hparams.val_batch_size, None)

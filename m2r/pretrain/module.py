@@ -1,0 +1,145 @@
+"""The LightningModule of ``m2r pretrain``: the M2CURL loss on two augmented views of each batch.
+
+Batches are dicts of uint8 channel-last images (``visual``, ``tactile``; other keys are ignored) as
+:class:`m2r.data.FrameDataset` yields them. Hyperparameters are primitives only (the checkpoint
+loads with ``torch.load(weights_only=True)``); ``encoder_config`` is what :func:`m2r.load_encoder`
+rebuilds the encoder from.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import lightning as L
+import torch
+
+from m2r.augment import RandomCrop
+from m2r.nn import M2CURL, MultimodalEncoder
+
+LR_SCHEDULES = ("constant", "cosine")
+
+
+def mixed_seed(*parts: int) -> int:
+    """A 63-bit seed from integers (SplitMix64-style mixing), so nearby inputs give unrelated seeds."""
+    h = 0x9E3779B97F4A7C15
+    for part in parts:
+        h = (h ^ (int(part) & 0xFFFFFFFFFFFFFFFF)) * 0xBF58476D1CE4E5B9 & 0xFFFFFFFFFFFFFFFF
+        h ^= h >> 31
+    return h & 0x7FFFFFFFFFFFFFFF
+
+
+class MomentumUpdate(L.Callback):
+    """EMA of the momentum encoders and heads after each optimizer step.
+
+    A callback rather than the module's own hook: Lightning runs callbacks before the module's
+    ``on_train_batch_end`` and always runs ``ModelCheckpoint`` last, so a checkpoint taken at step N
+    holds the momentum weights after update N and a resumed run continues exactly. The update is
+    skipped on batches that did not step the optimizer (gradient accumulation).
+    """
+
+    def __init__(self) -> None:
+        self._last_step = -1
+
+    def on_train_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        self._last_step = trainer.global_step  # after a resume: the restored step
+
+    def on_train_batch_end(self, trainer: L.Trainer, pl_module: L.LightningModule, *args: Any) -> None:
+        if trainer.global_step > self._last_step:
+            pl_module.model.momentum_update()
+            self._last_step = trainer.global_step
+
+
+class M2CURLModule(L.LightningModule):
+    """Offline M2CURL pretraining. ``self.model`` is the :class:`m2r.nn.M2CURL` being trained."""
+
+    def __init__(
+        self,
+        encoder_config: dict[str, Any],
+        proj_dim: int = 128,
+        hidden_dim: int = 2048,
+        momentum: float = 0.99,
+        temperature: float = 0.1,
+        lambda_vv: float = 1.0,
+        lambda_tt: float = 1.0,
+        lambda_vt: float = 1.0,
+        lambda_tv: float = 1.0,
+        crop_padding: int = 4,
+        lr: float = 1e-3,
+        weight_decay: float = 0.0,
+        lr_schedule: str = "constant",
+        warmup_steps: int = 0,
+        seed: int = 0,
+        channels_last: bool = True,
+    ) -> None:
+        super().__init__()
+        if lr_schedule not in LR_SCHEDULES:
+            raise ValueError(f"lr_schedule must be one of {LR_SCHEDULES}, got {lr_schedule!r}")
+        self.save_hyperparameters()  # "encoder_config" is m2r.checkpoint.LIGHTNING_CONFIG_KEY
+        encoder = MultimodalEncoder.from_config(encoder_config)
+        self.model = M2CURL(
+            encoder,
+            proj_dim=proj_dim,
+            hidden_dim=hidden_dim,
+            momentum=momentum,
+            temperature=temperature,
+            lambda_vv=lambda_vv,
+            lambda_tt=lambda_tt,
+            lambda_vt=lambda_vt,
+            lambda_tv=lambda_tv,
+        )
+        if channels_last:
+            self.model.to(memory_format=torch.channels_last)
+        self.augment = RandomCrop(encoder.modalities, padding=crop_padding)
+
+    # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact
+    def _generator(self, *parts: int) -> torch.Generator:
+        return torch.Generator().manual_seed(mixed_seed(self.hparams.seed, self.global_rank, *parts))
+
+    def _views(self, batch: dict[str, torch.Tensor], g: torch.Generator) -> tuple[dict, dict]:
+        return self.augment(batch, g), self.augment(batch, g)  # two independent draws
+
+    def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
+        v1, v2 = self._views(batch, self._generator(0, self.global_step, batch_idx))
+        out = self.model.loss(v1, v2)
+        bs = next(iter(v1.values())).shape[0]
+        self.log("train/loss", out["total"], prog_bar=True, batch_size=bs)
+        self.log_dict({f"train/loss_{t}": out[t] for t in self.model.active_terms}, batch_size=bs)
+        return out["total"]
+
+    def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
+        # Fixed draws per validation batch: the validation loss is comparable across evaluations.
+        v1, v2 = self._views(batch, self._generator(1, batch_idx))
+        out = self.model.loss(v1, v2)
+        bs = next(iter(v1.values())).shape[0]
+        logs = {"val/loss": out["total"], **{f"val/loss_{t}": out[t] for t in self.model.active_terms}}
+        center = self.augment.center(batch)
+        acc = self.model.retrieval(center, center)
+        logs.update({f"val/retrieval_{k}": v for k, v in acc.items()})
+        if acc:
+            logs["val/retrieval"] = sum(acc.values()) / len(acc)
+        self.log_dict(logs, batch_size=bs, sync_dist=True)
+        self.log("val/retrieval_chance", 1.0 / bs, batch_size=bs, sync_dist=True)
+
+    def configure_callbacks(self) -> list[L.Callback]:
+        return [MomentumUpdate()]
+
+    def configure_optimizers(self) -> dict[str, Any]:
+        hp = self.hparams
+        opt = torch.optim.AdamW(self.model.online_parameters(), lr=hp.lr, weight_decay=hp.weight_decay)
+        if hp.lr_schedule == "constant" and hp.warmup_steps == 0:
+            return {"optimizer": opt}
+        total = max(1, int(self.trainer.estimated_stepping_batches))
+        warmup = int(hp.warmup_steps)
+        cosine = hp.lr_schedule == "cosine"
+
+        def factor(step: int) -> float:
+            if step < warmup:
+                return (step + 1) / warmup
+            if not cosine:
+                return 1.0
+            progress = min(1.0, (step - warmup) / max(1, total - warmup))
+            return 0.5 * (1.0 + math.cos(math.pi * progress))
+
+        sched = torch.optim.lr_scheduler.LambdaLR(opt, factor)
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}

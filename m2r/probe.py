@@ -1,0 +1,168 @@
+"""Linear probes: how much of the privileged state do frozen encoder features carry?
+
+Features of every frame are regressed onto ``state`` with ridge regression (standardised
+features, closed form). The ridge strength is picked on a held-out part of the *training*
+episodes, the probe is refitted on all training episodes and scored — R² per state field — on
+episodes it never saw. With the default split (``val_fraction=0.1, seed=0``, as ``m2r pretrain``
+uses) the scored episodes are also ones the encoder was not pretrained on.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+from torch.utils.data import DataLoader
+
+DEFAULT_ALPHAS = (1e-2, 1e-1, 1.0, 10.0, 100.0, 1000.0)
+
+
+@torch.no_grad()
+def extract_features(
+    encoder: nn.Module, dataset: Any, batch_size: int = 256, device: str | torch.device = "cpu"
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(features, states)`` of every frame of a dataset yielding dicts with images and ``state``."""
+    encoder = encoder.to(device).eval()
+    feats, states = [], []
+    for batch in DataLoader(dataset, batch_size=batch_size, shuffle=False):
+        feats.append(encoder({k: v.to(device) for k, v in batch.items() if k != "state"}).cpu().double())
+        states.append(batch["state"].double())
+    return torch.cat(feats).numpy(), torch.cat(states).numpy()
+
+
+@dataclass
+class Ridge:
+    """A fitted ridge regression ``y = ((x - mean) / std) @ coef + intercept``."""
+
+    mean: np.ndarray
+    std: np.ndarray
+    coef: np.ndarray
+    intercept: np.ndarray
+
+    @classmethod
+    def fit(cls, x: np.ndarray, y: np.ndarray, alpha: float) -> Ridge:
+        mean, std = x.mean(0), x.std(0)
+        std = np.where(std > 1e-8, std, 1.0)
+        z = (x - mean) / std
+        y_mean = y.mean(0)
+        coef = np.linalg.solve(z.T @ z + alpha * np.eye(z.shape[1]), z.T @ (y - y_mean))
+        return cls(mean, std, coef, y_mean)
+
+    def predict(self, x: np.ndarray) -> np.ndarray:
+        return ((x - self.mean) / self.std) @ self.coef + self.intercept
+
+
+def r2_scores(y_true: np.ndarray, y_pred: np.ndarray) -> np.ndarray:
+    """R² per column; NaN where the true column is constant (R² undefined)."""
+    ss_res = ((y_true - y_pred) ** 2).sum(0)
+    ss_tot = ((y_true - y_true.mean(0)) ** 2).sum(0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(ss_tot > 1e-12, 1.0 - ss_res / ss_tot, np.nan)
+
+
+def mean_r2(r2: np.ndarray) -> float:
+    """Mean R² over the fields where it is defined."""
+    defined = r2[~np.isnan(r2)]
+    return float(defined.mean()) if defined.size else math.nan
+
+
+@dataclass
+class ProbeResult:
+    """R² per state field on held-out episodes, and how the probe was fitted."""
+
+    fields: list[str]
+    r2: list[float]
+    alpha: float
+    n_train: int
+    n_test: int
+    features_dim: int
+    selection: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def mean_r2(self) -> float:
+        return mean_r2(np.asarray(self.r2, dtype=float))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "mean_r2": self.mean_r2,
+            "r2": dict(zip(self.fields, self.r2)),
+            "alpha": self.alpha,
+            "n_train_frames": self.n_train,
+            "n_test_frames": self.n_test,
+            "features_dim": self.features_dim,
+            "alpha_selection": self.selection,
+        }
+
+
+def fit_probe(
+    train: tuple[np.ndarray, np.ndarray],
+    select: tuple[np.ndarray, np.ndarray],
+    test: tuple[np.ndarray, np.ndarray],
+    alphas: Sequence[float] = DEFAULT_ALPHAS,
+    fields: Sequence[str] | None = None,
+) -> ProbeResult:
+    """Pick α on ``select`` (fitting on ``train``), refit on both, score on ``test``."""
+    scores = {}
+    for alpha in alphas:
+        scores[alpha] = mean_r2(r2_scores(select[1], Ridge.fit(*train, alpha).predict(select[0])))
+    best = max(alphas, key=lambda a: -math.inf if math.isnan(scores[a]) else scores[a])
+    x = np.concatenate([train[0], select[0]])
+    y = np.concatenate([train[1], select[1]])
+    r2 = r2_scores(test[1], Ridge.fit(x, y, best).predict(test[0]))
+    names = list(fields) if fields else [f"state[{i}]" for i in range(r2.shape[0])]
+    return ProbeResult(
+        fields=names,
+        r2=[float(v) for v in r2],
+        alpha=float(best),
+        n_train=len(x),
+        n_test=len(test[0]),
+        features_dim=int(x.shape[1]),
+        selection={str(a): s for a, s in scores.items()},
+    )
+
+
+def frame_stack_of(encoder: nn.Module, base_channels: dict[str, int]) -> int:
+    """The frame stack an encoder was built for: its input channels over the dataset's channels."""
+    stacks = {m: enc.in_channels // base_channels[m] for m, enc in encoder.encoders.items()}
+    if len(set(stacks.values())) != 1:
+        raise ValueError(f"modalities disagree on the frame stack: {stacks}")
+    return next(iter(stacks.values()))
+
+
+def probe_encoder(
+    encoder: nn.Module,
+    data: Any,
+    val_fraction: float = 0.1,
+    seed: int = 0,
+    select_fraction: float = 0.2,
+    alphas: Sequence[float] = DEFAULT_ALPHAS,
+    batch_size: int = 256,
+    device: str | torch.device = "cpu",
+) -> ProbeResult:
+    """Fit and score a ridge probe of ``encoder`` on an m2r dataset (see the module docstring)."""
+    from m2r.data import FrameDataset, read_info, split_episodes
+
+    info = read_info(data)
+    modalities = list(encoder.modalities)
+    base = {m: int(info.observation_space[m].shape[-1]) for m in modalities}
+    stack = frame_stack_of(encoder, base)
+    train_refs, test_refs = split_episodes(info, val_fraction=val_fraction, seed=seed)
+    if not test_refs:
+        raise ValueError("the probe needs held-out episodes: val_fraction must leave at least one")
+    if len(train_refs) < 2:
+        raise ValueError("the probe needs at least two training episodes (one to choose the ridge strength)")
+    order = np.random.default_rng(seed).permutation(len(train_refs))
+    n_sel = min(len(train_refs) - 1, max(1, round(len(train_refs) * select_fraction)))
+    sel_refs = [train_refs[i] for i in sorted(order[:n_sel])]
+    fit_refs = [train_refs[i] for i in sorted(order[n_sel:])]
+
+    def features(refs: list) -> tuple[np.ndarray, np.ndarray]:
+        ds = FrameDataset(data, keys=(*modalities, "state"), episodes=refs, frame_stack=stack)
+        return extract_features(encoder, ds, batch_size, device)
+
+    return fit_probe(features(fit_refs), features(sel_refs), features(test_refs), alphas, info.state_names)
