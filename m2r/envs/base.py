@@ -91,12 +91,10 @@ class TactileEnv(gym.Env):
         self.keys = modalities(obs_mode)
 
         self.client = p.connect(p.DIRECT)
-        self.table = build_world(self.client)
-        self.arm = Arm(self.client, self.mount, tip_collision=self.tip_collision)
         self.camera = VisualCamera(self.client, self.camera_spec, self.image_size)
         # The sensor always exists: info["state"] needs no image, but render() and tactile modes do.
         self.sensor = TactileSensor(self.image_size, self.mount, max_depth=tactile_max_depth)
-        self._build_task()
+        self._build_scene()
 
         n = self.image_size
         space: dict[str, spaces.Space] = {}
@@ -112,9 +110,22 @@ class TactileEnv(gym.Env):
         self._steps = 0
         self._last_tactile: np.ndarray | None = None
 
+    def _build_scene(self) -> None:
+        """World, arm and task bodies, from an empty simulation.
+
+        Every reset rebuilds the scene: pybullet keeps solver warm-start caches (joint motors,
+        contacts) across steps, so only a fresh simulation makes an episode depend on its seed
+        alone, not on the episodes before it. It costs a few milliseconds.
+        """
+        self.sensor.remove_all_stimuli()
+        p.resetSimulation(physicsClientId=self.client)
+        self.table = build_world(self.client)
+        self.arm = Arm(self.client, self.mount, tip_collision=self.tip_collision)
+        self._build_task()
+
     # --- hooks for tasks ------------------------------------------------------------------------
     def _build_task(self) -> None:
-        """Create the task's bodies (once)."""
+        """Create the task's bodies (at construction and each reset, after the world and the arm)."""
         raise NotImplementedError
 
     def _randomize(self) -> None:
@@ -159,6 +170,7 @@ class TactileEnv(gym.Env):
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
+        self._build_scene()
         self._randomize()
         pos, rpy = self._start_pose()
         self.arm.reset_to(*self.workframe.pose_to_world(pos, rpy))

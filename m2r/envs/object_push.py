@@ -29,6 +29,7 @@ GOAL_SPACING = 0.025
 GOAL_TOLERANCE = 0.025
 PATH_AMPLITUDE = 0.1
 TIP_STIFFNESS, TIP_DAMPING, TIP_FRICTION = 50.0, 200.0, 10.0  # Tactile Gym's DIGIT soft contact
+CUBE_RGBA = (0.9, 0.6, 0.1, 1.0)
 FUTURE, CURRENT, REACHED = (0.1, 0.8, 0.1, 1.0), (0.1, 0.3, 0.9, 1.0), (0.9, 0.1, 0.1, 1.0)
 
 
@@ -53,19 +54,16 @@ class ObjectPushEnv(TactileEnv):
     )  # fmt: skip
 
     def _build_task(self) -> None:
-        def cube(client: int) -> int:
-            return box_body(client, (CUBE_HALF,) * 3, rgba=(0.9, 0.6, 0.1, 1.0))
-
-        self.cube = box_body(self.client, (CUBE_HALF,) * 3, rgba=(0.9, 0.6, 0.1, 1.0), mass=CUBE_MASS)
+        self.cube = box_body(self.client, (CUBE_HALF,) * 3, rgba=CUBE_RGBA, mass=CUBE_MASS)
         p.changeDynamics(
             self.cube, -1, lateralFriction=CUBE_FRICTION, spinningFriction=0.0, rollingFriction=0.0,
             restitution=0.0, frictionAnchor=1, physicsClientId=self.client,
         )
+        self.sensor.add_stimulus(self.client, self.cube, lambda c: box_body(c, (CUBE_HALF,) * 3, rgba=CUBE_RGBA))
         p.changeDynamics(
             self.arm.body, self.arm.tip_link, contactStiffness=TIP_STIFFNESS, contactDamping=TIP_DAMPING,
             lateralFriction=TIP_FRICTION, physicsClientId=self.client,
         )
-        self.sensor.add_stimulus(self.client, self.cube, cube)
         self.markers = [marker_body(self.client, (0, 0, -1), FUTURE) for _ in range(N_GOALS)]
         self.goals = np.zeros((N_GOALS, 3))
         self.goal_yaws = np.zeros(N_GOALS)
@@ -88,7 +86,6 @@ class ObjectPushEnv(TactileEnv):
         p.changeVisualShape(self.markers[0], -1, rgbaColor=list(CURRENT), physicsClientId=self.client)
         pos, quat = self.workframe.pose_to_world((CUBE_HALF, 0.0, 0.0), (0.0, 0.0, 0.0))
         p.resetBasePositionAndOrientation(self.cube, pos.tolist(), quat.tolist(), physicsClientId=self.client)
-        p.resetBaseVelocity(self.cube, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
 
     def _start_pose(self):
         return np.zeros(3), np.zeros(3)

@@ -84,9 +84,6 @@ class SurfaceFollowVertEnv(TactileEnv):
     def _randomize(self) -> None:
         noise = OpenSimplex(seed=int(self.np_random.integers(2**31 - 1)))
         self.heights = AMPLITUDE * np.array([noise.noise2(i * 0.05, 0.05) for i in range(N_VERTICES)])
-        if self.wall >= 0:
-            self.sensor.remove_stimulus(self.wall)
-            p.removeBody(self.wall, physicsClientId=self.client)
         verts, idx = wall_mesh(self.grid_y, WALL_X - self.heights)
         self.wall = mesh_body(self.client, verts, idx, rgba=WALL_RGBA, collision=False)
         self.sensor.add_stimulus(self.client, self.wall, lambda c: mesh_body(c, verts, idx, rgba=WALL_RGBA))

@@ -75,11 +75,11 @@ class TactileSensor:
         p.resetBasePositionAndOrientation(body, [0, 0, 10.0], [0, 0, 0, 1], physicsClientId=self.client)
         self._pairs.append((physics_client, physics_body, body))
 
-    def remove_stimulus(self, physics_body: int) -> None:
-        """Stop mirroring a body (e.g. before the task rebuilds it)."""
-        for pair in [pr for pr in self._pairs if pr[1] == physics_body]:
-            p.removeBody(pair[2], physicsClientId=self.client)
-            self._pairs.remove(pair)
+    def remove_all_stimuli(self) -> None:
+        """Forget every mirrored body (before the physics client is rebuilt)."""
+        for _, _, body in self._pairs:
+            p.removeBody(body, physicsClientId=self.client)
+        self._pairs = []
 
     def _depth(self) -> np.ndarray:
         _, _, _, depth, _ = p.getCameraImage(

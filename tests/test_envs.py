@@ -1,0 +1,245 @@
+"""The three pybullet tasks: spaces, determinism, tactile physics, experts, kinematics."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pybullet as p
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import m2r.envs
+from m2r.envs import OBS_MODES, TASKS, expert_policy
+
+TASK_IDS = list(TASKS)
+
+
+def make(env_id: str, **kwargs) -> gym.Env:
+    return gym.make(env_id, **{"image_size": 64, **kwargs})
+
+
+@pytest.mark.parametrize("env_id", TASK_IDS)
+@pytest.mark.parametrize("obs_mode", OBS_MODES)
+def test_check_env_and_spaces(env_id: str, obs_mode: str) -> None:
+    env = make(env_id, obs_mode=obs_mode)
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=3)
+    assert set(obs) == set(m2r.envs.modalities(obs_mode))
+    assert env.observation_space.contains(obs)
+    for key, value in obs.items():
+        space = env.observation_space[key]
+        assert value.dtype == space.dtype and value.shape == space.shape, key
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    names = env.unwrapped.state_names
+    assert info["state"].dtype == np.float32 and info["state"].shape == (len(names),)
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert isinstance(reward, float) and info["state"].dtype == np.float32
+    if obs_mode == "state":
+        np.testing.assert_array_equal(obs["state"], info["state"])
+    env.close()
+
+
+def test_edge_state_names_include_heading() -> None:
+    env = make("m2r/EdgeFollow-v0", obs_mode="state")
+    names = env.unwrapped.state_names
+    assert "edge_heading" in names
+    _, info = env.reset(seed=0)
+    assert info["state"][names.index("edge_heading")] == pytest.approx(env.unwrapped.heading)
+
+
+@pytest.mark.parametrize("env_id", TASK_IDS)
+def test_same_seed_same_episode(env_id: str) -> None:
+    def rollout(env: gym.Env, seed: int) -> list[np.ndarray]:
+        obs, info = env.reset(seed=seed)
+        policy = expert_policy(env, noise=0.3, seed=seed)
+        frames = [np.concatenate([o.ravel().astype(np.float64) for o in obs.values()])]
+        for _ in range(15):
+            obs, reward, *_ , info = env.step(policy(obs, info))
+            frames.append(np.concatenate([*(o.ravel().astype(np.float64) for o in obs.values()), [reward]]))
+        return frames
+
+    a, b = make(env_id), make(env_id)
+    first = rollout(a, 11)
+    for other in (rollout(b, 11), rollout(a, 11)):  # a fresh env, and the same env again
+        for x, y in zip(first, other):
+            np.testing.assert_array_equal(x, y)
+    assert not np.array_equal(rollout(b, 12)[0], first[0])
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"obs_mode": "rgbd"}, "unknown obs_mode 'rgbd'"),
+        ({"image_size": 50.5}, "unsupported image_size"),
+        ({"image_size": 8}, "unsupported image_size 8"),
+        ({"reward_mode": "shaped"}, "unknown reward_mode"),
+    ],
+)
+def test_bad_constructor_arguments(kwargs, match) -> None:
+    with pytest.raises(ValueError, match=match):
+        gym.make("m2r/EdgeFollow-v0", **kwargs)
+
+
+def test_bad_action_shape() -> None:
+    env = make("m2r/EdgeFollow-v0", obs_mode="state")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"action must have shape \(2,\)"):
+        env.step(np.zeros(3, np.float32))
+
+
+# --- tactile physics -------------------------------------------------------------------------------
+
+
+def _press(env, heading: float, depth: float) -> np.ndarray:
+    task = env.unwrapped
+    task.place_edge(heading, depth)
+    task.arm.reset_to(*task.workframe.pose_to_world((0.0, 0.0, depth), (0.0, 0.0, 0.0)))
+    task._last_tactile = None
+    return task.tactile_image()[:, :, 0].astype(np.float64)
+
+
+def principal_axis(image: np.ndarray) -> float:
+    """Angle (rad, mod pi) of the intensity-weighted major axis, in (column, row) coordinates.
+
+    Only the disc inscribed in the square image counts, so the image's corners do not bias the axis.
+    """
+    n = image.shape[0]
+    yy, xx = np.mgrid[:n, :n] - (n - 1) / 2
+    image = np.where(xx**2 + yy**2 < (0.5 * n) ** 2, image, 0)
+    rows, cols = np.nonzero(image)
+    w = image[rows, cols]
+    u, v = cols - np.average(cols, weights=w), rows - np.average(rows, weights=w)
+    cuu, cvv, cuv = np.average(u * u, weights=w), np.average(v * v, weights=w), np.average(u * v, weights=w)
+    return 0.5 * math.atan2(2 * cuv, cuu - cvv)
+
+
+@pytest.mark.parametrize("size", [64, 128])
+def test_tactile_principal_axis_follows_edge_heading(size: int) -> None:
+    env = make("m2r/EdgeFollow-v0", obs_mode="tactile", image_size=size)
+    env.reset(seed=0)
+    for heading in np.radians([-150, -100, -45, 0, 30, 75, 120, 170]):
+        image = _press(env, heading, 0.002)
+        assert (image > 0).mean() > 0.1
+        # Image columns run along -x and rows along -y of the sensor, so the edge's image angle is
+        # its heading modulo pi.
+        err = (principal_axis(image) - heading + math.pi / 2) % math.pi - math.pi / 2
+        assert abs(math.degrees(err)) < 3.0, (math.degrees(heading), math.degrees(err))
+
+
+def test_tactile_deeper_press_more_and_brighter_pixels() -> None:
+    env = make("m2r/EdgeFollow-v0", obs_mode="tactile")
+    env.reset(seed=0)
+    images = [_press(env, 0.4, depth) for depth in (0.0008, 0.0015, 0.0025)]
+    counts = [(im > 0).sum() for im in images]
+    peaks = [im.max() for im in images]
+    assert counts[0] < counts[1] < counts[2]
+    assert peaks[0] < peaks[1] < peaks[2]
+    assert images[2].sum() > 2 * images[1].sum() > 0
+
+
+@pytest.mark.parametrize("env_id", TASK_IDS)
+def test_no_contact_gives_exactly_zero(env_id: str) -> None:
+    env = make(env_id, obs_mode="tactile")
+    env.reset(seed=0)
+    task = env.unwrapped
+    pos, rpy = task._start_pose()
+    # Back the sensor off its stimulus by 1 cm along the pressing direction.
+    axis = 2 if task.mount == "down" else 0
+    pos = np.array(pos)
+    pos[axis] -= 0.01
+    task.arm.reset_to(*task.workframe.pose_to_world(pos, rpy))
+    task._last_tactile = None
+    assert task.tactile_image().max() == 0
+    # ... and in contact at the start pose (push: the gel touches the cube after a few steps)
+    obs, _ = env.reset(seed=0)
+    for _ in range(5):
+        obs, *_ = env.step(np.zeros(2, np.float32))
+    assert obs["tactile"].max() > 0
+
+
+# --- experts ---------------------------------------------------------------------------------------
+
+
+def _episode_return(env, policy_fn, seed: int) -> tuple[float, dict]:
+    obs, info = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    total, done = 0.0, False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(policy_fn(obs, info))
+        total += reward
+        done = terminated or truncated
+    return total, info
+
+
+@pytest.mark.parametrize("env_id", TASK_IDS)
+def test_expert_beats_random(env_id: str) -> None:
+    env = make(env_id, obs_mode="state")
+    seeds = (0, 1, 2)
+    expert = [_episode_return(env, expert_policy(env, noise=0.1, seed=s), s)[0] for s in seeds]
+    random = [_episode_return(env, lambda o, i: env.action_space.sample(), s)[0] for s in seeds]
+    assert np.mean(expert) > np.mean(random) + 3 * np.std(random) + 5.0, (expert, random)
+    assert min(expert) > max(random)
+
+
+def test_push_expert_moves_cube_along_path() -> None:
+    env = make("m2r/ObjectPush-v0", obs_mode="state")
+    for seed in (0, 1):
+        _, info = _episode_return(env, expert_policy(env, noise=0.05, seed=seed), seed)
+        task = env.unwrapped
+        cube, _ = task.cube_workframe()
+        assert info["is_success"], "every goal of the path reached"
+        assert cube[0] > task.goals[-1][0] - 0.03
+        assert abs(cube[1] - task.goals[-1][1]) < 0.03
+
+
+def test_expert_policy_rejects_foreign_env() -> None:
+    with pytest.raises(TypeError, match="no scripted expert"):
+        expert_policy(gym.make("CartPole-v1"))
+
+
+# --- kinematics ------------------------------------------------------------------------------------
+
+
+def _ur5_dh_flange(q: np.ndarray) -> np.ndarray:
+    a = [0, -0.425, -0.39225, 0, 0, 0]
+    d = [0.089159, 0, 0, 0.10915, 0.09465, 0.0823]
+    alpha = [math.pi / 2, 0, 0, math.pi / 2, -math.pi / 2, 0]
+    t = np.eye(4)
+    for i in range(6):
+        ct, st, ca, sa = math.cos(q[i]), math.sin(q[i]), math.cos(alpha[i]), math.sin(alpha[i])
+        t = t @ np.array([[ct, -st * ca, st * sa, a[i] * ct], [st, ct * ca, -ct * sa, a[i] * st], [0, sa, ca, d[i]],
+                          [0, 0, 0, 1]])  # fmt: skip
+    return t[:3, 3]
+
+
+def test_arm_has_ur5_dh_kinematics() -> None:
+    from m2r.envs.arm import Arm
+
+    client = p.connect(p.DIRECT)
+    try:
+        arm = Arm(client, "down")
+        flange = arm._joint_index("flange_joint")
+        rng = np.random.default_rng(0)
+        for _ in range(5):
+            q = rng.uniform(-2.5, 2.5, 6)
+            arm.set_joints(q)
+            pos = p.getLinkState(arm.body, flange, computeForwardKinematics=True, physicsClientId=client)[4]
+            # Our base frame is the DH base turned by pi about z (as Tactile Gym mounts the UR5).
+            np.testing.assert_allclose(pos, _ur5_dh_flange(q + np.array([math.pi, 0, 0, 0, 0, 0])), atol=1e-6)
+    finally:
+        p.disconnect(client)
+
+
+def test_tcp_velocity_control_tracks_commands() -> None:
+    env = make("m2r/EdgeFollow-v0", obs_mode="state")
+    env.reset(seed=0)
+    task = env.unwrapped
+    start, _ = task.tcp_workframe()
+    for _ in range(20):  # 2 s at full speed along workframe +x
+        env.step(np.array([1.0, 0.0], np.float32))
+    end, rot = task.tcp_workframe()
+    np.testing.assert_allclose(end[:2] - start[:2], [0.02, 0.0], atol=5e-4)
+    assert abs(end[2] - start[2]) < 2e-4  # held press depth
+    np.testing.assert_allclose(rot, np.eye(3), atol=1e-2)
