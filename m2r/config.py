@@ -51,19 +51,34 @@ def option_names(parser: argparse.ArgumentParser) -> set[str]:
     return {a.dest for a in parser._actions if a.dest not in ("help", "config") and not a.dest.startswith("_")}
 
 
+def _preset_path(argv: Sequence[str]) -> str | None:
+    for i, arg in enumerate(argv):
+        if arg == "--config" and i + 1 < len(argv):
+            return argv[i + 1]
+        if arg.startswith("--config="):
+            return arg.split("=", 1)[1]
+    return None
+
+
+def _command(parser: argparse.ArgumentParser, argv: Sequence[str]) -> str | None:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return next((a for a in argv if a in action.choices), None)
+    return None
+
+
 def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
     """Parse ``argv``; when ``--config`` is given, its values become defaults and flags win."""
-    args = parser.parse_args(argv)
-    preset = getattr(args, "config", None)
-    if not preset:
-        return args
-    sub = _subparser(parser, args.command)
+    preset, command = _preset_path(argv), _command(parser, argv)
+    if not preset or command is None:
+        return parser.parse_args(argv)
+    sub = _subparser(parser, command)
     values = load_yaml(preset)
     known = option_names(sub)
     unknown = sorted(set(values) - known)
     if unknown:
         raise ConfigError(
-            f"preset {preset}: unknown option(s) {', '.join(unknown)} for 'm2r {args.command}'; "
+            f"preset {preset}: unknown option(s) {', '.join(unknown)} for 'm2r {command}'; "
             f"known: {', '.join(sorted(known))}"
         )
     for action in sub._actions:
@@ -71,11 +86,9 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
             raise ConfigError(
                 f"preset {preset}: {action.dest}={values[action.dest]!r} is not one of {list(action.choices)}"
             )
-    sub.set_defaults(**values)
-    # Required options satisfied by the preset must not be demanded again on the command line.
-    for action in sub._actions:
-        if action.dest in values:
+        if action.dest in values:  # satisfied by the preset: no longer demanded on the command line
             action.required = False
+    sub.set_defaults(**values)
     return parser.parse_args(argv)
 
 

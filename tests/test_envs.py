@@ -34,7 +34,7 @@ def test_check_env_and_spaces(env_id: str, obs_mode: str) -> None:
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
     names = env.unwrapped.state_names
     assert info["state"].dtype == np.float32 and info["state"].shape == (len(names),)
-    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    obs, reward, _, _, info = env.step(env.action_space.sample())
     assert isinstance(reward, float) and info["state"].dtype == np.float32
     if obs_mode == "state":
         np.testing.assert_array_equal(obs["state"], info["state"])

@@ -85,7 +85,8 @@ class TactileEnv(gym.Env):
                 f"{MIN_IMAGE_SIZE} to {MAX_IMAGE_SIZE} (64 and 128 are the tested sizes)"
             )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unsupported render_mode {render_mode!r}; expected one of {self.metadata['render_modes']}")
+            modes = self.metadata["render_modes"]
+            raise ValueError(f"unsupported render_mode {render_mode!r}; expected one of {modes}")
         self.obs_mode, self.image_size, self.reward_mode = obs_mode, int(image_size), reward_mode
         self.render_mode, self.render_size = render_mode, int(render_size)
         self.keys = modalities(obs_mode)

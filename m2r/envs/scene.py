@@ -23,7 +23,9 @@ def box_body(
 ) -> int:
     """A box multibody; ``collision=False`` gives a visual-only body."""
     vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half_extents), rgbaColor=list(rgba), physicsClientId=client)
-    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=client) if collision else -1
+    col = -1
+    if collision:
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=client)
     return p.createMultiBody(
         baseMass=mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
         basePosition=list(pos), baseOrientation=list(quat), physicsClientId=client,
