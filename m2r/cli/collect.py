@@ -1,0 +1,116 @@
+"""``m2r collect``: play a policy in an env and write the rollouts to an HDF5 dataset."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from typing import Any
+
+import yaml
+
+from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION
+
+OBS_MODES = ("visuotactile", "visual", "tactile", "state")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--env", required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env"
+    )
+    parser.add_argument("--policy", default="expert", help="expert | random | PATH to an SB3 model .zip")
+    parser.add_argument("--episodes", type=int, default=10, help="episodes in the whole dataset (all shards)")
+    parser.add_argument(
+        "--out", required=True, help="a .h5 file (one worker), or a folder that gets one shard per worker"
+    )
+    parser.add_argument("--workers", type=int, default=1, help="parallel processes, one shard file each")
+    parser.add_argument("--seed", type=int, default=0, help="episode e is seeded from (seed, e) alone")
+    parser.add_argument(
+        "--env-kwargs", default=None, help='env constructor kwargs: JSON or "key=value,key=value"'
+    )
+    parser.add_argument("--obs-mode", choices=OBS_MODES, default=None, help="shortcut for env kwarg obs_mode")
+    parser.add_argument("--image-size", type=int, default=None, help="shortcut for env kwarg image_size")
+    parser.add_argument("--max-episode-steps", type=int, default=None, help="override the env's step limit")
+    parser.add_argument("--expert-noise", type=float, default=0.0, help="action noise of --policy expert")
+    parser.add_argument("--deterministic", action="store_true", help="SB3 policies: deterministic actions")
+    parser.add_argument(
+        "--shard-index", type=int, default=0, help="this machine's slice: episodes e %% n == i"
+    )
+    parser.add_argument("--num-shards", type=int, default=1, help="number of machines collecting slices")
+    parser.add_argument(
+        "--compression",
+        choices=COMPRESSIONS,
+        default=DEFAULT_COMPRESSION,
+        help="image compression (lossless); gzip is readable by every HDF5 tool",
+    )
+    parser.add_argument("--resume", action="store_true", help="continue an existing dataset (same options)")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing dataset")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def parse_env_kwargs(value: Any) -> dict[str, Any]:
+    """``--env-kwargs``: a mapping (from a preset), a JSON object, or ``key=value`` pairs (YAML values)."""
+    if value is None or value == "":
+        return {}
+    if isinstance(value, dict):
+        return dict(value)
+    text = str(value).strip()
+    if text.startswith("{"):
+        try:
+            out = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise ValueError(f"--env-kwargs is not valid JSON: {err}") from None
+        if not isinstance(out, dict):
+            raise ValueError("--env-kwargs JSON must be an object")
+        return out
+    out = {}
+    for item in text.replace(",", " ").split():
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--env-kwargs: {item!r} is not key=value")
+        out[key] = yaml.safe_load(raw)
+    return out
+
+
+def env_kwargs_of(args: argparse.Namespace) -> dict[str, Any]:
+    kwargs = parse_env_kwargs(args.env_kwargs)
+    if args.obs_mode is not None:
+        kwargs["obs_mode"] = args.obs_mode
+    if args.image_size is not None:
+        kwargs["image_size"] = args.image_size
+    return kwargs
+
+
+def run(args: argparse.Namespace) -> int:
+    from m2r.config import effective_config
+    from m2r.data.collect import CollectError, collect, summary
+    from m2r.data.format import DatasetError
+    from m2r.data.journal import JournalError
+
+    try:
+        result = collect(
+            args.env,
+            env_kwargs_of(args),
+            policy=args.policy,
+            episodes=args.episodes,
+            out=args.out,
+            workers=args.workers,
+            seed=args.seed,
+            shard_index=args.shard_index,
+            num_shards=args.num_shards,
+            compression=args.compression,
+            resume=args.resume,
+            overwrite=args.overwrite,
+            max_episode_steps=args.max_episode_steps,
+            expert_noise=args.expert_noise,
+            deterministic=args.deterministic,
+            progress=not args.no_progress,
+            command=shlex.join(["m2r", *sys.argv[1:]]),
+            config=effective_config(args),
+        )
+    except (CollectError, DatasetError, JournalError, ValueError) as err:
+        print(f"m2r collect: error: {err}", file=sys.stderr)
+        return 1
+    print(summary(result))
+    return 130 if result.interrupted else 0

@@ -1,0 +1,152 @@
+"""Torch side: frame-level random access over the episodes of a dataset, for pretraining.
+
+Files are opened lazily in each process that reads (DataLoader workers, fork or spawn), never in
+``__init__``, and handles are dropped when pickled, so a dataset can be sent to workers as is.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from m2r.data.format import fail, is_image
+from m2r.data.reader import DatasetInfo, EpisodeRef, Spec, open_h5
+
+
+class FrameDataset(Dataset):
+    """Every observation frame (``N + 1`` per episode) of the given episodes as a dict of tensors.
+
+    - image keys: uint8 ``(H, W, C)``; with ``frame_stack=k`` the ``k`` most recent frames of the
+      same episode concatenated on the channel axis, oldest first, the first frame repeated at the
+      start of an episode: ``(H, W, k * C)``. Augmentation is left to the (batched) caller.
+    - ``state`` and other low-dimensional keys: the current frame, in the stored dtype
+      (``state`` is float32 ``(D,)``).
+
+    ``episodes`` (e.g. one side of :func:`~m2r.data.split_episodes`) defaults to every complete
+    episode. ``cache=True`` reads the selected frames into RAM once, here; forked DataLoader
+    workers share those pages, spawned ones get a copy.
+    """
+
+    def __init__(
+        self,
+        spec: Spec,
+        keys: Sequence[str] | None = ("visual", "tactile", "state"),
+        episodes: Sequence[EpisodeRef] | None = None,
+        frame_stack: int = 1,
+        cache: bool = False,
+    ):
+        if frame_stack < 1:
+            raise ValueError(f"frame_stack must be >= 1, got {frame_stack}")
+        self.info = DatasetInfo.open(spec)
+        space = self.info.observation_space
+        self.keys = tuple(space.spaces) if keys is None else tuple(keys)
+        for k in self.keys:
+            if k not in space.spaces:
+                raise fail(
+                    self.info.paths[0],
+                    f"observations/{k}",
+                    "missing key",
+                    f"one of {sorted(space.spaces)}",
+                    k,
+                )
+        self.image_keys = frozenset(k for k in self.keys if is_image(space[k].shape, space[k].dtype))
+        self.episodes = list(self.info.episodes if episodes is None else episodes)
+        known = {s.path.resolve() for s in self.info.shards}
+        for e in self.episodes:
+            if e.path.resolve() not in known:
+                raise fail(
+                    e.path,
+                    e.name,
+                    "episode is not part of this dataset",
+                    f"one of {sorted(map(str, known))}",
+                    e.path,
+                )
+        self.frame_stack = frame_stack
+        counts = np.array([e.num_frames for e in self.episodes], dtype=np.int64)
+        self._starts = np.concatenate([[0], np.cumsum(counts)])
+        self._pid: int | None = None
+        self._files: dict[Path, h5py.File] = {}
+        self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
+        self._cache: dict[str, np.ndarray] | None = self._load_cache() if cache else None
+
+    # --- bookkeeping --------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return int(self._starts[-1])
+
+    def locate(self, i: int) -> tuple[int, int]:
+        """``(position in self.episodes, frame index within that episode)`` of sample ``i``."""
+        n = len(self)
+        if not -n <= i < n:
+            raise IndexError(f"frame {i} out of range for {n} frames")
+        i %= n
+        e = int(np.searchsorted(self._starts, i, side="right")) - 1
+        return e, i - int(self._starts[e])
+
+    def episode_index(self, i: int) -> tuple[EpisodeRef, int]:
+        """``(episode, frame index within it)`` of sample ``i``."""
+        e, t = self.locate(i)
+        return self.episodes[e], t
+
+    @property
+    def cache_nbytes(self) -> int:
+        return sum(a.nbytes for a in self._cache.values()) if self._cache is not None else 0
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_files"], state["_dsets"], state["_pid"] = {}, {}, None
+        return state
+
+    # --- reading ------------------------------------------------------------------------------
+    def _dataset(self, e: int, key: str) -> h5py.Dataset:
+        if self._pid != os.getpid():  # first use in this process (or inherited across fork)
+            self._files, self._dsets, self._pid = {}, {}, os.getpid()
+        ds = self._dsets.get((e, key))
+        if ds is None:
+            ref = self.episodes[e]
+            f = self._files.get(ref.path)
+            if f is None:
+                f = self._files[ref.path] = open_h5(ref.path)
+            ds = self._dsets[(e, key)] = f[f"{ref.name}/observations/{key}"]
+        return ds
+
+    def _load_cache(self) -> dict[str, np.ndarray]:
+        space = self.info.observation_space
+        total = len(self)
+        cache = {k: np.empty((total, *space[k].shape), dtype=space[k].dtype) for k in self.keys}
+        for e in range(len(self.episodes)):
+            lo, hi = int(self._starts[e]), int(self._starts[e + 1])
+            for k in self.keys:
+                self._dataset(e, k).read_direct(cache[k], dest_sel=np.s_[lo:hi])
+        self._files, self._dsets, self._pid = {}, {}, None  # close: workers open their own
+        return cache
+
+    def _rows(self, e: int, key: str, lo: int, hi: int) -> np.ndarray:
+        """Frames ``lo..hi-1`` of episode ``e``."""
+        if self._cache is not None:
+            base = int(self._starts[e])
+            return self._cache[key][base + lo : base + hi]
+        return self._dataset(e, key)[lo:hi]
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        e, t = self.locate(int(i))
+        k = self.frame_stack
+        out: dict[str, torch.Tensor] = {}
+        for key in self.keys:
+            if key in self.image_keys and k > 1:
+                lo = max(0, t - k + 1)
+                frames = self._rows(e, key, lo, t + 1)
+                if len(frames) < k:  # repeat the episode's first frame
+                    frames = np.concatenate([np.repeat(frames[:1], k - len(frames), axis=0), frames])
+                h, w, c = frames.shape[1:]
+                arr = np.ascontiguousarray(frames.transpose(1, 2, 0, 3)).reshape(h, w, k * c)
+            else:
+                arr = np.array(self._rows(e, key, t, t + 1)[0])  # a copy: never a view of the cache
+            out[key] = torch.from_numpy(arr)
+        return out

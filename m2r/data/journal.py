@@ -1,0 +1,371 @@
+"""Crash-safe in-place appends to an HDF5 file: a page overlay plus a rollback journal.
+
+A plain HDF5 file killed while it is being flushed can lose *every* episode in it: HDF5 rewrites
+the superblock and the root group's B-tree/heap in place, in no particular order, and a half-done
+flush leaves links to objects that were never written. So the writer never lets HDF5 touch the
+bytes that were in the file at the last commit (the *committed region*) until the commit itself:
+
+- h5py writes through :class:`JournaledFile` (its ``fileobj`` driver). Writes that land in the
+  committed region are held in memory page by page (reads see them); writes past it go straight
+  to disk. A kill during this phase leaves the old file plus bytes past its end, which HDF5
+  ignores, so the file opens with plain h5py and every committed episode reads back.
+- :meth:`JournaledFile.commit` saves the *original* pages to ``<file>.journal``, seals the journal
+  (count + CRC), fsyncs, applies the held pages, fsyncs and empties the journal.
+- :func:`recover` (run by the next writer and by every m2r reader) rolls a sealed journal back, or
+  cuts an unsealed transaction's appended bytes, giving exactly the file of the last commit.
+
+The writer holds an exclusive ``flock`` on the journal for its lifetime, so a reader can tell a
+live writer (leave it alone) from a dead one (roll back). This is SQLite's rollback journal, at
+4 KiB pages. Set ``M2R_JOURNAL_CRASH=phase:n`` (phases: ``append``, ``journal``, ``apply``,
+``clear``) to SIGKILL the process at the n-th such point: the crash-safety tests use it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import io
+import os
+import signal
+import struct
+import zlib
+from pathlib import Path
+
+PAGE = 4096
+JOURNAL_SUFFIX = ".journal"
+_MAGIC = b"M2RJRNL1"
+_HEADER = struct.Struct("<8sQI")  # magic, committed size, writer pid
+_RECORD = struct.Struct("<QI")  # offset, length (then the original bytes)
+_SEAL = struct.Struct("<8sII")  # magic, record count, crc32 of the records
+_SEAL_MAGIC = b"SEALED!!"
+
+
+class JournalError(OSError):
+    """The journal cannot be taken or used (another live writer, a read-only file)."""
+
+
+def journal_path(path: str | os.PathLike) -> Path:
+    path = Path(path)
+    return path.with_name(path.name + JOURNAL_SUFFIX)
+
+
+# --- fault injection for the crash tests -----------------------------------------------------
+
+_crash_phase, _crash_at = None, 0
+if os.environ.get("M2R_JOURNAL_CRASH"):
+    _p, _n = os.environ["M2R_JOURNAL_CRASH"].split(":")
+    _crash_phase, _crash_at = _p, int(_n)
+_crash_count: dict[str, int] = {}
+
+
+def _crash_point(phase: str) -> None:
+    if _crash_phase != phase:
+        return
+    _crash_count[phase] = _crash_count.get(phase, 0) + 1
+    if _crash_count[phase] == _crash_at:
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+# --- low-level helpers -----------------------------------------------------------------------
+
+
+def _pwrite_all(fd: int, data: bytes | memoryview, offset: int) -> None:
+    view = memoryview(data)
+    while view.nbytes:
+        n = os.pwrite(fd, view, offset)
+        view, offset = view[n:], offset + n
+
+
+def _pread(fd: int, n: int, offset: int) -> bytes:
+    chunks, want = [], n
+    while want > 0:
+        b = os.pread(fd, want, offset)
+        if not b:
+            break
+        chunks.append(b)
+        want -= len(b)
+        offset += len(b)
+    return b"".join(chunks)
+
+
+def _rollback(jfd: int, path: Path) -> bool:
+    """Undo what a dead writer's journal describes; returns True when the file was changed."""
+    size = os.fstat(jfd).st_size
+    if size < _HEADER.size:
+        if size:
+            os.ftruncate(jfd, 0)  # a torn header: the transaction had written nothing yet
+        return False
+    raw = _pread(jfd, size, 0)
+    magic, committed, _pid = _HEADER.unpack_from(raw, 0)
+    if magic != _MAGIC:
+        raise JournalError(f"{journal_path(path)}: not an m2r journal; move it away to open {path}")
+    records, pos = [], _HEADER.size
+    sealed = False
+    while pos + _SEAL.size <= len(raw):
+        if raw[pos : pos + 8] == _SEAL_MAGIC:
+            _, count, crc = _SEAL.unpack_from(raw, pos)
+            sealed = count == len(records) and crc == zlib.crc32(raw[_HEADER.size : pos])
+            break
+        if pos + _RECORD.size > len(raw):
+            break
+        off, length = _RECORD.unpack_from(raw, pos)
+        pos += _RECORD.size
+        records.append((off, raw[pos : pos + length]))
+        pos += length
+    fd = os.open(path, os.O_RDWR)
+    try:
+        if sealed:  # the apply phase may have started: put every original page back
+            for off, data in records:
+                _pwrite_all(fd, data, off)
+        if os.fstat(fd).st_size != committed:
+            os.ftruncate(fd, committed)
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.ftruncate(jfd, 0)
+    os.fsync(jfd)
+    return True
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return False
+    fst = os.fstat(fd)
+    return (st.st_dev, st.st_ino) == (fst.st_dev, fst.st_ino)
+
+
+def recover(path: str | os.PathLike) -> bool:
+    """Roll back a transaction that a killed writer left in ``path``.
+
+    Returns True when the file was repaired. Does nothing while a live writer holds the journal.
+    Raises :class:`JournalError` when a repair is needed but the file cannot be written.
+    """
+    path = Path(path)
+    jpath = journal_path(path)
+    try:
+        jfd = os.open(jpath, os.O_RDWR)
+    except FileNotFoundError:
+        return False
+    except PermissionError:
+        if jpath.stat().st_size == 0:
+            return False
+        raise JournalError(
+            f"{path}: its collector was killed mid-write and the file must be repaired, but it is "
+            f"read-only here; run `m2r info {path}` once with write access"
+        ) from None
+    try:
+        try:
+            fcntl.flock(jfd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False  # a live writer: the committed file is what a reader should see
+        if not _same_file(jfd, jpath):
+            return False  # its writer finished and removed it while we waited
+        changed = _rollback(jfd, path)
+        jpath.unlink()
+        return changed
+    finally:
+        os.close(jfd)
+
+
+def writer_pid(path: str | os.PathLike) -> int | None:
+    """The pid of a live writer of ``path``, or None."""
+    jpath = journal_path(path)
+    try:
+        jfd = os.open(jpath, os.O_RDONLY)
+    except OSError:
+        return None
+    try:
+        try:
+            fcntl.flock(jfd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except BlockingIOError:
+            head = _pread(jfd, _HEADER.size, 0)
+            return _HEADER.unpack(head)[2] if len(head) == _HEADER.size else -1
+        return None
+    finally:
+        os.close(jfd)
+
+
+# --- the writer's side -----------------------------------------------------------------------
+
+
+class Journal:
+    """Exclusive ownership of a file for writing: ``<file>.journal``, locked while this lives."""
+
+    def __init__(self, path: str | os.PathLike, fsync: bool = True):
+        self.path = Path(path)
+        self.fsync = fsync
+        self.jpath = journal_path(self.path)
+        while True:
+            fd = os.open(self.jpath, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise JournalError(
+                    f"{self.path} is being written by another process (lock on {self.jpath})"
+                ) from None
+            if _same_file(fd, self.jpath):
+                break
+            os.close(fd)  # a reader repaired and removed it between our open and lock: retry
+        self._fd = fd
+        self.recovered = _rollback(fd, self.path)
+
+    def begin(self) -> JournaledFile:
+        """Start a transaction: the returned file-like object is what h5py should open."""
+        return JournaledFile(self)
+
+    def close(self) -> None:
+        """Release the file (no transaction may be open)."""
+        if self._fd is None:
+            return
+        with contextlib.suppress(FileNotFoundError):
+            self.jpath.unlink()
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> Journal:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class JournaledFile(io.RawIOBase):
+    """One transaction on a file, seen by h5py as a file object (see the module docstring)."""
+
+    def __init__(self, journal: Journal):
+        super().__init__()
+        self._journal = journal
+        self._fd = os.open(journal.path, os.O_RDWR)
+        self._base = os.fstat(self._fd).st_size  # the committed region: [0, base)
+        self._size = self._base  # the logical size HDF5 sees
+        self._pages: dict[int, bytearray] = {}
+        self._pos = 0
+        header = _HEADER.pack(_MAGIC, self._base, os.getpid())
+        _pwrite_all(journal._fd, header, 0)
+        os.ftruncate(journal._fd, _HEADER.size)
+
+    # --- io.RawIOBase ---------------------------------------------------------------------
+    def readable(self) -> bool:
+        return True
+
+    def writable(self) -> bool:
+        return True
+
+    def seekable(self) -> bool:
+        return True
+
+    def seek(self, offset: int, whence: int = 0) -> int:
+        base = {0: 0, 1: self._pos, 2: self._size}[whence]
+        self._pos = base + offset
+        return self._pos
+
+    def tell(self) -> int:
+        return self._pos
+
+    def _page(self, p: int) -> bytearray:
+        page = self._pages.get(p)
+        if page is None:
+            start = p * PAGE
+            page = self._pages[p] = bytearray(_pread(self._fd, min(PAGE, self._base - start), start))
+        return page
+
+    def readinto(self, buffer) -> int:
+        out = memoryview(buffer).cast("B")
+        start, end = self._pos, min(self._pos + out.nbytes, self._size)
+        if end <= start:
+            return 0
+        cur = start
+        while cur < end:
+            if cur < self._base:
+                p = cur // PAGE
+                stop = min((p + 1) * PAGE, self._base, end)
+                if p in self._pages:
+                    out[cur - start : stop - start] = self._pages[p][cur - p * PAGE : stop - p * PAGE]
+                    cur = stop
+                    continue
+                # a run of untouched committed pages
+                while stop < min(self._base, end) and (stop // PAGE) not in self._pages:
+                    stop = min(stop + PAGE, self._base, end)
+            else:
+                stop = end
+            n = os.preadv(self._fd, [out[cur - start : stop - start]], cur)
+            if n < stop - cur:  # a hole past the physical end reads as zeros
+                out[cur - start + n : stop - start] = bytes(stop - cur - n)
+            cur = stop
+        self._pos = end
+        return end - start
+
+    def write(self, data) -> int:
+        src = memoryview(data).cast("B")
+        start = self._pos
+        cur, end = start, start + src.nbytes
+        while cur < min(end, self._base):
+            p = cur // PAGE
+            stop = min((p + 1) * PAGE, self._base, end)
+            self._page(p)[cur - p * PAGE : stop - p * PAGE] = src[cur - start : stop - start]
+            cur = stop
+        if cur < end:
+            _crash_point("append")
+            _pwrite_all(self._fd, src[cur - start :], cur)
+        self._pos = end
+        self._size = max(self._size, end)
+        return src.nbytes
+
+    def truncate(self, size: int | None = None) -> int:
+        size = self._pos if size is None else size
+        os.ftruncate(self._fd, max(size, self._base))  # the committed region is cut only at commit
+        self._size = size
+        return size
+
+    def flush(self) -> None:
+        pass  # durability is commit's job
+
+    # --- the transaction ------------------------------------------------------------------
+    def commit(self) -> None:
+        """Make everything written so far part of the file, atomically with respect to a kill."""
+        j, fd, final = self._journal, self._fd, self._size
+        touched = set(self._pages)
+        if final < self._base:  # bytes the commit will cut off must be restorable too
+            touched |= set(range(final // PAGE, (self._base - 1) // PAGE + 1))
+        if touched:
+            records = bytearray()
+            for p in sorted(touched):
+                start = p * PAGE
+                orig = _pread(fd, min(PAGE, self._base - start), start)
+                records += _RECORD.pack(start, len(orig)) + orig
+            _pwrite_all(j._fd, records, _HEADER.size)
+            _crash_point("journal")
+            seal = _SEAL.pack(_SEAL_MAGIC, len(touched), zlib.crc32(records))
+            _pwrite_all(j._fd, seal, _HEADER.size + len(records))
+            if j.fsync:
+                os.fsync(j._fd)
+        if j.fsync:
+            os.fsync(fd)  # appended data reaches the disk before anything points at it
+        for p in sorted(self._pages):
+            start = p * PAGE
+            if start < final:
+                _pwrite_all(fd, memoryview(self._pages[p])[: final - start], start)
+                _crash_point("apply")
+        if os.fstat(fd).st_size != final:
+            os.ftruncate(fd, final)
+        if j.fsync:
+            os.fsync(fd)
+        _crash_point("clear")
+        os.ftruncate(j._fd, 0)
+        self._pages.clear()
+        self._base = self._size = final
+
+    def abort(self) -> None:
+        """Forget the transaction: the file is left exactly as at the last commit."""
+        self._pages.clear()
+        os.ftruncate(self._fd, self._base)
+        os.ftruncate(self._journal._fd, 0)
+        self._size = self._base
+
+    def close(self) -> None:
+        if not self.closed:
+            os.close(self._fd)
+        super().close()
