@@ -9,7 +9,7 @@ import pybullet as p
 
 TABLE_TOP = (0.75, 0.5, 0.025)  # half extents of the table top; its upper face is z = 0
 TABLE_CENTER = (0.5, 0.0, -0.025)
-WOOD, FLOOR = (0.72, 0.56, 0.40, 1.0), (0.35, 0.37, 0.40, 1.0)
+WOOD = (0.72, 0.56, 0.40, 1.0)
 
 
 def box_body(
@@ -54,11 +54,14 @@ def mesh_body(client: int, vertices, indices, pos=(0, 0, 0), rgba=(0.3, 0.4, 0.9
 
 
 def build_world(client: int) -> int:
-    """Gravity, the 10 Hz / 240 Hz timing, a floor and the table; returns the table's body id."""
+    """Gravity, the 240 Hz physics step and the table; returns the table's body id.
+
+    There is no floor: the table fills the cameras' views, and a floor behind it cost a third of
+    each visual render (TinyRenderer's cost grows with the pixels drawn, overdraw included).
+    """
     p.setGravity(0, 0, -9.81, physicsClientId=client)
     p.setTimeStep(1.0 / 240.0, physicsClientId=client)
     p.setPhysicsEngineParameter(numSolverIterations=150, enableConeFriction=1, physicsClientId=client)
-    box_body(client, (1.5, 1.5, 0.01), (0.5, 0.0, -0.635), rgba=FLOOR, collision=False)
     return box_body(client, TABLE_TOP, TABLE_CENTER, rgba=WOOD)
 
 
