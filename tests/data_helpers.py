@@ -7,10 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import data_toy_env  # noqa: F401  (registers ToyDict-v0)
 import gymnasium as gym
 import numpy as np
 
-import data_toy_env  # noqa: F401  (registers ToyDict-v0)
 from m2r.data import episode_seeds, load_episode
 
 ROOT = Path(__file__).resolve().parents[1]

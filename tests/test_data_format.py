@@ -172,7 +172,7 @@ def test_resolve_file_folder_glob_list(toy_file, tmp_path):
         resolve_shards(str(tmp_path / "zz*.h5"))
     empty = tmp_path / "empty"
     empty.mkdir()
-    with pytest.raises(DatasetError, match="no .h5 shards"):
+    with pytest.raises(DatasetError, match=r"no \.h5 shards"):
         resolve_shards(empty)
 
 
@@ -185,9 +185,14 @@ def test_split_by_episode_is_deterministic_and_disjoint(toy_file, tmp_path):
     assert split_episodes(folder, 0.25, seed=0) == (train, val)
     assert split_episodes(folder, 0.25, seed=1)[1] != val
     assert split_episodes(folder, 0.0)[1] == []
-    # the same episodes spread over other files split the same way
-    tr2, va2 = split_episodes(read_info(folder), 0.25, seed=0)
-    assert [e.index for e in va2] == [e.index for e in val]
+    # the same episodes spread over other files (two machines' slices) split the same way
+    other = tmp_path / "sliced"
+    for i in range(2):
+        collect(TOY, {}, "random", 20, other, seed=1, shard_index=i, num_shards=2, progress=False)
+    assert len(resolve_shards(other)) == 2
+    tr2, va2 = split_episodes(other, 0.25, seed=0)
+    assert sorted(e.index for e in va2) == sorted(e.index for e in val)
+    assert sorted(e.index for e in tr2) == sorted(e.index for e in train)
     small_train, small_val = split_episodes(toy_file, 0.01)
     assert len(small_val) == 1 and len(small_train) == 5
 
@@ -213,8 +218,17 @@ def test_info_summary_and_cli(toy_file, capsys):
     assert s["incomplete"] == []
     code, out, _ = m2r_main(capsys, "info", toy_file)
     assert code == 0
-    for needle in ("episodes   6 complete", "visual", "(16, 16, 3)", "uint8", "return", "on disk", "compression",
-                   "incomplete none", "state fields: x, y, vx, vy"):
+    for needle in (
+        "episodes   6 complete",
+        "visual",
+        "(16, 16, 3)",
+        "uint8",
+        "return",
+        "on disk",
+        "compression",
+        "incomplete none",
+        "state fields: x, y, vx, vy",
+    ):
         assert needle in out, needle
     code, out, _ = m2r_main(capsys, "info", toy_file, "--json")
     assert json.loads(out)["episodes"] == 6

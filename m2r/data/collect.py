@@ -29,6 +29,7 @@ import numpy as np
 from gymnasium import spaces
 
 from m2r.data.format import DEFAULT_COMPRESSION, STATE_KEY, compression_kwargs
+from m2r.data.journal import JournalError
 from m2r.data.reader import SHARD_SUFFIXES, open_h5, read_meta
 from m2r.data.writer import DatasetMeta, EpisodeRecorder, ShardWriter, create_shard, remove_shard
 
@@ -83,14 +84,11 @@ def stored_spaces(env: gym.Env, obs: Mapping[str, Any], info: Mapping[str, Any])
     obs_space = env.observation_space
     if not isinstance(obs_space, spaces.Dict):
         raise CollectError(
-            f"env {env.spec.id if env.spec else env}: observation space must be a Dict, "
-            f"got {type(obs_space).__name__}"
+            f"env {env.spec.id if env.spec else env}: observation space must be a Dict, got {type(obs_space).__name__}"
         )
     for k, s in obs_space.spaces.items():
         if not isinstance(s, (spaces.Box, spaces.Discrete, spaces.MultiDiscrete, spaces.MultiBinary)):
-            raise CollectError(
-                f"observation key {k!r}: {type(s).__name__} subspaces cannot be stored (flat Dict only)"
-            )
+            raise CollectError(f"observation key {k!r}: {type(s).__name__} subspaces cannot be stored (flat Dict only)")
     if STATE_KEY in obs_space.spaces:
         source, state = "observation", np.asarray(obs[STATE_KEY])
     elif STATE_KEY in info:
@@ -158,9 +156,7 @@ class SB3Policy:
         return self.model.predict(obs, deterministic=self.deterministic)[0]
 
 
-def make_policy(
-    policy: PolicySpec, env: gym.Env, expert_noise: float = 0.0, deterministic: bool = False
-) -> Any:
+def make_policy(policy: PolicySpec, env: gym.Env, expert_noise: float = 0.0, deterministic: bool = False) -> Any:
     """A policy object (``__call__(obs, info) -> action``, optional ``reset(seed)``) from a spec."""
     if callable(policy):
         return policy(env)
@@ -240,12 +236,16 @@ class Layout:
             return []
         return sorted(self.out.glob(f"shard-{self.shard_index:03d}-w*.h5"))
 
+    def stale_temporaries(self) -> list[Path]:
+        """Half-created shards (``create_shard``'s temporary files) of this machine."""
+        folder = self.out.parent if self.single_file else self.out
+        pattern = f".{self.out.name}.*.tmp" if self.single_file else f".shard-{self.shard_index:03d}-w*.h5.*.tmp"
+        return sorted(folder.glob(pattern)) if folder.is_dir() else []
+
     def config_path(self) -> Path:
         if self.single_file:
             return self.out.with_suffix(".config.yaml")
-        return self.out / (
-            "config.yaml" if self.shard_index == 0 else f"config-shard-{self.shard_index:03d}.yaml"
-        )
+        return self.out / ("config.yaml" if self.shard_index == 0 else f"config-shard-{self.shard_index:03d}.yaml")
 
 
 # --- workers ---------------------------------------------------------------------------------
@@ -270,9 +270,7 @@ class Job:
     meta: DatasetMeta
 
 
-def run_job(
-    job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool] = lambda: False
-) -> None:
+def run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool] = lambda: False) -> None:
     """Run a worker's episodes in this process; ``report`` gets progress messages (tuples)."""
     env = make_env(job.env_spec, job.env_kwargs, job.max_episode_steps)
     try:
@@ -399,9 +397,7 @@ def _check_resumable(path: Path, meta: DatasetMeta) -> None:
         old = read_meta(path, f)
     for key, value in meta.identity().items():
         if old.identity()[key] != value:
-            raise CollectError(
-                f"cannot resume {path}: it has {key}={old.identity()[key]}, this run has {value}"
-            )
+            raise CollectError(f"cannot resume {path}: it has {key}={old.identity()[key]}, this run has {value}")
     for key in (
         "policy",
         "seed",
@@ -429,8 +425,7 @@ def _run(jobs: list[Job], progress: _Progress) -> bool:
     ctx = mp.get_context("spawn")
     q, stop = ctx.Queue(), ctx.Event()
     procs = {
-        j.worker: ctx.Process(target=_worker_main, args=(j, q, stop), name=f"m2r-collect-{j.worker}")
-        for j in jobs
+        j.worker: ctx.Process(target=_worker_main, args=(j, q, stop), name=f"m2r-collect-{j.worker}") for j in jobs
     }
     for p in procs.values():
         p.start()
@@ -444,8 +439,7 @@ def _run(jobs: list[Job], progress: _Progress) -> bool:
                     for w in list(running):
                         if not procs[w].is_alive() and procs[w].exitcode != 0:
                             failure = failure or (
-                                f"worker {w} died (exit code {procs[w].exitcode}); "
-                                "its finished episodes are saved"
+                                f"worker {w} died (exit code {procs[w].exitcode}); its finished episodes are saved"
                             )
                             running.discard(w)
                     if failure:
@@ -573,12 +567,18 @@ def collect(
         for p in existing:
             remove_shard(p)
         existing = []
-    for p in existing:  # resume: check, repair, and see what is there
-        _check_resumable(p, meta)
-        with ShardWriter(p, compression, fsync=fsync) as w:
+    for p in existing:  # resume: repair, check, and see what is there
+        try:
+            w = ShardWriter(p, compression, fsync=fsync)
+        except JournalError as err:
+            raise CollectError(f"cannot resume: {err}") from None
+        with w:
+            _check_resumable(p, meta)
             done |= w.complete
             if w.recovered:
                 result.repaired.append(p)
+    for tmp in layout.stale_temporaries():  # a shard being created when a collector was killed
+        tmp.unlink(missing_ok=True)
 
     if config is not None:
         import yaml

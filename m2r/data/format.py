@@ -57,9 +57,7 @@ class DatasetError(ValueError):
     """A dataset that cannot be read or written as asked; the message names the file and the key."""
 
 
-def fail(
-    path: str | Path, key: str | None, problem: str, expected: Any = None, actual: Any = None
-) -> DatasetError:
+def fail(path: str | Path, key: str | None, problem: str, expected: Any = None, actual: Any = None) -> DatasetError:
     """A :class:`DatasetError` with a uniform message: ``file [key]: problem (expected .., got ..)``."""
     where = f"{path}" + (f" [{key}]" if key else "")
     detail = ""
@@ -129,9 +127,7 @@ def space_to_json(space: spaces.Space) -> dict[str, Any]:
         return {"type": "MultiDiscrete", "nvec": np.asarray(space.nvec).tolist(), "dtype": str(space.dtype)}
     if isinstance(space, spaces.MultiBinary):
         return {"type": "MultiBinary", "n": np.asarray(space.n).tolist()}
-    raise TypeError(
-        f"cannot store a {type(space).__name__} space (Box, Discrete, MultiDiscrete, MultiBinary, Dict)"
-    )
+    raise TypeError(f"cannot store a {type(space).__name__} space (Box, Discrete, MultiDiscrete, MultiBinary, Dict)")
 
 
 def space_from_json(d: Mapping[str, Any]) -> spaces.Space:

@@ -16,8 +16,9 @@ bytes that were in the file at the last commit (the *committed region*) until th
 
 The writer holds an exclusive ``flock`` on the journal for its lifetime, so a reader can tell a
 live writer (leave it alone) from a dead one (roll back). This is SQLite's rollback journal, at
-4 KiB pages. Set ``M2R_JOURNAL_CRASH=phase:n`` (phases: ``append``, ``journal``, ``apply``,
-``clear``) to SIGKILL the process at the n-th such point: the crash-safety tests use it.
+4 KiB pages. Set ``M2R_JOURNAL_CRASH=phase:n`` (phases: ``append``, ``journal``, ``tear`` (half a
+page written), ``apply``, ``clear``) to SIGKILL the process at the n-th such point: the
+crash-safety tests use it.
 """
 
 from __future__ import annotations
@@ -58,11 +59,13 @@ if os.environ.get("M2R_JOURNAL_CRASH"):
 _crash_count: dict[str, int] = {}
 
 
-def _crash_point(phase: str) -> None:
+def _crash_point(phase: str, last_words=None) -> None:
     if _crash_phase != phase:
         return
     _crash_count[phase] = _crash_count.get(phase, 0) + 1
     if _crash_count[phase] == _crash_at:
+        if last_words is not None:
+            last_words()
         os.kill(os.getpid(), signal.SIGKILL)
 
 
@@ -203,9 +206,7 @@ class Journal:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
                 os.close(fd)
-                raise JournalError(
-                    f"{self.path} is being written by another process (lock on {self.jpath})"
-                ) from None
+                raise JournalError(f"{self.path} is being written by another process (lock on {self.jpath})") from None
             if _same_file(fd, self.jpath):
                 break
             os.close(fd)  # a reader repaired and removed it between our open and lock: retry
@@ -347,7 +348,9 @@ class JournaledFile(io.RawIOBase):
         for p in sorted(self._pages):
             start = p * PAGE
             if start < final:
-                _pwrite_all(fd, memoryview(self._pages[p])[: final - start], start)
+                page = memoryview(self._pages[p])[: final - start]
+                _crash_point("tear", lambda pg=page, at=start: _pwrite_all(fd, pg[: len(pg) // 2], at))  # torn
+                _pwrite_all(fd, page, start)
                 _crash_point("apply")
         if os.fstat(fd).st_size != final:
             os.ftruncate(fd, final)

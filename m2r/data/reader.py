@@ -75,9 +75,7 @@ def _candidates(spec: Spec) -> list[Path]:
         return out
     path = Path(spec)
     if path.is_dir():
-        found = sorted(
-            (p for p in path.iterdir() if p.suffix in SHARD_SUFFIXES and p.is_file()), key=_natural_key
-        )
+        found = sorted((p for p in path.iterdir() if p.suffix in SHARD_SUFFIXES and p.is_file()), key=_natural_key)
         if not found:
             raise DatasetError(f"{path}: folder holds no .h5 shards")
         return found
@@ -213,9 +211,7 @@ def scan_shard(path: str | os.PathLike, validate: bool = True) -> ShardInfo:
                 continue
             n = check_episode(path, name, g, meta) if validate else int(g.attrs["length"])
             episodes.append(
-                EpisodeRef(
-                    path, int(m.group(1)), n, int(g.attrs.get("seed", -1)), float(g.attrs.get("return", 0.0))
-                )
+                EpisodeRef(path, int(m.group(1)), n, int(g.attrs.get("seed", -1)), float(g.attrs.get("return", 0.0)))
             )
     episodes.sort(key=lambda e: e.index)
     return ShardInfo(path, meta, episodes, incomplete, repaired, writer_pid(path))

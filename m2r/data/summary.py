@@ -105,9 +105,7 @@ def summarize(spec: Spec | DatasetInfo) -> dict[str, Any]:
 def format_summary(s: dict[str, Any]) -> str:
     """The human-readable ``m2r info`` text."""
     paths = s["paths"]
-    lines = [
-        f"dataset    {paths[0] if len(paths) == 1 else f'{len(paths)} shards: {paths[0]} ... {paths[-1]}'}"
-    ]
+    lines = [f"dataset    {paths[0] if len(paths) == 1 else f'{len(paths)} shards: {paths[0]} ... {paths[-1]}'}"]
     kwargs = ", ".join(f"{k}={v}" for k, v in s["env_kwargs"].items())
     lines.append(f"env        {s['env_id']}" + (f" ({kwargs})" if kwargs else ""))
     lines.append(f"episodes   {s['episodes']} complete, {s['steps']} steps, {s['frames']} frames")
@@ -130,13 +128,10 @@ def format_summary(s: dict[str, Any]) -> str:
     if s["state_names"]:
         lines.append(f"  state fields: {', '.join(s['state_names'])}")
     a = s["action_space"]
-    lines.append(
-        f"actions    ({', '.join(map(str, a['shape']))}{',' if len(a['shape']) == 1 else ''}) {a['dtype']}"
-    )
+    lines.append(f"actions    ({', '.join(map(str, a['shape']))}{',' if len(a['shape']) == 1 else ''}) {a['dtype']}")
     ratio = f"{s['compression_ratio']:.1f}x" if s["compression_ratio"] else "-"
     lines.append(
-        f"size       {human_bytes(s['size_on_disk'])} on disk, {human_bytes(s['raw_bytes'])} raw, "
-        f"compression {ratio}"
+        f"size       {human_bytes(s['size_on_disk'])} on disk, {human_bytes(s['raw_bytes'])} raw, compression {ratio}"
     )
     lines.append(
         f"collected  policy {', '.join(s['policies'])}; seed {', '.join(map(str, s['seeds'])) or '-'}; "
@@ -150,9 +145,7 @@ def format_summary(s: dict[str, Any]) -> str:
     else:
         lines.append("incomplete none")
     if s["repaired"]:
-        lines.append(
-            f"repaired   rolled back a killed collector's unfinished write in {', '.join(s['repaired'])}"
-        )
+        lines.append(f"repaired   rolled back a killed collector's unfinished write in {', '.join(s['repaired'])}")
     for path, pid in s["being_written"].items():
         lines.append(f"note       {path} is being written right now (pid {pid}); counts are a snapshot")
     return "\n".join(lines)
