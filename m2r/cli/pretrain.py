@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -94,9 +95,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     t.add_argument("--gradient-clip-val", type=float, default=None)
     t.add_argument("--log-every-n-steps", type=int, default=50)
     t.add_argument("--val-every", type=int, default=500, help="validate every N training steps")
-    t.add_argument(
-        "--limit-val-batches", type=_int_or_float, default=1.0, help="int: batches; float: fraction"
-    )
+    t.add_argument("--limit-val-batches", type=_int_or_float, default=1.0, help="int: batches; float: fraction")
     t.add_argument("--ckpt-every", type=int, default=1000, help="save checkpoints/last.ckpt every N steps")
     t.add_argument("--progress-bar", action=bool_flag, default=True)
     t.add_argument(
@@ -155,12 +154,12 @@ def _resume_path(args: argparse.Namespace, out: Path) -> Path | None:
 def run(args: argparse.Namespace) -> int:
     import lightning as L
     import torch
-    from lightning.pytorch.callbacks import LearningRateMonitor, ModelCheckpoint
+    from lightning.pytorch.callbacks import LearningRateMonitor
     from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 
     from m2r.checkpoint import save_encoder
     from m2r.config import atomic_write_text, save_effective_config
-    from m2r.pretrain import M2CURLModule, RolloutDataModule
+    from m2r.pretrain import LastCheckpoint, M2CURLModule, RolloutDataModule
     from m2r.runtime import configure_torch
 
     bad = sorted(set(args.modalities) - set(MODALITIES))
@@ -194,13 +193,7 @@ def run(args: argparse.Namespace) -> int:
         module = M2CURLModule(**module_kwargs(args, encoder_config))
     save_effective_config(args, out)
 
-    checkpoint = ModelCheckpoint(
-        dirpath=out / "checkpoints",
-        filename="step={step}",
-        save_top_k=0,
-        save_last=True,
-        every_n_train_steps=args.ckpt_every,
-    )
+    checkpoint = LastCheckpoint(dirpath=out / "checkpoints", every_n_train_steps=args.ckpt_every)
     trainer = L.Trainer(
         default_root_dir=out,
         max_steps=args.max_steps,
@@ -220,8 +213,9 @@ def run(args: argparse.Namespace) -> int:
         logger=[TensorBoardLogger(out, name="tensorboard"), CSVLogger(out, name="csv")],
         callbacks=[checkpoint, LearningRateMonitor(logging_interval="step")],
     )
-    trainer.fit(module, datamodule=datamodule, ckpt_path=resume)
-    trainer.save_checkpoint(out / "checkpoints" / "last.ckpt")  # the final state, whatever ckpt_every
+    # RolloutDataModule resumes mid-epoch itself (its sampler skips the batches already trained on).
+    warnings.filterwarnings("ignore", message=".*resuming from a checkpoint that ended before the epoch ended")
+    trainer.fit(module, datamodule=datamodule, ckpt_path=resume, weights_only=True)
     final: dict[str, float] = {}
     if datamodule.val_set is not None:
         results = trainer.validate(module, datamodule=datamodule, verbose=False)
@@ -231,7 +225,5 @@ def run(args: argparse.Namespace) -> int:
         save_encoder(out / "encoder.pt", module.model.encoder, metadata=summary)
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
         lines = [f"  {k}: {v:.4f}" for k, v in final.items()]
-        print(
-            "\n".join([f"m2r pretrain: {trainer.global_step} steps; encoder -> {out / 'encoder.pt'}", *lines])
-        )
+        print("\n".join([f"m2r pretrain: {trainer.global_step} steps; encoder -> {out / 'encoder.pt'}", *lines]))
     return 0

@@ -1,6 +1,6 @@
 """Offline M2CURL pretraining with Lightning (``m2r pretrain``)."""
 
 from m2r.pretrain.datamodule import RolloutDataModule
-from m2r.pretrain.module import M2CURLModule
+from m2r.pretrain.module import LastCheckpoint, M2CURLModule, MomentumUpdate
 
-__all__ = ["M2CURLModule", "RolloutDataModule"]
+__all__ = ["LastCheckpoint", "M2CURLModule", "MomentumUpdate", "RolloutDataModule"]

@@ -1,9 +1,11 @@
 """The LightningDataModule of ``m2r pretrain``: episode-split HDF5 rollouts as frame batches.
 
 Training and validation frames come from disjoint episodes (:func:`m2r.data.split_episodes`).
-Training batches are reshuffled each epoch by a sampler seeded with ``(seed, epoch)``, so a run
-resumed at an epoch boundary sees the same batches as an uninterrupted one. Validation batches are
-a fixed random mix of held-out frames, all of ``val_batch_size`` (so retrieval chance is fixed).
+Training batches are reshuffled each epoch by a sampler seeded with ``(seed, epoch)``; on a resume
+mid-epoch the sampler skips the batches the checkpointed run had already trained on, so a resumed
+run sees the same batches as an uninterrupted one (single process; under DDP Lightning's
+distributed sampler takes over and the interrupted epoch restarts). Validation batches are a fixed
+random mix of held-out frames, all of ``val_batch_size`` (so retrieval chance is fixed).
 """
 
 from __future__ import annotations
@@ -19,15 +21,17 @@ from torch.utils.data import DataLoader, Dataset, Sampler, Subset
 class EpochShuffleSampler(Sampler[int]):
     """A permutation of ``range(n)`` that depends only on ``(seed, epoch)``; Lightning calls ``set_epoch``."""
 
-    def __init__(self, n: int, seed: int = 0) -> None:
+    def __init__(self, n: int, seed: int = 0, skip: int = 0) -> None:
         self.n, self.seed, self.epoch = n, seed, 0
+        self.skip = skip  # indices to leave out of the next pass only (resuming mid-epoch)
 
     def set_epoch(self, epoch: int) -> None:
         self.epoch = epoch
 
     def __iter__(self) -> Iterator[int]:
         g = torch.Generator().manual_seed(self.seed * 100_003 + self.epoch)
-        return iter(torch.randperm(self.n, generator=g).tolist())
+        skip, self.skip = self.skip, 0
+        return iter(torch.randperm(self.n, generator=g)[skip:].tolist())
 
     def __len__(self) -> int:
         return self.n
@@ -116,9 +120,7 @@ class RolloutDataModule(L.LightningDataModule):
             val = Subset(val, order)
         self.val_set = val
         if len(self.train_set) < hp.batch_size:
-            raise ValueError(
-                f"{len(self.train_set)} training frames are fewer than one batch of {hp.batch_size}"
-            )
+            raise ValueError(f"{len(self.train_set)} training frames are fewer than one batch of {hp.batch_size}")
 
     def image_spec(self) -> dict[str, dict[str, int]]:
         self.setup()
@@ -142,8 +144,17 @@ class RolloutDataModule(L.LightningDataModule):
         )
 
     def train_dataloader(self) -> DataLoader:
-        sampler = EpochShuffleSampler(len(self.train_set), self.hparams.seed)
-        return self._loader(self.train_set, self.hparams.batch_size, sampler)
+        bs = self.hparams.batch_size
+        sampler = EpochShuffleSampler(len(self.train_set), self.hparams.seed, skip=self._resume_skip() * bs)
+        return self._loader(self.train_set, bs, sampler)
+
+    def _resume_skip(self) -> int:
+        """Batches of the current epoch a restored (single-process) run has already trained on."""
+        trainer = self.trainer
+        if trainer is None or trainer.world_size > 1 or not trainer.fit_loop.restarting:
+            return 0
+        done = trainer.fit_loop.epoch_loop.batch_progress.current.processed
+        return done % (len(self.train_set) // self.hparams.batch_size)
 
     def val_dataloader(self) -> Any:
         if self.val_set is None:

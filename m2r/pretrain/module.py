@@ -9,10 +9,13 @@ rebuilds the encoder from.
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 from typing import Any
 
 import lightning as L
 import torch
+from lightning.pytorch.callbacks import Checkpoint
 
 from m2r.augment import RandomCrop
 from m2r.nn import M2CURL, MultimodalEncoder
@@ -48,6 +51,32 @@ class MomentumUpdate(L.Callback):
         if trainer.global_step > self._last_step:
             pl_module.model.momentum_update()
             self._last_step = trainer.global_step
+
+
+class LastCheckpoint(Checkpoint):
+    """``<dirpath>/last.ckpt`` every ``every_n_train_steps`` optimizer steps and at ``max_steps``.
+
+    Written from ``on_train_batch_end`` (Lightning runs checkpoint callbacks last, so after
+    :class:`MomentumUpdate`), through a temporary file and a rename. Every save therefore holds a
+    mid-epoch loop state from which ``fit(ckpt_path=...)`` continues exactly; Lightning's
+    ``ModelCheckpoint(save_last=True)`` also saves when training stops, with an end-of-epoch state
+    that makes a resumed run start a new epoch.
+    """
+
+    def __init__(self, dirpath: str | os.PathLike, every_n_train_steps: int = 1000) -> None:
+        self.path = Path(dirpath) / "last.ckpt"
+        self.every = max(1, int(every_n_train_steps))
+        self._saved_step = -1
+
+    def on_train_batch_end(self, trainer: L.Trainer, pl_module: L.LightningModule, *args: Any) -> None:
+        step = trainer.global_step
+        if step != self._saved_step and (step % self.every == 0 or step >= trainer.max_steps > 0):
+            tmp = self.path.with_name(f".{self.path.name}.tmp")
+            trainer.save_checkpoint(tmp, weights_only=False)
+            if trainer.is_global_zero:
+                os.replace(tmp, self.path)
+            trainer.strategy.barrier("m2r-last-checkpoint")
+            self._saved_step = step
 
 
 class M2CURLModule(L.LightningModule):
@@ -122,6 +151,8 @@ class M2CURLModule(L.LightningModule):
         self.log("val/retrieval_chance", 1.0 / bs, batch_size=bs, sync_dist=True)
 
     def configure_callbacks(self) -> list[L.Callback]:
+        if any(isinstance(c, MomentumUpdate) for c in self.trainer.callbacks):
+            return []  # already there (a later fit / validate with the same trainer)
         return [MomentumUpdate()]
 
     def configure_optimizers(self) -> dict[str, Any]:

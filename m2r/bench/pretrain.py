@@ -1,0 +1,159 @@
+"""``m2r bench pretrain``: pretraining throughput and where a step's time goes.
+
+    m2r bench pretrain --data data/edge.h5 --batch-size 128 --steps 20
+
+1. Reading: samples/s of the training DataLoader from HDF5 (lazy per-frame reads) and from RAM
+   (``FrameDataset(cache=True)``).
+2. One M2CURL step, split into data (batch from RAM, host→device, two augmented views), forward
+   (both encoders, heads, L_MM) and backward (backward, optimizer step, EMA), for each device
+   (CPU; CUDA where present), CPU thread count and conv memory format (contiguous / channels-last).
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import torch
+
+
+def _ints(value: str) -> list[int]:
+    return [int(v) for v in value.split(",") if v]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--data", required=True, help="an m2r HDF5 dataset (e.g. from m2r collect)")
+    parser.add_argument("--modalities", nargs="+", default=["visual", "tactile"])
+    parser.add_argument("--batch-size", type=int, default=128)
+    parser.add_argument("--steps", type=int, default=20, help="timed steps (and batches read) per row")
+    parser.add_argument("--warmup", type=int, default=3, help="untimed steps before each row")
+    parser.add_argument(
+        "--threads", type=_ints, default=None, help="CPU thread counts, e.g. 1,2 (default: 1 and all)"
+    )
+    parser.add_argument(
+        "--devices", nargs="+", default=None, help="cpu and/or cuda (default: cpu, plus cuda if present)"
+    )
+    parser.add_argument("--num-workers", type=int, default=0, help="DataLoader workers for the reading rows")
+    parser.add_argument("--architecture", default="nature")
+    parser.add_argument("--features-dim", type=int, default=512)
+    parser.add_argument("--hidden-dim", type=int, default=2048)
+    parser.add_argument("--proj-dim", type=int, default=128)
+
+
+def _sync(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def _timed(fn: Callable[[], Any], device: torch.device) -> tuple[Any, float]:
+    _sync(device)
+    t = time.perf_counter()
+    out = fn()
+    _sync(device)
+    return out, time.perf_counter() - t
+
+
+def reading_rate(dataset: Any, batch_size: int, batches: int, workers: int) -> float:
+    """Samples/s of a shuffled DataLoader over ``dataset`` (after one untimed batch)."""
+    from torch.utils.data import DataLoader
+
+    from m2r.pretrain.datamodule import EpochShuffleSampler
+
+    loader = DataLoader(
+        dataset,
+        batch_size=batch_size,
+        sampler=EpochShuffleSampler(len(dataset)),
+        drop_last=True,
+        num_workers=workers,
+    )
+    it = itertools.cycle(loader) if len(loader) < batches + 1 else iter(loader)
+    next(it)
+    t = time.perf_counter()
+    for _ in range(batches):
+        next(it)
+    return batches * batch_size / (time.perf_counter() - t)
+
+
+def step_split(
+    model: Any, batches: Iterator[dict[str, torch.Tensor]], device: torch.device, steps: int, warmup: int
+) -> dict[str, float]:
+    """Mean ms per step of data / forward / backward for one M2CURL model on one device."""
+    from m2r.augment import RandomCrop
+
+    aug = RandomCrop(model.encoder.modalities, padding=4)
+    opt = torch.optim.AdamW(model.online_parameters(), lr=1e-4)
+    g = torch.Generator().manual_seed(0)
+    totals = {"data": 0.0, "forward": 0.0, "backward": 0.0}
+    for i in range(warmup + steps):
+
+        def data() -> tuple[dict, dict]:
+            batch = {k: v.to(device, non_blocking=True) for k, v in next(batches).items()}
+            return aug(batch, g), aug(batch, g)
+
+        (v1, v2), t_data = _timed(data, device)
+        out, t_fwd = _timed(lambda v1=v1, v2=v2: model.loss(v1, v2), device)
+
+        def backward(out: dict = out) -> None:
+            opt.zero_grad(set_to_none=True)
+            out["total"].backward()
+            opt.step()
+            model.momentum_update()
+
+        _, t_bwd = _timed(backward, device)
+        if i >= warmup:
+            totals["data"] += t_data
+            totals["forward"] += t_fwd
+            totals["backward"] += t_bwd
+    return {k: 1000 * v / steps for k, v in totals.items()}
+
+
+def run(args: argparse.Namespace) -> int:
+    from m2r.data import FrameDataset
+    from m2r.nn import M2CURL, MultimodalEncoder
+    from m2r.pretrain.datamodule import image_spec
+    from m2r.runtime import configure_torch, default_threads
+
+    keys = tuple(args.modalities)
+    configure_torch()
+    hdf5 = FrameDataset(args.data, keys=keys)
+    ram = FrameDataset(args.data, keys=keys, cache=True)
+    bs = min(args.batch_size, len(ram))
+    print(f"m2r bench pretrain: {args.data}, {len(ram)} frames, batch {bs}, {args.steps} steps per row")
+    print("\n| reading | samples/s |\n|---|---:|")
+    for name, ds in (("HDF5", hdf5), ("RAM", ram)):
+        rate = reading_rate(ds, bs, args.steps, args.num_workers)
+        print(f"| {name} (workers={args.num_workers}) | {rate:,.0f} |")
+
+    spec = image_spec(ram, keys)
+    devices = args.devices or ["cpu", *(["cuda"] if torch.cuda.is_available() else [])]
+    threads = args.threads or sorted({1, default_threads()})
+    from torch.utils.data import DataLoader
+
+    loader = DataLoader(ram, batch_size=bs, shuffle=True, drop_last=True)
+    batches = itertools.cycle(list(itertools.islice(loader, args.steps + args.warmup)))
+    print(
+        "\n| device | threads | memory format | data ms | forward ms | backward ms | step ms | samples/s |"
+        "\n|---|---:|---|---:|---:|---:|---:|---:|"
+    )
+    for dev_name in devices:
+        device = torch.device(dev_name)
+        for n_threads in threads if device.type == "cpu" else [default_threads()]:
+            configure_torch(n_threads)
+            for channels_last in (False, True):
+                torch.manual_seed(0)
+                encoder = MultimodalEncoder.build(spec, args.features_dim, args.architecture)
+                model = M2CURL(encoder, proj_dim=args.proj_dim, hidden_dim=args.hidden_dim).to(device)
+                fmt = torch.channels_last if channels_last else torch.contiguous_format
+                model = model.to(memory_format=fmt)
+                ms = step_split(model, batches, device, args.steps, args.warmup)
+                step = sum(ms.values())
+                print(
+                    f"| {dev_name} | {n_threads} | {'channels-last' if channels_last else 'contiguous'} "
+                    f"| {ms['data']:.1f} | {ms['forward']:.1f} | {ms['backward']:.1f} | {step:.1f} "
+                    f"| {1000 * bs / step:,.0f} |"
+                )
+    configure_torch()
+    return 0
