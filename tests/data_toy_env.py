@@ -58,9 +58,8 @@ class ToyDictEnv(gym.Env):
             img = np.stack([(xx + 1) * 60 + blob * 120, (yy + 1) * 60, blob * 250], axis=-1)
             out["visual"] = img.clip(0, 255).astype(np.uint8)
         if "tactile" in self._keys:
-            out["tactile"] = (blob[..., None] * 255 * min(1.0, float(np.abs(self._vel).sum()) * 5)).astype(
-                np.uint8
-            )
+            press = min(1.0, float(np.abs(self._vel).sum()) * 5)
+            out["tactile"] = (blob[..., None] * 255 * press).astype(np.uint8)
         if "state" in self._keys:
             out["state"] = self._state()
         return out
