@@ -215,15 +215,28 @@ def run(args: argparse.Namespace) -> int:
     )
     # RolloutDataModule resumes mid-epoch itself (its sampler skips the batches already trained on).
     warnings.filterwarnings("ignore", message=".*resuming from a checkpoint that ended before the epoch ended")
+    summary_path = out / "summary.json"
+    if resume is None:  # the starting point of the curves (step 0) and of summary.json
+        initial = _validate(trainer, module, datamodule)
+    else:
+        initial = json.loads(summary_path.read_text()).get("initial", {}) if summary_path.is_file() else {}
     trainer.fit(module, datamodule=datamodule, ckpt_path=resume, weights_only=True)
-    final: dict[str, float] = {}
-    if datamodule.val_set is not None:
-        results = trainer.validate(module, datamodule=datamodule, verbose=False)
-        final = {k: float(v) for k, v in (results[0] if results else {}).items()}
+    final = _validate(trainer, module, datamodule)
     if trainer.is_global_zero:
-        summary = {"global_step": trainer.global_step, "data": str(args.data), **final}
+        summary = {"global_step": trainer.global_step, "data": str(args.data), "initial": initial, "final": final}
         save_encoder(out / "encoder.pt", module.model.encoder, metadata=summary)
-        atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-        lines = [f"  {k}: {v:.4f}" for k, v in final.items()]
-        print("\n".join([f"m2r pretrain: {trainer.global_step} steps; encoder -> {out / 'encoder.pt'}", *lines]))
+        atomic_write_text(summary_path, json.dumps(summary, indent=2) + "\n")
+        print(f"m2r pretrain: {trainer.global_step} steps; encoder -> {out / 'encoder.pt'}")
+        for key, value in final.items():
+            start = f"  (step 0: {initial[key]:.4f})" if key in initial else ""
+            print(f"  {key}: {value:.4f}{start}")
     return 0
+
+
+def _validate(trainer: Any, module: Any, datamodule: Any) -> dict[str, float]:
+    """Validation metrics now (empty without held-out episodes)."""
+    datamodule.setup("validate")
+    if datamodule.val_set is None:
+        return {}
+    results = trainer.validate(module, datamodule=datamodule, verbose=False)
+    return {k: float(v) for k, v in (results[0] if results else {}).items()}

@@ -1,0 +1,124 @@
+"""``m2r pretrain`` end to end on a small real dataset: learning, logs, exports, exact resume."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import pytest
+import torch
+
+import m2r
+from m2r.cli import main
+from m2r.pretrain import M2CURLModule
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = [
+    "--features-dim", "32", "--hidden-dim", "128", "--proj-dim", "32",
+    "--batch-size", "32", "--val-batch-size", "32", "--val-fraction", "0.25",
+    "--no-progress-bar", "--log-every-n-steps", "10",
+]  # fmt: skip
+
+
+def _pretrain(data: Path, out: Path, *extra: str) -> dict:
+    argv = ["pretrain", "--config", str(ROOT / "pretrain/default.yaml"), "--data", str(data), "--out", str(out)]
+    assert main([*argv, *TINY, *extra]) == 0
+    return json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def run(edge_rollouts: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    out = tmp_path_factory.mktemp("pretrain") / "edge"
+    return out, _pretrain(edge_rollouts, out, "--max-steps", "60", "--val-every", "30", "--momentum", "0.9")
+
+
+def test_pretraining_lowers_the_loss_and_beats_chance_at_retrieval(run):
+    _, summary = run
+    initial, final = summary["initial"], summary["final"]
+    assert summary["global_step"] == 60
+    assert final["val/loss"] < initial["val/loss"] - 1.0
+    chance = final["val/retrieval_chance"]
+    assert chance == pytest.approx(1 / 32)
+    for key in ("val/retrieval_v2t", "val/retrieval_t2v"):
+        assert final[key] > max(2 * chance, initial[key]), key
+
+
+def test_run_folder_has_logs_config_checkpoint_and_export(run):
+    out, _ = run
+    rows = list(csv.DictReader((out / "csv" / "version_0" / "metrics.csv").open()))
+    columns = set(rows[0])
+    for term in ("vv", "tt", "vt", "tv"):
+        assert f"train/loss_{term}" in columns and f"val/loss_{term}" in columns
+    assert {"train/loss", "lr-AdamW", "val/retrieval_v2t", "val/retrieval_t2v"} <= columns
+    assert list((out / "tensorboard" / "version_0").glob("events.out.tfevents.*"))
+    config = (out / "config.yaml").read_text()
+    assert "lambda_vt: 1.0" in config and "crop_padding: 4" in config
+    ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)  # primitives only
+    assert ckpt["global_step"] == 60 and ckpt["hyper_parameters"]["temperature"] == 0.1
+
+
+def test_export_and_lightning_checkpoint_load_to_the_trained_encoder(run, edge_rollouts):
+    from m2r.data import FrameDataset
+
+    out, _ = run
+    module = M2CURLModule(**torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"])
+    state = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
+    module.load_state_dict(state)
+    trained = module.model.encoder.eval()
+    frames = FrameDataset(edge_rollouts, keys=("visual", "tactile"))
+    batch = {k: torch.stack([frames[i][k] for i in range(8)]) for k in ("visual", "tactile")}
+    with torch.no_grad():
+        expected = trained(batch)
+        for path in (out / "encoder.pt", out / "checkpoints" / "last.ckpt"):
+            encoder = m2r.load_encoder(path)
+            assert encoder.features_dim == 64
+            assert torch.equal(encoder(batch), expected), path
+        # the env's own observation (one frame, numpy uint8 HWC) works too
+        single = m2r.load_encoder(out / "encoder.pt")({k: v[0].numpy() for k, v in batch.items()})
+        assert torch.allclose(single, expected[0], atol=1e-6)
+    # momentum weights were EMA-updated: neither the initial copy nor the online weights
+    assert not torch.equal(state["model.momentum_encoder.encoders.visual.trunk.0.weight"],
+                           state["model.encoder.encoders.visual.trunk.0.weight"])  # fmt: skip
+
+
+def test_resume_continues_exactly_where_it_stopped(edge_rollouts, tmp_path):
+    # 11 training batches per epoch: stopping at step 4 is mid-epoch; the runs cross epoch 1 after it.
+    few = ["--val-every", "1000", "--ckpt-every", "1000", "--momentum", "0.9"]
+    _pretrain(edge_rollouts, tmp_path / "straight", "--max-steps", "14", *few)
+    _pretrain(edge_rollouts, tmp_path / "resumed", "--max-steps", "4", *few)
+    resumed = _pretrain(edge_rollouts, tmp_path / "resumed", "--max-steps", "14", "--resume", *few)
+    assert resumed["global_step"] == 14
+    a = torch.load(tmp_path / "straight" / "checkpoints" / "last.ckpt", weights_only=True)
+    b = torch.load(tmp_path / "resumed" / "checkpoints" / "last.ckpt", weights_only=True)
+    assert a["global_step"] == b["global_step"] == 14
+    assert a["state_dict"].keys() == b["state_dict"].keys()
+    for key in a["state_dict"]:  # online and momentum weights
+        assert torch.equal(a["state_dict"][key], b["state_dict"][key]), key
+    opt_a, opt_b = a["optimizer_states"][0]["state"], b["optimizer_states"][0]["state"]
+    assert opt_b[0]["step"].item() == 14
+    for i in opt_a:
+        assert torch.equal(opt_a[i]["exp_avg_sq"], opt_b[i]["exp_avg_sq"])
+    assert len(list((tmp_path / "resumed" / "csv").iterdir())) == 2  # version_0, version_1
+
+
+def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path):
+    with pytest.raises(SystemExit, match="no checkpoint"):
+        _pretrain(edge_rollouts, tmp_path / "none", "--resume")
+
+
+def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tmp_path):
+    out, _ = run
+    results = {}
+    for name, extra in (("pretrained", []), ("random", ["--random-init"])):
+        path = tmp_path / f"{name}.json"
+        argv = ["probe", "--encoder", str(out / "encoder.pt"), "--data", str(edge_rollouts), "--out", str(path)]
+        assert main([*argv, "--val-fraction", "0.25", *extra]) == 0
+        results[name] = json.loads(path.read_text())
+    for result in results.values():
+        assert list(result["r2"])[:3] == ["tcp_x", "tcp_y", "tcp_z"]  # the dataset's state names
+        assert result["n_test_frames"] == 4 * 31 and result["features_dim"] == 64
+        assert all(math.isnan(v) or v <= 1.0 for v in result["r2"].values())
+    # even 60 tiny steps carry more of the state than random conv features (0.35 vs -0.10 here)
+    assert results["pretrained"]["mean_r2"] > results["random"]["mean_r2"] + 0.1

@@ -1,0 +1,41 @@
+"""Ridge probe and R² against known answers."""
+
+import math
+
+import numpy as np
+import pytest
+
+from m2r.probe import Ridge, fit_probe, mean_r2, r2_scores
+
+
+def _linear(n, seed, noise=0.0):
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=(n, 6))
+    w = np.array([[1.0, 0.0], [-2.0, 0.5], [0.0, 0.0], [0.5, 1.0], [0.0, -1.0], [3.0, 0.0]])
+    return x, x @ w + 4.0 + noise * rng.normal(size=(n, 2))
+
+
+def test_r2_by_hand():
+    y = np.array([[1.0, 5.0], [2.0, 5.0], [3.0, 5.0]])
+    pred = np.array([[1.0, 5.0], [2.0, 5.0], [4.0, 5.0]])
+    r2 = r2_scores(y, pred)
+    assert r2[0] == pytest.approx(1 - 1 / 2)  # SS_res 1, SS_tot 2
+    assert math.isnan(r2[1])  # a constant field has no R²
+    assert mean_r2(r2) == pytest.approx(0.5)
+    assert r2_scores(y[:, :1], np.full((3, 1), 2.0))[0] == pytest.approx(0.0)  # predicting the mean
+
+
+def test_ridge_recovers_a_linear_map_and_shrinks_with_alpha():
+    x, y = _linear(200, 0)
+    fit = Ridge.fit(x, y, alpha=1e-6)
+    assert np.allclose(fit.predict(x), y, atol=1e-4)
+    assert np.abs(Ridge.fit(x, y, 1e6).coef).max() < 0.05 * np.abs(fit.coef).max()
+
+
+def test_probe_scores_held_out_data_and_picks_a_small_alpha_for_clean_data():
+    result = fit_probe(_linear(100, 1, 0.1), _linear(50, 2, 0.1), _linear(80, 3, 0.1), fields=["a", "b"])
+    assert result.fields == ["a", "b"] and result.n_train == 150 and result.n_test == 80
+    assert min(result.r2) > 0.98 and result.alpha <= 10.0
+    noise = fit_probe(_linear(100, 1), _linear(50, 2), (np.random.default_rng(4).normal(size=(80, 6)),
+                      np.random.default_rng(5).normal(size=(80, 2))))  # fmt: skip
+    assert noise.mean_r2 < 0.1  # features unrelated to the target: no skill on held-out data
