@@ -107,7 +107,8 @@ def run(args: argparse.Namespace) -> int:
             deterministic=args.deterministic,
             progress=not args.no_progress,
             command=shlex.join(["m2r", *sys.argv[1:]]),
-            config=effective_config(args),
+            # None means "the default" and a preset cannot say None to a choices option: leave them out
+            config={k: v for k, v in effective_config(args).items() if v is not None},
         )
     except (CollectError, DatasetError, JournalError, ValueError) as err:
         print(f"m2r collect: error: {err}", file=sys.stderr)

@@ -1,0 +1,13 @@
+# Expert rollouts of m2r/EdgeFollow-v0 for pretraining: visuotactile, 64x64.
+#   m2r collect --config collect/edge_follow_expert.yaml                  # -> data/edge_follow_expert/
+#   m2r collect --config collect/edge_follow_expert.yaml --resume         # after an interruption
+env: m2r/EdgeFollow-v0
+policy: expert
+expert_noise: 0.1      # Gaussian action noise of the scripted expert: more varied contacts
+episodes: 100
+obs_mode: visuotactile
+image_size: 64
+seed: 0
+workers: 2             # one shard file per worker; match your free cores
+out: data/edge_follow_expert
+compression: gzip
