@@ -16,9 +16,7 @@ OBS_MODES = ("visuotactile", "visual", "tactile", "state")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--env", required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env"
-    )
+    parser.add_argument("--env", required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env")
     parser.add_argument("--policy", default="expert", help="expert | random | PATH to an SB3 model .zip")
     parser.add_argument("--episodes", type=int, default=10, help="episodes in the whole dataset (all shards)")
     parser.add_argument(
@@ -26,17 +24,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--workers", type=int, default=1, help="parallel processes, one shard file each")
     parser.add_argument("--seed", type=int, default=0, help="episode e is seeded from (seed, e) alone")
-    parser.add_argument(
-        "--env-kwargs", default=None, help='env constructor kwargs: JSON or "key=value,key=value"'
-    )
+    parser.add_argument("--env-kwargs", default=None, help='env constructor kwargs: JSON or "key=value,key=value"')
     parser.add_argument("--obs-mode", choices=OBS_MODES, default=None, help="shortcut for env kwarg obs_mode")
     parser.add_argument("--image-size", type=int, default=None, help="shortcut for env kwarg image_size")
     parser.add_argument("--max-episode-steps", type=int, default=None, help="override the env's step limit")
     parser.add_argument("--expert-noise", type=float, default=0.0, help="action noise of --policy expert")
     parser.add_argument("--deterministic", action="store_true", help="SB3 policies: deterministic actions")
-    parser.add_argument(
-        "--shard-index", type=int, default=0, help="this machine's slice: episodes e %% n == i"
-    )
+    parser.add_argument("--shard-index", type=int, default=0, help="this machine's slice: episodes e %% n == i")
     parser.add_argument("--num-shards", type=int, default=1, help="number of machines collecting slices")
     parser.add_argument(
         "--compression",
