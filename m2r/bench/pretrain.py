@@ -30,9 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--batch-size", type=int, default=128)
     parser.add_argument("--steps", type=int, default=20, help="timed steps (and batches read) per row")
     parser.add_argument("--warmup", type=int, default=3, help="untimed steps before each row")
-    parser.add_argument(
-        "--threads", type=_ints, default=None, help="CPU thread counts, e.g. 1,2 (default: 1 and all)"
-    )
+    parser.add_argument("--threads", type=_ints, default=None, help="CPU thread counts, e.g. 1,2 (default: 1 and all)")
     parser.add_argument(
         "--devices", nargs="+", default=None, help="cpu and/or cuda (default: cpu, plus cuda if present)"
     )
@@ -78,9 +76,18 @@ def reading_rate(dataset: Any, batch_size: int, batches: int, workers: int) -> f
 
 
 def step_split(
-    model: Any, batches: Iterator[dict[str, torch.Tensor]], device: torch.device, steps: int, warmup: int
+    model: Any,
+    batches: Iterator[dict[str, torch.Tensor]],
+    device: torch.device,
+    steps: int,
+    warmup: int,
+    memory_format: torch.memory_format = torch.channels_last,
 ) -> dict[str, float]:
-    """Mean ms per step of data / forward / backward for one M2CURL model on one device."""
+    """Mean ms per step of data / forward / backward for one M2CURL model on one device.
+
+    The views are laid out in ``memory_format`` (the crop of uint8 HWC frames is channels-last as
+    it comes; ``torch.contiguous_format`` pays a copy in the data phase).
+    """
     from m2r.augment import RandomCrop
 
     aug = RandomCrop(model.encoder.modalities, padding=4)
@@ -91,7 +98,8 @@ def step_split(
 
         def data() -> tuple[dict, dict]:
             batch = {k: v.to(device, non_blocking=True) for k, v in next(batches).items()}
-            return aug(batch, g), aug(batch, g)
+            views = aug(batch, g), aug(batch, g)
+            return tuple({k: x.contiguous(memory_format=memory_format) for k, x in v.items()} for v in views)
 
         (v1, v2), t_data = _timed(data, device)
         out, t_fwd = _timed(lambda v1=v1, v2=v2: model.loss(v1, v2), device)
@@ -148,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
                 model = M2CURL(encoder, proj_dim=args.proj_dim, hidden_dim=args.hidden_dim).to(device)
                 fmt = torch.channels_last if channels_last else torch.contiguous_format
                 model = model.to(memory_format=fmt)
-                ms = step_split(model, batches, device, args.steps, args.warmup)
+                ms = step_split(model, batches, device, args.steps, args.warmup, fmt)
                 step = sum(ms.values())
                 print(
                     f"| {dev_name} | {n_threads} | {'channels-last' if channels_last else 'contiguous'} "
