@@ -10,4 +10,3 @@ image_size: 64
 seed: 0
 workers: 2             # one shard file per worker; match your free cores
 out: data/edge_follow_expert
-compression: gzip

@@ -212,7 +212,7 @@ def test_info_summary_and_cli(toy_file, capsys):
     assert s["steps"] == sum(e.length for e in read_info(toy_file).episodes)
     assert s["frames"] == s["steps"] + 6
     assert s["observations"]["visual"]["shape"] == [16, 16, 3]
-    assert s["observations"]["visual"]["compression"] == "gzip-4"
+    assert s["observations"]["visual"]["compression"] == "gzip-1"
     assert s["observations"]["tactile"]["ratio"] > 1.0
     assert s["compression_ratio"] > 1.0
     assert s["incomplete"] == []

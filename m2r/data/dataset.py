@@ -112,7 +112,9 @@ class FrameDataset(Dataset):
             ref = self.episodes[e]
             f = self._files.get(ref.path)
             if f is None:
-                f = self._files[ref.path] = open_h5(ref.path)
+                # No chunk cache: it is 1 MiB per open dataset, and holding every episode's datasets
+                # open would quietly cache the whole (decompressed) dataset in each worker.
+                f = self._files[ref.path] = open_h5(ref.path, rdcc_nbytes=0)
             ds = self._dsets[(e, key)] = f[f"{ref.name}/observations/{key}"]
         return ds
 

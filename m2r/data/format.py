@@ -48,9 +48,11 @@ STATE_KEY = "state"
 # per episode than the 1.8 defaults, and every HDF5 >= 1.10 (h5py >= 2.10) reads them.
 LIBVER = ("v110", "v110")
 
-# --compression choices; "gzip" is level 4 (h5py's default), readable by every HDF5 tool.
-COMPRESSIONS = ("gzip", "gzip-1", "gzip-4", "gzip-9", "lzf", "none")
-DEFAULT_COMPRESSION = "gzip"
+# --compression choices (lossless; images only). gzip is readable by every HDF5 tool; lzf by
+# h5py (it ships the filter) but not by h5dump & co. gzip-1 writes about as fast as lzf and
+# compresses ~25% better, and costs ~2x less than gzip-4 for ~8% larger files (docs/benchmarks.md).
+COMPRESSIONS = ("gzip-1", "gzip-4", "gzip-9", "lzf", "none")
+DEFAULT_COMPRESSION = "gzip-1"
 
 
 class DatasetError(ValueError):
@@ -83,7 +85,7 @@ def compression_kwargs(choice: str) -> dict[str, Any]:
         return {}
     if choice == "lzf":
         return {"compression": "lzf"}
-    level = int(choice.split("-")[1]) if "-" in choice else 4
+    level = int(choice.split("-")[1])
     return {"compression": "gzip", "compression_opts": level}
 
 

@@ -33,6 +33,7 @@ import zlib
 from pathlib import Path
 
 PAGE = 4096
+_sync = getattr(os, "fdatasync", os.fsync)  # data and size, without the mtime: cheaper than fsync
 JOURNAL_SUFFIX = ".journal"
 _MAGIC = b"M2RJRNL1"
 _HEADER = struct.Struct("<8sQI")  # magic, committed size, writer pid
@@ -122,11 +123,11 @@ def _rollback(jfd: int, path: Path) -> bool:
                 _pwrite_all(fd, data, off)
         if os.fstat(fd).st_size != committed:
             os.ftruncate(fd, committed)
-        os.fsync(fd)
+        _sync(fd)
     finally:
         os.close(fd)
     os.ftruncate(jfd, 0)
-    os.fsync(jfd)
+    _sync(jfd)
     return True
 
 
@@ -342,9 +343,9 @@ class JournaledFile(io.RawIOBase):
             seal = _SEAL.pack(_SEAL_MAGIC, len(touched), zlib.crc32(records))
             _pwrite_all(j._fd, seal, _HEADER.size + len(records))
             if j.fsync:
-                os.fsync(j._fd)
+                _sync(j._fd)
         if j.fsync:
-            os.fsync(fd)  # appended data reaches the disk before anything points at it
+            _sync(fd)  # appended data reaches the disk before anything points at it
         for p in sorted(self._pages):
             start = p * PAGE
             if start < final:
@@ -355,7 +356,7 @@ class JournaledFile(io.RawIOBase):
         if os.fstat(fd).st_size != final:
             os.ftruncate(fd, final)
         if j.fsync:
-            os.fsync(fd)
+            _sync(fd)
         _crash_point("clear")
         os.ftruncate(j._fd, 0)
         self._pages.clear()

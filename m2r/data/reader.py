@@ -89,7 +89,7 @@ def _candidates(spec: Spec) -> list[Path]:
     raise DatasetError(f"{path}: no such file or folder")
 
 
-def open_h5(path: str | os.PathLike) -> h5py.File:
+def open_h5(path: str | os.PathLike, **h5py_kwargs: Any) -> h5py.File:
     """Open a shard read-only after repairing what a killed collector left; errors name the file.
 
     HDF5 file locking is off for readers (it fails on many cluster filesystems, and m2r's writer
@@ -103,7 +103,7 @@ def open_h5(path: str | os.PathLike) -> h5py.File:
     except FileNotFoundError:
         pass
     try:
-        return h5py.File(path, "r", locking=False)
+        return h5py.File(path, "r", locking=False, **h5py_kwargs)
     except FileNotFoundError:
         raise DatasetError(f"{path}: no such file") from None
     except OSError as err:

@@ -15,6 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from m2r.data.format import (
+    DEFAULT_COMPRESSION,
     EPISODE_RE,
     FORMAT,
     FORMAT_VERSION,
@@ -118,7 +119,7 @@ class EpisodeRecorder:
                 value = obs[STATE_KEY] if STATE_KEY in obs else info.get(STATE_KEY, _NO_STATE)
             else:
                 value = obs[key]
-            row[key] = np.asarray(value, dtype=self._obs_space[key].dtype)
+            row[key] = np.array(value, dtype=self._obs_space[key].dtype)  # a copy: envs may reuse buffers
         for key, value in row.items():
             self._obs.setdefault(key, []).append(value)
         self._last_info = info
@@ -135,7 +136,7 @@ class EpisodeRecorder:
         truncated: bool,
         info: Mapping[str, Any],
     ) -> None:
-        self._actions.append(np.asarray(action, dtype=self._action_dtype))
+        self._actions.append(np.array(action, dtype=self._action_dtype))
         self._rewards.append(float(reward))
         self._ret += float(reward)
         self._terms.append(bool(terminated))
@@ -225,7 +226,7 @@ class ShardWriter:
     left, and deletes episode groups whose ``complete`` attr is not true.
     """
 
-    def __init__(self, path: str | os.PathLike, compression: str = "gzip", fsync: bool = True):
+    def __init__(self, path: str | os.PathLike, compression: str = DEFAULT_COMPRESSION, fsync: bool = True):
         self.path = Path(path)
         self.compression = compression
         compression_kwargs(compression)  # validate early

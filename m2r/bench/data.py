@@ -1,0 +1,224 @@
+"""``m2r bench data``: what the dataset costs, at collection and at training time.
+
+    m2r bench data --env m2r/EdgeFollow-v0 --episodes 20 --out bench-data.md
+
+1. Collection: steps/s of bare env stepping (same seeds, same policy) vs the real collection path
+   (record + compress + write + commit per episode); the difference is the writing overhead.
+2. Compression: bytes per frame of each image key, write and random-read time, per choice.
+3. Reading: random-frame batches/s through a DataLoader from HDF5 vs from RAM (``cache=True``),
+   for each DataLoader worker count.
+
+Episodes are played once per arm, interleaved, and each arm keeps its best of ``--repeats``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from m2r.bench.common import machine, markdown_table
+from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION
+
+
+def _ints(value: str) -> list[int]:
+    return [int(v) for v in value.split(",") if v]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", default="m2r/EdgeFollow-v0", help="Gymnasium id (module:EnvId works)")
+    parser.add_argument("--env-kwargs", default=None, help='JSON or "key=value,key=value"')
+    parser.add_argument("--obs-mode", default="visuotactile")
+    parser.add_argument("--image-size", type=int, default=64)
+    parser.add_argument("--policy", default="random", help="expert | random | PATH.zip")
+    parser.add_argument("--episodes", type=int, default=10, help="episodes per collection arm")
+    parser.add_argument("--max-episode-steps", type=int, default=None)
+    parser.add_argument("--repeats", type=int, default=2, help="interleaved repetitions of each collection arm")
+    parser.add_argument("--compressions", nargs="+", default=list(COMPRESSIONS), choices=COMPRESSIONS)
+    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--batches", type=int, default=20, help="timed batches per reading row")
+    parser.add_argument("--workers", type=_ints, default=[0, 2], help="DataLoader worker counts, e.g. 0,2")
+    parser.add_argument("--frame-stack", type=int, default=1)
+    parser.add_argument("--dir", default=None, help="where the benchmark's files go (default: a temp folder)")
+    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+
+
+def _play(env: Any, policy: Any, meta: Any, episodes: int, seed: int, writer: Any | None) -> tuple[int, float, list]:
+    """Play ``episodes`` episodes; with a writer, record and write them. Returns (steps, seconds, episodes)."""
+    from m2r.data.collect import episode_seeds
+    from m2r.data.writer import EpisodeRecorder
+
+    steps, kept = 0, []
+    t0 = time.perf_counter()
+    for index in range(episodes):
+        env_seed, policy_seed = episode_seeds(seed, index)
+        if hasattr(policy, "reset"):
+            policy.reset(policy_seed)
+        obs, info = env.reset(seed=env_seed)
+        rec = EpisodeRecorder(meta.observation_space, meta.action_space) if writer is not None else None
+        if rec is not None:
+            rec.reset(obs, info)
+        while True:
+            action = policy(obs, info)
+            obs, reward, terminated, truncated, info = env.step(action)
+            steps += 1
+            if rec is not None:
+                rec.step(action, obs, reward, terminated, truncated, info)
+            if terminated or truncated:
+                break
+        if rec is not None:
+            ep = rec.finish(index, env_seed)
+            writer.write(ep)
+            kept.append(ep)
+    return steps, time.perf_counter() - t0, kept
+
+
+def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tuple[list[list], list, Any, Path]:
+    """Rows of the collection table, the recorded episodes, the meta, and the written file."""
+    from m2r.data.collect import env_spec, make_env, make_policy, stored_spaces
+    from m2r.data.writer import DatasetMeta, ShardWriter, create_shard
+
+    env = make_env(env_spec(args.env), env_kwargs, args.max_episode_steps)
+    obs, info = env.reset(seed=0)
+    obs_space, _ = stored_spaces(env, obs, info)
+    meta = DatasetMeta(args.env, env_kwargs, obs_space, env.action_space, list(env.observation_space.spaces))
+    policy = make_policy(args.policy, env)
+    bare, written, episodes, path = [], [], [], folder / "collect.h5"
+    for r in range(args.repeats):
+        steps, secs, _ = _play(env, policy, meta, args.episodes, 0, None)
+        bare.append((steps, secs))
+        path.unlink(missing_ok=True)
+        create_shard(path, meta)
+        with ShardWriter(path, DEFAULT_COMPRESSION) as w:
+            steps, secs, eps = _play(env, policy, meta, args.episodes, 0, w)
+        written.append((steps, secs))
+        episodes = eps if r == 0 else episodes
+    env.close()
+    steps = bare[0][0]
+    t_bare = min(s for _, s in bare)
+    t_write = min(s for _, s in written)
+    rows = [
+        ["bare env stepping", steps, steps / t_bare, 1000 * t_bare / steps, "-"],
+        [f"collect + write ({DEFAULT_COMPRESSION})", steps, steps / t_write, 1000 * t_write / steps,
+         f"{100 * (t_write - t_bare) / t_bare:+.1f}%"],
+    ]  # fmt: skip
+    return rows, episodes, meta, path
+
+
+def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> list[list]:
+    """Bytes per frame per image key, write ms per frame and random single-frame read us, per choice."""
+    from m2r.data.dataset import FrameDataset
+    from m2r.data.format import is_image
+    from m2r.data.reader import read_info
+    from m2r.data.writer import ShardWriter, create_shard
+
+    image_keys = [k for k, s in meta.observation_space.spaces.items() if is_image(s.shape, s.dtype)]
+    frames = sum(ep.length + 1 for ep in episodes)
+    rows = []
+    for choice in choices:
+        path = folder / f"comp-{choice}.h5"
+        path.unlink(missing_ok=True)
+        create_shard(path, meta)
+        t0 = time.perf_counter()
+        with ShardWriter(path, choice) as w:
+            for ep in episodes:
+                w.write(ep)
+        write_ms = 1000 * (time.perf_counter() - t0) / frames
+        import h5py
+
+        per_key = dict.fromkeys(image_keys, 0)
+        with h5py.File(path, "r") as f:
+            for ep in episodes:
+                for k in image_keys:
+                    per_key[k] += f[f"episode_{ep.index}/observations/{k}"].id.get_storage_size()
+        ds = FrameDataset(path, keys=image_keys)
+        idx = np.random.default_rng(0).integers(0, len(ds), min(2000, 20 * len(ds)))
+        ds[0]
+        t0 = time.perf_counter()
+        for i in idx:
+            ds[int(i)]
+        read_us = 1e6 * (time.perf_counter() - t0) / len(idx)
+        raw = sum(int(np.prod(meta.observation_space[k].shape)) for k in image_keys)
+        stored = sum(per_key.values()) / frames
+        assert len(read_info(path).episodes) == len(episodes)
+        rows.append(
+            [choice, *(f"{per_key[k] / frames:.0f}" for k in image_keys), f"{stored:.0f}", f"{raw / stored:.2f}x",
+             path.stat().st_size / frames, f"{write_ms:.3f}", f"{read_us:.0f}"]
+        )  # fmt: skip
+    return rows
+
+
+def reading(path: Path, args: argparse.Namespace) -> list[list]:
+    """Random-frame batches/s from HDF5 and from RAM, per DataLoader worker count."""
+    import torch
+    from torch.utils.data import DataLoader, RandomSampler
+
+    from m2r.data.dataset import FrameDataset
+    from m2r.data.reader import read_info
+
+    keys = tuple(read_info(path).observation_space.spaces)
+    sources = {
+        "HDF5": FrameDataset(path, keys=keys, frame_stack=args.frame_stack),
+        "RAM": FrameDataset(path, keys=keys, frame_stack=args.frame_stack, cache=True),
+    }
+    rows = []
+    for workers in args.workers:
+        rates = {}
+        for name, ds in sources.items():
+            n = (args.batches + 1 + 2 * workers) * args.batch_size
+            sampler = RandomSampler(ds, replacement=True, num_samples=n, generator=torch.Generator().manual_seed(0))
+            loader = DataLoader(ds, batch_size=args.batch_size, sampler=sampler, num_workers=workers)
+            it = iter(loader)
+            for _ in range(1 + 2 * workers):  # warm-up: workers started, first prefetches done
+                next(it)
+            t0 = time.perf_counter()
+            for _ in range(args.batches):
+                next(it)
+            rates[name] = args.batches / (time.perf_counter() - t0)
+            del it
+        rows.append([workers, rates["HDF5"], rates["RAM"], f"{rates['HDF5'] / rates['RAM']:.2f}x",
+                     rates["HDF5"] * args.batch_size])  # fmt: skip
+    return rows
+
+
+def run(args: argparse.Namespace) -> int:
+    from m2r.cli.collect import parse_env_kwargs
+
+    env_kwargs = {**parse_env_kwargs(args.env_kwargs)}
+    if args.obs_mode:
+        env_kwargs.setdefault("obs_mode", args.obs_mode)
+    if args.image_size:
+        env_kwargs.setdefault("image_size", args.image_size)
+    with tempfile.TemporaryDirectory(prefix="m2r-bench-data-") as tmp:
+        folder = Path(args.dir or tmp)
+        folder.mkdir(parents=True, exist_ok=True)
+        coll, episodes, meta, path = collection(args, env_kwargs, folder)
+        comp = compression(episodes, meta, args.compressions, folder)
+        read = reading(path, args)
+    image_keys = [r for r in meta.observation_space.spaces if len(meta.observation_space[r].shape) == 3]
+    kwargs = ", ".join(f"{k}={v}" for k, v in env_kwargs.items())
+    text = "\n\n".join(
+        [
+            f"Machine: {machine()}  \nEnv: {args.env} ({kwargs}), policy {args.policy}, {args.episodes} episodes "
+            f"x {args.repeats} repeats (best of), batch {args.batch_size}, frame_stack {args.frame_stack}",
+            "Collection (target: writing costs < 10% of the step time):",
+            markdown_table(["arm", "steps", "steps/s", "ms/step", "overhead"], coll),
+            "Compression (bytes per frame; read = one random frame of the image keys through FrameDataset):",
+            markdown_table(
+                ["compression", *(f"{k} B/frame" for k in image_keys), "images B/frame", "ratio", "file B/frame",
+                 "write ms/frame", "read us/frame"], comp,
+            ),
+            "Reading random-frame batches (target: HDF5 >= 0.9x RAM with DataLoader workers):",
+            markdown_table(
+                ["DataLoader workers", "HDF5 batches/s", "RAM batches/s", "HDF5/RAM", "HDF5 frames/s"], read
+            ),
+        ]
+    )  # fmt: skip
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+    return 0
