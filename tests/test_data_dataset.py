@@ -70,7 +70,7 @@ def test_frame_stack_concatenates_oldest_first_and_repeats_the_first_frame(two_s
 def test_ram_cache_serves_the_same_samples(two_shards, frame_stack):
     disk = FrameDataset(two_shards, frame_stack=frame_stack)
     ram = FrameDataset(two_shards, frame_stack=frame_stack, cache=True)
-    assert ram.cache_nbytes > 0 and disk.cache_nbytes == 0
+    assert ram.cache_nbytes > disk.cache_nbytes == 4 * 4 * len(disk)  # only the float32 (4,) state
     for i in range(len(disk)):
         a, b = disk[i], ram[i]
         for k in a:

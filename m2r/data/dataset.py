@@ -30,8 +30,9 @@ class FrameDataset(Dataset):
       (``state`` is float32 ``(D,)``).
 
     ``episodes`` (e.g. one side of :func:`~m2r.data.split_episodes`) defaults to every complete
-    episode. ``cache=True`` reads the selected frames into RAM once, here; forked DataLoader
-    workers share those pages, spawned ones get a copy.
+    episode. Low-dimensional keys are always read into RAM here (they are tiny); ``cache=True``
+    reads the images too (forked DataLoader workers share those pages, spawned ones get a copy).
+    Otherwise images are read per frame from HDF5, with no chunk cache, so memory stays flat.
     """
 
     def __init__(
@@ -74,7 +75,8 @@ class FrameDataset(Dataset):
         self._pid: int | None = None
         self._files: dict[Path, h5py.File] = {}
         self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
-        self._cache: dict[str, np.ndarray] | None = self._load_cache() if cache else None
+        # low-dimensional keys (state, ...) are tiny: always in RAM; images only with cache=True
+        self._cache = self._load_cache([k for k in self.keys if cache or k not in self.image_keys])
 
     # --- bookkeeping --------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -96,7 +98,8 @@ class FrameDataset(Dataset):
 
     @property
     def cache_nbytes(self) -> int:
-        return sum(a.nbytes for a in self._cache.values()) if self._cache is not None else 0
+        """Bytes held in RAM (all keys with ``cache=True``, else the low-dimensional ones)."""
+        return sum(a.nbytes for a in self._cache.values())
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -118,20 +121,20 @@ class FrameDataset(Dataset):
             ds = self._dsets[(e, key)] = f[f"{ref.name}/observations/{key}"]
         return ds
 
-    def _load_cache(self) -> dict[str, np.ndarray]:
+    def _load_cache(self, keys: Sequence[str]) -> dict[str, np.ndarray]:
         space = self.info.observation_space
         total = len(self)
-        cache = {k: np.empty((total, *space[k].shape), dtype=space[k].dtype) for k in self.keys}
+        cache = {k: np.empty((total, *space[k].shape), dtype=space[k].dtype) for k in keys}
         for e in range(len(self.episodes)):
             lo, hi = int(self._starts[e]), int(self._starts[e + 1])
-            for k in self.keys:
+            for k in keys:
                 self._dataset(e, k).read_direct(cache[k], dest_sel=np.s_[lo:hi])
         self._files, self._dsets, self._pid = {}, {}, None  # close: workers open their own
         return cache
 
     def _rows(self, e: int, key: str, lo: int, hi: int) -> np.ndarray:
         """Frames ``lo..hi-1`` of episode ``e``."""
-        if self._cache is not None:
+        if key in self._cache:
             base = int(self._starts[e])
             return self._cache[key][base + lo : base + hi]
         return self._dataset(e, key)[lo:hi]
