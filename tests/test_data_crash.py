@@ -147,6 +147,26 @@ def test_sigkill_inside_a_commit_loses_no_finished_episode(tmp_path, crash):
     assert assert_intact(out, seed=5) == set(range(8))
 
 
+def test_ctrl_c_finishes_the_current_episodes_and_says_how_to_resume(tmp_path):
+    out = tmp_path / "ds"
+    args = ["collect", "--env", TOY, "--policy", "random", "--episodes", 40, "--workers", 2, "--seed", 5,
+            "--out", out, "--env-kwargs", "step_sleep=0.02"]  # fmt: skip
+    proc = subprocess.Popen(m2r_cmd(*args), env=subprocess_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)  # fmt: skip
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (
+        out.exists() and sum(p.stat().st_size for p in out.glob("*.h5")) > 20000
+    ):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal's Ctrl-C does
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "stopping after the current episodes" in stderr
+    assert "interrupted after" in stdout and "--resume" in stdout
+    assert not list(out.glob("*.journal"))  # the workers closed their shards
+    assert 0 < len(assert_intact(out, seed=5)) < 40
+
+
 # --- SIGKILL at random moments of a real multi-worker run, then --resume ---------------------
 
 

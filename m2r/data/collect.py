@@ -457,7 +457,7 @@ def _run(jobs: list[Job], progress: _Progress) -> bool:
                     break  # a second Ctrl-C: stop now (the shards are crash-safe)
                 interrupted = True
                 stop.set()
-                progress.bar.write("stopping after the current episodes (Ctrl-C again to stop now)")
+                progress.bar.write("stopping after the current episodes (Ctrl-C again to stop now)", file=sys.stderr)
     finally:
         stop.set()
         for p in procs.values():
