@@ -17,7 +17,6 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-MODALITY_LETTERS = {"v": "visual", "t": "tactile"}
 # term -> (query modality, key modality)
 TERMS: dict[str, tuple[str, str]] = {
     "vv": ("visual", "visual"),

@@ -11,7 +11,6 @@ are the same whether the input came from an augmentation, a replay buffer or the
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -159,7 +158,7 @@ class MultimodalEncoder(nn.Module):
     def encode(self, name: str, x: torch.Tensor | np.ndarray) -> torch.Tensor:
         """Features of one modality from an image in either input convention."""
         enc = self.encoders[name]
-        x = to_float_chw(x, enc.in_channels).to(enc.mean.device)
+        x = to_float_chw(x, enc.in_channels).to(device=enc.mean.device, dtype=enc.mean.dtype)
         return enc(x)
 
     def forward(self, obs: Mapping[str, Any]) -> torch.Tensor:
@@ -177,7 +176,3 @@ class MultimodalEncoder(nn.Module):
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> MultimodalEncoder:
         return cls({name: ImageEncoder.from_config(c) for name, c in config["modalities"].items()})
-
-    def copy(self) -> MultimodalEncoder:
-        """A deep copy (weights included)."""
-        return copy.deepcopy(self)

@@ -1,0 +1,117 @@
+"""Tables and curves of pretraining runs: ``python -m m2r.pretrain.results RESULTS_DIR OUT_DIR``.
+
+``RESULTS_DIR`` holds ``<task>/<variant>/`` run folders of ``m2r pretrain`` (each with its
+``csv/version_*/metrics.csv``, ``summary.json`` and, if probed, ``probe.json``) and optionally
+``<task>/random.probe.json``. Writes ``pretrain_results.md`` (Markdown tables) and
+``pretrain_curves.png`` (validation loss terms and retrieval accuracy against steps).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+VARIANTS = {"m2curl": "M2CURL (all four terms)", "intra": "intra only", "inter": "inter only", "random": "random init"}
+TERMS = ("vv", "tt", "vt", "tv")
+
+
+def read_metrics(run: Path) -> list[dict[str, float]]:
+    """All rows of a run's CSV logs (every ``version_*``, in order), numbers only."""
+    rows = []
+    for path in sorted((run / "csv").glob("version_*/metrics.csv"), key=lambda p: int(p.parent.name[8:])):
+        for row in csv.DictReader(path.open()):
+            rows.append({k: float(v) for k, v in row.items() if v not in ("", None)})
+    return rows
+
+
+def _json(path: Path) -> dict:
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def _fmt(value: float | None, digits: int = 3) -> str:
+    return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+
+
+def tables(results: Path) -> str:
+    """Markdown: per task, final validation metrics and probe R² of each variant."""
+    lines = []
+    for task in sorted(p for p in results.iterdir() if p.is_dir()):
+        probes = {v: _json(task / v / "probe.json") for v in VARIANTS if v != "random"}
+        probes["random"] = _json(task / "random.probe.json")
+        lines += [f"### {task.name}", ""]
+        lines += [
+            "| encoder | L_VV | L_TT | L_VT | L_TV | retrieval v→t | retrieval t→v | probe mean R² |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        chance = None
+        for variant, label in VARIANTS.items():
+            final = _json(task / variant / "summary.json").get("final", {})
+            if variant == "random":  # the step-0 validation of the M2CURL run is the random encoder
+                final = _json(task / "m2curl" / "summary.json").get("initial", {})
+            chance = final.get("val/retrieval_chance", chance)
+            cells = [_fmt(final.get(f"val/loss_{t}")) for t in TERMS]
+            cells += [_fmt(final.get("val/retrieval_v2t")), _fmt(final.get("val/retrieval_t2v"))]
+            cells.append(_fmt(probes[variant].get("mean_r2")))
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+        lines += ["", f"Retrieval chance: {_fmt(chance)} (1 / held-out batch size).", ""]
+        fields = next((list(p["r2"]) for p in probes.values() if p.get("r2")), [])
+        if fields:
+            lines += ["| state field | " + " | ".join(VARIANTS[v] for v in probes) + " |"]
+            lines += ["|---|" + "---:|" * len(probes)]
+            for f in fields:
+                lines.append(f"| {f} | " + " | ".join(_fmt(p.get("r2", {}).get(f)) for p in probes.values()) + " |")
+            lines.append("")
+    return "\n".join(lines)
+
+
+def plot(results: Path, out: Path) -> None:
+    """Validation loss terms and mean retrieval accuracy against steps; one row per task."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = sorted(p for p in results.iterdir() if p.is_dir())
+    keys = [*(f"val/loss_{t}" for t in TERMS), "val/retrieval"]
+    titles = [*(f"L_{t.upper()} (val)" for t in TERMS), "retrieval top-1 (val)"]
+    fig, axes = plt.subplots(len(tasks), len(keys), figsize=(3.2 * len(keys), 2.6 * len(tasks)), squeeze=False)
+    for row, task in zip(axes, tasks):
+        for variant in ("m2curl", "intra", "inter"):
+            rows = [r for r in read_metrics(task / variant) if "val/loss" in r]
+            for ax, key in zip(row, keys):
+                pts = [(r["step"], r[key]) for r in rows if key in r]
+                if pts:
+                    ax.plot(*zip(*pts), marker=".", label=VARIANTS[variant])
+            chance = next((r["val/retrieval_chance"] for r in rows if "val/retrieval_chance" in r), None)
+            if chance is not None:
+                row[-1].axhline(chance, color="grey", lw=0.8, ls="--")
+        row[0].set_ylabel(task.name)
+        for ax, title in zip(row, titles):
+            ax.set_title(title, fontsize=9)
+            ax.set_xlabel("step", fontsize=8)
+            ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
+        print(__doc__)
+        return 2
+    results, out = Path(argv[0]), Path(argv[1])
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "pretrain_results.md").write_text(tables(results))
+    plot(results, out / "pretrain_curves.png")
+    print(f"wrote {out / 'pretrain_results.md'} and {out / 'pretrain_curves.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
