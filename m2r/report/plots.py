@@ -1,0 +1,66 @@
+"""Learning curves: one PNG per task, each method's mean over seeds with a ±std band (matplotlib, Agg)."""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+from m2r.report.render import fmt_steps
+from m2r.report.table import TaskResult
+
+
+def curves_filename(task: TaskResult, tasks: Sequence[TaskResult] = ()) -> str:
+    """``curves_EdgeFollow-v0.png``; the whole env id (``curves_m2r_EdgeFollow-v0.png``) if two tasks share a name."""
+    clash = sum(t.name == task.name for t in tasks) > 1
+    name = task.env if clash else task.name
+    return f"curves_{re.sub(r'[^A-Za-z0-9._-]+', '_', name)}.png"
+
+
+def plot_task(task: TaskResult, path: str | os.PathLike, milestones: Sequence[int] = ()) -> Path:
+    """Write ``task``'s learning curves to ``path`` (PNG, atomically) and return the path."""
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import FuncFormatter
+
+    fig = Figure(figsize=(8, 5), dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    cmap = matplotlib.colormaps["tab10" if len(task.methods) <= 10 else "tab20"]
+    for i, result in enumerate(task.methods):
+        curve = result.curve
+        if not len(curve.timesteps):
+            continue
+        color = cmap(i % cmap.N)
+        style = "-" if result.method.family == "sac" else "--"
+        n, k = len(result.runs), result.n_in_progress
+        label = f"{result.label}  ({n} seed{'s' if n != 1 else ''}{f', {k} running' if k else ''})"
+        marker = "o" if len(curve.timesteps) < 2 else None
+        ax.plot(curve.timesteps, curve.mean, style, color=color, label=label, linewidth=1.8, marker=marker)
+        ax.fill_between(curve.timesteps, curve.mean - curve.std, curve.mean + curve.std, color=color, alpha=0.2,
+                        linewidth=0)  # fmt: skip
+    lo, hi = ax.get_xlim()
+    for ms in milestones:
+        if lo <= ms <= hi:
+            ax.axvline(ms, color="0.5", linestyle=":", linewidth=1)
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: fmt_steps(round(float(x)))))
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("evaluation return")
+    ax.set_title(f"{task.name}: evaluation return (mean ± std over seeds)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small", loc="best")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fig.savefig(fh, format="png")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path

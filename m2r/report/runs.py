@@ -1,0 +1,399 @@
+"""Run folders written by ``m2r finetune``: discovery, loading, validation, method labels.
+
+A run folder holds ``config.yaml`` (the effective config), ``eval.csv`` (one row per deterministic
+evaluation: ``timesteps,mean_return,std_return,mean_length,success_rate``, timesteps increasing) and
+``status.json`` (``{"state": "running" | "done", "timesteps": int, "total_steps": int}``).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+CONFIG_FILE = "config.yaml"
+EVAL_FILE = "eval.csv"
+STATUS_FILE = "status.json"
+EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate")
+REQUIRED_KEYS = ("env", "algo", "mode", "obs_mode", "seed")
+LAMBDA_KEYS = ("lambda_vv", "lambda_tt", "lambda_vt", "lambda_tv")
+
+ALGOS = ("m2curl_sac", "rad_sac", "sac", "m2curl_ppo", "rad_ppo", "ppo")
+MODES = ("joint", "scratch", "finetune", "frozen")
+OBS_MODES = ("visuotactile", "visual", "tactile", "state")
+_ALGO_NAMES = {
+    "sac": "SAC",
+    "ppo": "PPO",
+    "rad_sac": "RAD-SAC",
+    "rad_ppo": "RAD-PPO",
+    "m2curl_sac": "M2CURL-SAC",
+    "m2curl_ppo": "M2CURL-PPO",
+}
+# Config keys that are expected to differ between the seeds of one method (not worth a note).
+PER_RUN_KEYS = frozenset(
+    {"seed", "out", "out_dir", "run_dir", "name", "run_name", "device", "threads", "resume", "overwrite",
+     "no_progress", "progress", "verbose", "config", "tensorboard", "tensorboard_log", "log_dir", "command"}
+)  # fmt: skip
+
+
+class ReportError(ValueError):
+    """Run folders that cannot be reported: none found, malformed files, mixed-up runs."""
+
+
+@dataclass(frozen=True)
+class Method:
+    """What a run trains: algorithm, encoder mode, observations and (M2CURL only) the λ weights.
+
+    ``lambdas`` is ``None`` for the paper's uniform weights (all 1) and for algorithms without the
+    contrastive loss, so that seeds of the same method compare equal.
+    """
+
+    algo: str
+    mode: str
+    obs_mode: str
+    lambdas: tuple[float, float, float, float] | None = None
+
+    @property
+    def family(self) -> str:
+        """``"sac"`` or ``"ppo"``: the RL algorithm underneath."""
+        return self.algo.rsplit("_", 1)[-1]
+
+    @property
+    def is_m2curl(self) -> bool:
+        return self.algo.startswith("m2curl_")
+
+    @property
+    def label(self) -> str:
+        return method_label(self)
+
+    def sort_key(self) -> tuple:
+        """The paper's column order: SAC family then PPO; M2CURL, RAD, plain; visuotactile ... state."""
+        kind = 0 if self.is_m2curl else 1 if self.algo.startswith("rad_") else 2
+        return (
+            ("sac", "ppo").index(self.family),
+            kind,
+            OBS_MODES.index(self.obs_mode),
+            MODES.index(self.mode),
+            self.lambdas is not None,
+            self.lambdas or (),
+        )
+
+
+def _fmt_lambda(x: float) -> str:
+    return f"{x:g}"
+
+
+def method_label(method: Method) -> str:
+    """A readable, unique name: ``M2CURL-SAC (joint)``, ``SAC``, ``RAD-PPO``, ``SAC-state``,
+    ``SAC [visual]``, ``SAC (frozen)``, ``M2CURL-SAC (joint, intra-only)``, ``M2CURL-SAC (joint, λ=(1,0.5,1,1))``.
+
+    The mode is always shown for M2CURL and only when not ``scratch`` for the others; the observations
+    only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``).
+    """
+    name = _ALGO_NAMES[method.algo]
+    if method.obs_mode == "state":
+        name += "-state"
+    details = []
+    if method.is_m2curl or method.mode != "scratch":
+        details.append(method.mode)
+    if method.is_m2curl and method.lambdas is not None:
+        vv, tt, vt, tv = method.lambdas
+        tuple_text = "λ=(" + ",".join(_fmt_lambda(x) for x in method.lambdas) + ")"
+        nonzero = [x for x in method.lambdas if x != 0]
+        if vt == tv == 0 and vv != 0 and tt != 0:
+            details.append("intra-only" if nonzero == [1.0, 1.0] else f"intra-only {tuple_text}")
+        elif vv == tt == 0 and vt != 0 and tv != 0:
+            details.append("inter-only" if nonzero == [1.0, 1.0] else f"inter-only {tuple_text}")
+        else:
+            details.append(tuple_text)
+    if details:
+        name += f" ({', '.join(details)})"
+    if method.obs_mode in ("visual", "tactile"):
+        name += f" [{method.obs_mode}]"
+    return name
+
+
+@dataclass
+class Run:
+    """One run folder: its method, seed and evaluation curve."""
+
+    path: Path
+    env: str
+    method: Method
+    seed: int
+    timesteps: np.ndarray  # int64, strictly increasing
+    returns: np.ndarray  # float64, mean evaluation return at each timestep
+    state: str | None  # status.json "state", None when there is no status.json
+    status_timesteps: int | None = None
+    total_steps: int | None = None
+    config: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def in_progress(self) -> bool:
+        """Not finished: ``status.json`` missing or its state is not ``done``."""
+        return self.state != "done"
+
+    @property
+    def trained_steps(self) -> int:
+        """How far the run has trained: status.json's timesteps, or the last evaluation's."""
+        last = int(self.timesteps[-1])
+        return max(last, self.status_timesteps) if self.status_timesteps is not None else last
+
+    @property
+    def last_eval(self) -> int:
+        return int(self.timesteps[-1])
+
+    def value_at(self, t: int) -> float | None:
+        """The evaluation return at the largest evaluation timesteps ``<= t`` (``None`` before the first)."""
+        i = int(np.searchsorted(self.timesteps, t, side="right")) - 1
+        return None if i < 0 else float(self.returns[i])
+
+
+def _is_run_candidate(folder: Path) -> bool:
+    """A folder that looks like an ``m2r finetune`` run (and not, say, a pretrain output with a config.yaml)."""
+    if not (folder / CONFIG_FILE).is_file():
+        return False
+    if (folder / EVAL_FILE).exists() or (folder / STATUS_FILE).exists():
+        return True
+    try:
+        config = yaml.safe_load((folder / CONFIG_FILE).read_text())
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(config, dict) and "algo" in config
+
+
+def find_run_dirs(paths: Sequence[str | os.PathLike]) -> list[Path]:
+    """Run folders among ``paths``: each is a run folder or a folder searched recursively for them.
+
+    A run folder has a ``config.yaml`` and an ``eval.csv`` or ``status.json`` beside it (or an ``algo`` key
+    in its config). Duplicates (the same folder reached twice) are dropped; the order is sorted.
+    """
+    if not paths:
+        raise ReportError("no run folders given")
+    found: dict[Path, None] = {}
+    for p in paths:
+        path = Path(p)
+        if not path.exists():
+            raise ReportError(f"{path} does not exist")
+        if not path.is_dir():
+            raise ReportError(f"{path} is not a folder (give run folders or folders containing them)")
+        if (path / CONFIG_FILE).is_file() and not _is_run_candidate(path):
+            raise ReportError(
+                f"{path} has a {CONFIG_FILE} but no {EVAL_FILE} or {STATUS_FILE}: not an m2r finetune run folder"
+            )
+        for root, dirs, files in os.walk(path):
+            dirs.sort()
+            folder = Path(root)
+            if CONFIG_FILE in files and _is_run_candidate(folder):
+                found.setdefault(folder.resolve(), None)
+    if not found:
+        names = ", ".join(str(p) for p in paths)
+        raise ReportError(
+            f"no run folders found under {names} (a run folder holds {CONFIG_FILE} and {EVAL_FILE}, "
+            "as written by m2r finetune)"
+        )
+    return sorted(found)
+
+
+def _load_config(path: Path) -> dict[str, Any]:
+    file = path / CONFIG_FILE
+    try:
+        config = yaml.safe_load(file.read_text())
+    except yaml.YAMLError as err:
+        raise ReportError(f"{file} is not valid YAML: {err}") from None
+    if not isinstance(config, dict):
+        raise ReportError(f"{file} must be a YAML mapping, got {type(config).__name__}")
+    config = {str(k).replace("-", "_"): v for k, v in config.items()}
+    missing = [k for k in REQUIRED_KEYS if config.get(k) is None]
+    algo = config.get("algo")
+    if isinstance(algo, str) and algo.startswith("m2curl_"):
+        missing += [k for k in LAMBDA_KEYS if config.get(k) is None]
+    if missing:
+        raise ReportError(f"{file} is missing required key(s) {', '.join(missing)}")
+    for key, choices in (("algo", ALGOS), ("mode", MODES), ("obs_mode", OBS_MODES)):
+        if config[key] not in choices:
+            raise ReportError(f"{file}: {key}={config[key]!r} is not one of {', '.join(choices)}")
+    if not isinstance(config["env"], str) or not config["env"]:
+        raise ReportError(f"{file}: env must be a Gymnasium id such as m2r/EdgeFollow-v0, got {config['env']!r}")
+    if isinstance(config["seed"], bool) or not isinstance(config["seed"], int):
+        raise ReportError(f"{file}: seed must be an integer, got {config['seed']!r}")
+    return config
+
+
+def _method(config: dict[str, Any], file: Path) -> Method:
+    lambdas = None
+    if config["algo"].startswith("m2curl_"):
+        try:
+            values = tuple(float(config[k]) for k in LAMBDA_KEYS)
+        except (TypeError, ValueError):
+            raise ReportError(f"{file}: {', '.join(LAMBDA_KEYS)} must be numbers") from None
+        if values != (1.0, 1.0, 1.0, 1.0):
+            lambdas = values
+    return Method(config["algo"], config["mode"], config["obs_mode"], lambdas)
+
+
+def _load_status(path: Path) -> dict[str, Any] | None:
+    file = path / STATUS_FILE
+    if not file.exists():
+        return None
+    try:
+        status = json.loads(file.read_text())
+    except json.JSONDecodeError as err:
+        raise ReportError(f"{file} is not valid JSON: {err}") from None
+    if not isinstance(status, dict) or not isinstance(status.get("state"), str):
+        raise ReportError(f'{file} must be an object like {{"state": "running" | "done", "timesteps": int, ...}}')
+    return status
+
+
+def _load_eval(path: Path, running: bool) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(timesteps, mean_return)`` from eval.csv; ``None`` for a running run with no evaluation yet."""
+    file = path / EVAL_FILE
+    expected = f"a header `{','.join(EVAL_COLUMNS)}` and one row per evaluation"
+    if not file.exists():
+        if running:
+            return None
+        raise ReportError(f"{file} is missing: expected {expected}")
+    text = file.read_text()
+    if not text.strip():
+        if running:
+            return None
+        raise ReportError(f"{file} is empty: expected {expected}")
+    lines = text.splitlines(keepends=True)
+    if running and lines and not lines[-1].endswith("\n"):
+        lines = lines[:-1]  # a row being appended right now
+    reader = csv.reader(io.StringIO("".join(lines)))
+    header = [h.strip() for h in next(reader, [])]
+    missing = [c for c in EVAL_COLUMNS if c not in header]
+    if missing:
+        raise ReportError(f"{file} has header {','.join(header)!r}, missing column(s) {', '.join(missing)}: "
+                          f"expected {expected}")  # fmt: skip
+    it, ir = header.index("timesteps"), header.index("mean_return")
+    steps, returns = [], []
+    for lineno, row in enumerate(reader, start=2):
+        if not row or not any(cell.strip() for cell in row):
+            continue
+        try:
+            t_text, r_text = row[it].strip(), row[ir].strip()
+            t, r = float(t_text), float(r_text)
+        except (IndexError, ValueError):
+            raise ReportError(f"{file} line {lineno}: expected numbers for timesteps and mean_return, "
+                              f"got {','.join(row)!r}") from None  # fmt: skip
+        if not (math.isfinite(t) and t == int(t) and t >= 0) or not math.isfinite(r):
+            raise ReportError(f"{file} line {lineno}: timesteps must be a non-negative integer and "
+                              f"mean_return finite, got {t_text!r}, {r_text!r}")  # fmt: skip
+        if steps and int(t) <= steps[-1]:
+            raise ReportError(f"{file} line {lineno}: timesteps {int(t)} after {steps[-1]}: "
+                              "timesteps must increase from row to row")  # fmt: skip
+        steps.append(int(t))
+        returns.append(r)
+    if not steps:
+        if running:
+            return None
+        raise ReportError(f"{file} has no evaluation rows: expected {expected}")
+    return np.asarray(steps, dtype=np.int64), np.asarray(returns, dtype=np.float64)
+
+
+def _int_or_none(value: Any) -> int | None:
+    return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+def load_run(path: str | os.PathLike) -> Run | None:
+    """Load one run folder; ``None`` for a run still in progress that has no evaluation yet.
+
+    Raises :class:`ReportError` on a missing/malformed config.yaml, eval.csv or status.json.
+    """
+    path = Path(path)
+    config = _load_config(path)
+    method = _method(config, path / CONFIG_FILE)
+    status = _load_status(path)
+    state = None if status is None else status["state"]
+    curve = _load_eval(path, running=status is not None and state != "done")
+    if curve is None:
+        return None
+    return Run(
+        path=path,
+        env=config["env"],
+        method=method,
+        seed=config["seed"],
+        timesteps=curve[0],
+        returns=curve[1],
+        state=state,
+        status_timesteps=None if status is None else _int_or_none(status.get("timesteps")),
+        total_steps=None if status is None else _int_or_none(status.get("total_steps")),
+        config=config,
+    )
+
+
+@dataclass
+class LoadedRuns:
+    """Runs found under the given paths, plus those skipped (in progress with no evaluation yet)."""
+
+    runs: list[Run]
+    skipped: list[Path]
+
+
+def check_runs(runs: Iterable[Run]) -> None:
+    """Raise :class:`ReportError` when runs look mixed up: two runs of the same task, method and seed."""
+    seen: dict[tuple[str, Method, int], Run] = {}
+    for run in runs:
+        key = (run.env, run.method, run.seed)
+        if key in seen:
+            raise ReportError(
+                f"duplicate seed: {seen[key].path} and {run.path} are both {run.method.label} on {run.env} "
+                f"with seed {run.seed} (give each run folder once; different settings need different seeds "
+                "or separate reports)"
+            )
+        seen[key] = run
+
+
+def load_runs(paths: Sequence[str | os.PathLike]) -> LoadedRuns:
+    """Find, load and check the run folders under ``paths``."""
+    runs, skipped = [], []
+    for folder in find_run_dirs(paths):
+        run = load_run(folder)
+        if run is None:
+            skipped.append(folder)
+        else:
+            runs.append(run)
+    if not runs:
+        raise ReportError(
+            f"none of the {len(skipped)} run folder(s) under {', '.join(str(p) for p in paths)} has an evaluation "
+            f"yet (all in progress with an empty {EVAL_FILE})"
+        )
+    check_runs(runs)
+    return LoadedRuns(runs, skipped)
+
+
+def group_runs(runs: Iterable[Run]) -> dict[str, dict[Method, list[Run]]]:
+    """``{env: {method: [runs sorted by seed]}}``, tasks sorted by id and methods in the paper's order."""
+    groups: dict[str, dict[Method, list[Run]]] = {}
+    for run in runs:
+        groups.setdefault(run.env, {}).setdefault(run.method, []).append(run)
+    return {
+        env: {m: sorted(groups[env][m], key=lambda r: r.seed) for m in sorted(groups[env], key=Method.sort_key)}
+        for env in sorted(groups)
+    }
+
+
+def config_differences(runs: Sequence[Run]) -> dict[str, list[Any]]:
+    """Config keys (other than per-run ones such as seed or out) whose values differ among ``runs``."""
+    keys = sorted(set().union(*(r.config for r in runs)) - PER_RUN_KEYS)
+    out = {}
+    for key in keys:
+        values = [r.config.get(key) for r in runs]
+        distinct = []
+        for v in values:
+            if v not in distinct:
+                distinct.append(v)
+        if len(distinct) > 1:
+            out[key] = distinct
+    return out
