@@ -49,7 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _play(env: Any, policy: Any, meta: Any, episodes: int, seed: int, writer: Any | None) -> tuple[int, float, list]:
     """Play ``episodes`` episodes; with a writer, record and write them. Returns (steps, seconds, episodes)."""
-    from m2r.data.collect import episode_seeds
+    from m2r.data.collector import episode_seeds
     from m2r.data.writer import EpisodeRecorder
 
     steps, kept = 0, []
@@ -79,7 +79,7 @@ def _play(env: Any, policy: Any, meta: Any, episodes: int, seed: int, writer: An
 
 def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tuple[list[list], list, Any, Path]:
     """Rows of the collection table, the recorded episodes, the meta, and the written file."""
-    from m2r.data.collect import env_spec, make_env, make_policy, stored_spaces
+    from m2r.data.collector import env_spec, make_env, make_policy, stored_spaces
     from m2r.data.writer import DatasetMeta, ShardWriter, create_shard
 
     env = make_env(env_spec(args.env), env_kwargs, args.max_episode_steps)

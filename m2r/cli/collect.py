@@ -78,7 +78,7 @@ def env_kwargs_of(args: argparse.Namespace) -> dict[str, Any]:
 
 def run(args: argparse.Namespace) -> int:
     from m2r.config import effective_config
-    from m2r.data.collect import CollectError, collect, summary
+    from m2r.data.collector import CollectError, collect, summary
     from m2r.data.format import DatasetError
     from m2r.data.journal import JournalError
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from m2r.data.collect import CollectError, CollectResult, collect, episode_seeds
+from m2r.data.collector import CollectError, CollectResult, collect, episode_seeds
 from m2r.data.format import COMPRESSIONS, FORMAT, FORMAT_VERSION, DatasetError
 from m2r.data.journal import JournalError, recover
 from m2r.data.reader import (

@@ -1,4 +1,4 @@
-"""Collecting rollouts into a dataset: envs, policies, seeding, workers (one shard each), resume.
+"""Collecting rollouts (behind :func:`m2r.data.collect`): envs, policies, seeds, workers, resume.
 
 Episode ``e`` (global index) gets its env and policy seeds from ``(seed, e)`` alone, so the data do
 not depend on the number of workers or machines. Machine ``i`` of ``n`` (``shard_index``,
