@@ -39,6 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--features-dim", type=int, default=512)
     parser.add_argument("--hidden-dim", type=int, default=2048)
     parser.add_argument("--proj-dim", type=int, default=128)
+    parser.add_argument("--out", help="also write the tables as Markdown to this file")
 
 
 def _sync(device: torch.device) -> None:
@@ -119,6 +120,9 @@ def step_split(
 
 
 def run(args: argparse.Namespace) -> int:
+    from torch.utils.data import DataLoader
+
+    from m2r.bench.common import machine, markdown_table
     from m2r.data import FrameDataset
     from m2r.nn import M2CURL, MultimodalEncoder
     from m2r.pretrain.datamodule import image_spec
@@ -129,39 +133,46 @@ def run(args: argparse.Namespace) -> int:
     hdf5 = FrameDataset(args.data, keys=keys)
     ram = FrameDataset(args.data, keys=keys, cache=True)
     bs = min(args.batch_size, len(ram))
-    print(f"m2r bench pretrain: {args.data}, {len(ram)} frames, batch {bs}, {args.steps} steps per row")
-    print("\n| reading | samples/s |\n|---|---:|")
-    for name, ds in (("HDF5", hdf5), ("RAM", ram)):
-        rate = reading_rate(ds, bs, args.steps, args.num_workers)
-        print(f"| {name} (workers={args.num_workers}) | {rate:,.0f} |")
+    gpu = f", GPU {torch.cuda.get_device_name()}" if torch.cuda.is_available() else ""
+    head = (
+        f"Machine: {machine()}{gpu}  \nData: {args.data} ({len(ram)} frames, {', '.join(keys)}), "
+        f"batch {bs}, {args.steps} timed steps per row, model {args.architecture} "
+        f"features {args.features_dim}, heads {args.hidden_dim}->{args.proj_dim}"
+    )
+    print(head)
+    reading = [
+        (name, args.num_workers, reading_rate(ds, bs, args.steps, args.num_workers))
+        for name, ds in (("HDF5", hdf5), ("RAM", ram))
+    ]
+    t_read = markdown_table(["source", "DataLoader workers", "samples/s"], reading)
+    print("\n" + t_read)
 
     spec = image_spec(ram, keys)
     devices = args.devices or ["cpu", *(["cuda"] if torch.cuda.is_available() else [])]
     threads = args.threads or sorted({1, default_threads()})
-    from torch.utils.data import DataLoader
-
     loader = DataLoader(ram, batch_size=bs, shuffle=True, drop_last=True)
     batches = itertools.cycle(list(itertools.islice(loader, args.steps + args.warmup)))
-    print(
-        "\n| device | threads | memory format | data ms | forward ms | backward ms | step ms | samples/s |"
-        "\n|---|---:|---|---:|---:|---:|---:|---:|"
-    )
+    rows = []
     for dev_name in devices:
         device = torch.device(dev_name)
         for n_threads in threads if device.type == "cpu" else [default_threads()]:
             configure_torch(n_threads)
-            for channels_last in (False, True):
+            for fmt, fmt_name in ((torch.contiguous_format, "contiguous"), (torch.channels_last, "channels-last")):
                 torch.manual_seed(0)
                 encoder = MultimodalEncoder.build(spec, args.features_dim, args.architecture)
-                model = M2CURL(encoder, proj_dim=args.proj_dim, hidden_dim=args.hidden_dim).to(device)
-                fmt = torch.channels_last if channels_last else torch.contiguous_format
-                model = model.to(memory_format=fmt)
+                model = M2CURL(encoder, proj_dim=args.proj_dim, hidden_dim=args.hidden_dim)
+                model = model.to(device).to(memory_format=fmt)
                 ms = step_split(model, batches, device, args.steps, args.warmup, fmt)
                 step = sum(ms.values())
-                print(
-                    f"| {dev_name} | {n_threads} | {'channels-last' if channels_last else 'contiguous'} "
-                    f"| {ms['data']:.1f} | {ms['forward']:.1f} | {ms['backward']:.1f} | {step:.1f} "
-                    f"| {1000 * bs / step:,.0f} |"
+                rows.append(
+                    (dev_name, n_threads, fmt_name, ms["data"], ms["forward"], ms["backward"], step, 1000 * bs / step)
                 )
     configure_torch()
+    header = ["device", "threads", "memory format", "data ms", "forward ms", "backward ms", "step ms", "samples/s"]
+    t_step = markdown_table(header, rows)
+    print("\n" + t_step)
+    if args.out:
+        from m2r.config import atomic_write_text
+
+        atomic_write_text(args.out, f"{head}\n\n{t_read}\n\n{t_step}\n")
     return 0
