@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -180,6 +181,12 @@ def test_any_dict_env_works_and_a_non_dict_env_is_refused(tmp_path):
         collect("no_such_module:Env-v0", {}, "random", 1, tmp_path / "n.h5", progress=False)
     with pytest.raises(CollectError, match="expected expert, random or a path"):
         collect(TOY, {}, "greedy", 1, tmp_path / "g.h5", progress=False)
+    with pytest.raises(CollectError, match=r"missing\.zip: no such file"):
+        collect(TOY, {}, str(tmp_path / "missing.zip"), 1, tmp_path / "m.h5", progress=False)
+    if importlib.util.find_spec("m2r.envs") is not None:
+        with pytest.raises(CollectError, match="--policy expert: no scripted expert for ToyDictEnv"):
+            collect(TOY, {}, "expert", 1, tmp_path / "e.h5", progress=False)
+    assert not list(tmp_path.glob("[gme].h5"))  # refused before anything was written
 
 
 def _factory():

@@ -121,7 +121,10 @@ class ExpertPolicy:
         except ImportError as err:
             raise CollectError(f"--policy expert needs m2r.envs.expert_policy: {err}") from None
         self._make = lambda seed: expert_policy(env, noise=noise, seed=seed)
-        self._act = self._make(None)
+        try:
+            self._act = self._make(None)
+        except (TypeError, ValueError) as err:
+            raise CollectError(f"--policy expert: {err}") from None
 
     def reset(self, seed: int) -> None:
         self._act = self._make(seed)
@@ -542,6 +545,7 @@ def collect(
             env_observation_keys=list(env.observation_space.spaces),
             state_names=[str(s) for s in state_names] if state_names is not None else None,
         )
+        make_policy(policy, env, expert_noise, deterministic)  # a bad policy fails here, not in a worker
     finally:
         env.close()
     meta.collector = {
