@@ -271,3 +271,17 @@ def test_presets_collect_from_the_real_tasks(tmp_path, preset):
     info = read_info(out)
     assert info.state_names and len(info.state_names) == info.observation_space["state"].shape[0]
     assert info.meta.collector["state_source"] == "info"
+
+
+def test_bench_data_runs_at_tiny_size(tmp_path, capsys):
+    from m2r.cli import main
+
+    md = tmp_path / "bench.md"
+    args = ["bench", "data", "--env", TOY, "--image-size", "16", "--episodes", "2", "--repeats", "1",
+            "--compressions", "gzip-1", "lzf", "--batch-size", "8", "--batches", "2", "--workers", "0",
+            "--out", str(md)]  # fmt: skip
+    assert main(args) == 0
+    text = md.read_text()
+    for needle in ("bare env stepping", "collect + write (gzip-1)", "| lzf |", "HDF5/RAM", "Machine:"):
+        assert needle in text, needle
+    assert text.strip() in capsys.readouterr().out
