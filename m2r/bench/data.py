@@ -19,10 +19,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+import h5py
 import numpy as np
 
 from m2r.bench.common import machine, markdown_table
-from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION
+from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION, is_image
 
 
 def _ints(value: str) -> list[int]:
@@ -47,34 +48,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", help="also write the tables as Markdown to this file")
 
 
-def _play(env: Any, policy: Any, meta: Any, episodes: int, seed: int, writer: Any | None) -> tuple[int, float, list]:
-    """Play ``episodes`` episodes; with a writer, record and write them. Returns (steps, seconds, episodes)."""
-    from m2r.data.collector import episode_seeds
+class _Discard:
+    """A recorder that keeps nothing: the bare-stepping arm."""
+
+    def reset(self, *args: Any) -> None:
+        pass
+
+    step = reset
+
+    def finish(self, *args: Any) -> None:
+        return None
+
+
+def _play(env: Any, policy: Any, meta: Any, episodes: int, writer: Any | None) -> tuple[int, float, list]:
+    """Play episodes 0..n-1 the way the collector does; with a writer, keep and write them."""
+    from m2r.data.collector import run_episode
     from m2r.data.writer import EpisodeRecorder
 
-    steps, kept = 0, []
+    steps, kept = [0], []
+
+    def count() -> None:
+        steps[0] += 1
+
     t0 = time.perf_counter()
     for index in range(episodes):
-        env_seed, policy_seed = episode_seeds(seed, index)
-        if hasattr(policy, "reset"):
-            policy.reset(policy_seed)
-        obs, info = env.reset(seed=env_seed)
-        rec = EpisodeRecorder(meta.observation_space, meta.action_space) if writer is not None else None
-        if rec is not None:
-            rec.reset(obs, info)
-        while True:
-            action = policy(obs, info)
-            obs, reward, terminated, truncated, info = env.step(action)
-            steps += 1
-            if rec is not None:
-                rec.step(action, obs, reward, terminated, truncated, info)
-            if terminated or truncated:
-                break
-        if rec is not None:
-            ep = rec.finish(index, env_seed)
+        rec = EpisodeRecorder(meta.observation_space, meta.action_space) if writer is not None else _Discard()
+        ep = run_episode(env, policy, rec, index, 0, count)
+        if writer is not None:
             writer.write(ep)
             kept.append(ep)
-    return steps, time.perf_counter() - t0, kept
+    return steps[0], time.perf_counter() - t0, kept
 
 
 def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tuple[list[list], list, Any, Path]:
@@ -89,12 +92,12 @@ def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tupl
     policy = make_policy(args.policy, env)
     bare, written, episodes, path = [], [], [], folder / "collect.h5"
     for r in range(args.repeats):
-        steps, secs, _ = _play(env, policy, meta, args.episodes, 0, None)
+        steps, secs, _ = _play(env, policy, meta, args.episodes, None)
         bare.append((steps, secs))
         path.unlink(missing_ok=True)
         create_shard(path, meta)
         with ShardWriter(path, DEFAULT_COMPRESSION) as w:
-            steps, secs, eps = _play(env, policy, meta, args.episodes, 0, w)
+            steps, secs, eps = _play(env, policy, meta, args.episodes, w)
         written.append((steps, secs))
         episodes = eps if r == 0 else episodes
     env.close()
@@ -112,7 +115,6 @@ def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tupl
 def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> list[list]:
     """Bytes per frame per image key, write ms per frame and random single-frame read us, per choice."""
     from m2r.data.dataset import FrameDataset
-    from m2r.data.format import is_image
     from m2r.data.reader import read_info
     from m2r.data.writer import ShardWriter, create_shard
 
@@ -128,8 +130,6 @@ def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> 
             for ep in episodes:
                 w.write(ep)
         write_ms = 1000 * (time.perf_counter() - t0) / frames
-        import h5py
-
         per_key = dict.fromkeys(image_keys, 0)
         with h5py.File(path, "r") as f:
             for ep in episodes:
@@ -186,20 +186,16 @@ def reading(path: Path, args: argparse.Namespace) -> list[list]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from m2r.cli.collect import parse_env_kwargs
+    from m2r.cli.collect import env_kwargs_of
 
-    env_kwargs = {**parse_env_kwargs(args.env_kwargs)}
-    if args.obs_mode:
-        env_kwargs.setdefault("obs_mode", args.obs_mode)
-    if args.image_size:
-        env_kwargs.setdefault("image_size", args.image_size)
+    env_kwargs = env_kwargs_of(args)
     with tempfile.TemporaryDirectory(prefix="m2r-bench-data-") as tmp:
         folder = Path(args.dir or tmp)
         folder.mkdir(parents=True, exist_ok=True)
         coll, episodes, meta, path = collection(args, env_kwargs, folder)
         comp = compression(episodes, meta, args.compressions, folder)
         read = reading(path, args)
-    image_keys = [r for r in meta.observation_space.spaces if len(meta.observation_space[r].shape) == 3]
+    image_keys = [k for k, s in meta.observation_space.spaces.items() if is_image(s.shape, s.dtype)]
     kwargs = ", ".join(f"{k}={v}" for k, v in env_kwargs.items())
     text = "\n\n".join(
         [
