@@ -436,3 +436,24 @@ def test_write_report_without_plots_and_default_out(tmp_path) -> None:
     paths = write_report(build_report(loaded.runs), default_out_dir(loaded.runs), plots=False)
     assert [p.name for p in paths] == ["report.md", "report.csv"]
     assert all(p.parent == (tmp_path / "runs" / "report").resolve() for p in paths)
+
+
+def test_mean_curve_over_different_evaluation_schedules(tmp_path) -> None:
+    make_run(tmp_path, "a", [0, 10, 20, 30], [0.0, 1.0, 2.0, 3.0], seed=0)
+    make_run(tmp_path, "b", [5, 15, 25], [10.0, 20.0, 30.0], seed=1)
+    (sac,) = build_report(load_runs([tmp_path]).runs, (20,)).tasks[0].methods
+    # the range both seeds cover is [5, 25]; each seed holds its last evaluation until its next one
+    assert sac.curve.timesteps.tolist() == [5, 10, 15, 20, 25]
+    assert sac.curve.mean.tolist() == pytest.approx([5.0, 5.5, 10.5, 11.0, 16.0])
+    assert sac.curve.std.tolist() == pytest.approx([5.0, 4.5, 9.5, 9.0, 14.0])
+    assert sac.values[20].values == [2.0, 20.0]
+
+
+def test_default_reference_prefers_joint_then_finetune(tmp_path) -> None:
+    grid = [0, 10]
+    make_run(tmp_path, "frozen", grid, [-1.0, 0.0], algo="m2curl_sac", mode="frozen")
+    make_run(tmp_path, "finetune", grid, [-1.0, 0.0], algo="m2curl_sac", mode="finetune")
+    make_run(tmp_path, "visual", grid, [-1.0, 0.0], algo="m2curl_sac", obs_mode="visual")  # not the paper's setting
+    make_run(tmp_path, "sac", grid, [-1.0, 0.0])
+    task = build_report(load_runs([tmp_path]).runs).tasks[0]
+    assert {m.label for m in task.methods if task.is_reference(m)} == {"M2CURL-SAC (finetune)"}

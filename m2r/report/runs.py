@@ -41,7 +41,8 @@ _ALGO_NAMES = {
 # Config keys that are expected to differ between the seeds of one method (not worth a note).
 PER_RUN_KEYS = frozenset(
     {"seed", "out", "out_dir", "run_dir", "name", "run_name", "device", "threads", "resume", "overwrite",
-     "no_progress", "progress", "verbose", "config", "tensorboard", "tensorboard_log", "log_dir", "command"}
+     "no_progress", "progress", "verbose", "config", "tensorboard", "tensorboard_log", "log_dir", "command",
+     "runs_dir", "subproc", "save_freq", "save_replay_buffer"}
 )  # fmt: skip
 
 

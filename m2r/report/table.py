@@ -21,9 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from m2r.report.runs import MODES, Method, ReportError, Run, config_differences, group_runs
+from m2r.report.runs import Method, ReportError, Run, config_differences, group_runs
 
 DEFAULT_MILESTONES = (100_000, 500_000)
+REFERENCE_MODES = ("joint", "finetune", "frozen", "scratch")  # preference order of the default reference
 
 
 @dataclass
@@ -180,7 +181,7 @@ def default_reference(methods: Iterable[MethodResult], family: str) -> MethodRes
         if m.method.is_m2curl and m.method.family == family and m.method.obs_mode == "visuotactile"
         and m.method.lambdas is None
     ]  # fmt: skip
-    return min(candidates, key=lambda m: MODES.index(m.method.mode), default=None)
+    return min(candidates, key=lambda m: REFERENCE_MODES.index(m.method.mode), default=None)
 
 
 def _efficiency(result: MethodResult, ref: MethodResult, milestone: int) -> Efficiency | None:
