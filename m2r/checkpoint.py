@@ -131,9 +131,9 @@ def register_loader(name: str, sniff: Callable[[Path], bool], load: Callable[...
 
 
 def _ensure_rl_loaders() -> None:
-    # m2r.rl registers its SB3 loader on import; absent until that stage is installed.
+    # m2r.rl.sb3_zip registers its SB3 loader on import; absent until that stage is installed.
     with contextlib.suppress(ImportError):
-        import m2r.rl  # noqa: F401
+        import m2r.rl.sb3_zip  # noqa: F401
 
 
 def load_encoder(

@@ -82,7 +82,8 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
             f"known: {', '.join(sorted(known))}"
         )
     for action in sub._actions:
-        if action.dest in values and action.choices is not None and values[action.dest] not in action.choices:
+        value = values.get(action.dest)
+        if action.dest in values and action.choices is not None and value is not None and value not in action.choices:
             raise ConfigError(
                 f"preset {preset}: {action.dest}={values[action.dest]!r} is not one of {list(action.choices)}"
             )

@@ -26,7 +26,7 @@ def configure_torch(threads: int | None = None) -> int:
     n = threads or default_threads()
     torch.set_num_threads(n)
     try:
-        torch.set_interop_threads(1)
+        torch.set_num_interop_threads(1)
     except RuntimeError:  # already set once in this process
         pass
     return n

@@ -1,0 +1,64 @@
+"""``m2r eval MODEL``: return statistics of a trained model, and a GIF of its visual and tactile streams."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", type=Path, help="model.zip of an `m2r finetune` run (its config.yaml beside it)")
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--seed", type=int, default=12_345)
+    parser.add_argument("--gif", type=Path, help="write the first episode's visual | tactile streams as a GIF")
+    parser.add_argument("--device", default="auto")
+
+
+def run(args: argparse.Namespace) -> int:
+    from m2r.config import CONFIG_FILE
+    from m2r.rl.envs import make_vec_env
+    from m2r.rl.evaluation import evaluate
+    from m2r.rl.options import family
+
+    cfg_path = args.model.parent / CONFIG_FILE
+    if not args.model.is_file() or not cfg_path.is_file():
+        print(f"m2r eval: error: {args.model} must be a model.zip with {CONFIG_FILE} beside it (an m2r finetune run)")
+        return 2
+    cfg = yaml.safe_load(cfg_path.read_text())
+    from m2r.rl import M2RPPO, M2RSAC
+
+    cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
+    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
+    env = make_vec_env(cfg["env"], env_kwargs, 1, args.seed, cfg["frame_stack"], subproc=False)
+    model = cls.load(args.model, env=env, device=args.device)
+    result = evaluate(model, env, args.episodes, args.seed)
+    r = np.asarray(result["returns"])
+    print(
+        f"{cfg['env']} {cfg['algo']} ({cfg['mode']}), {args.episodes} episodes: "
+        f"return {r.mean():.2f} ± {r.std():.2f} (min {r.min():.2f}, max {r.max():.2f}), "
+        f"length {result['mean_length']:.1f}, success {100 * result['success_rate']:.0f}%"
+    )
+    if args.gif:
+        _write_gif(model, cfg, env_kwargs, args)
+        print(f"GIF -> {args.gif}")
+    env.close()
+    return 0
+
+
+def _write_gif(model, cfg, env_kwargs, args) -> None:
+    """One deterministic episode with both image streams rendered (whatever the policy observes)."""
+    from m2r.envs.viz import write_gif
+    from m2r.rl.envs import make_vec_env
+
+    env = make_vec_env(cfg["env"], env_kwargs, 1, args.seed, cfg["frame_stack"], subproc=False)
+    task = env.envs[0].unwrapped if hasattr(env, "envs") else env.venv.envs[0].unwrapped
+    obs, frames, done = env.reset(), [], False
+    while not done:
+        frames.append({"visual": task.camera.image(), "tactile": task.tactile_image()})
+        obs, _, dones, _ = env.step(model.predict(obs, deterministic=True)[0])
+        done = bool(dones[0])
+    write_gif(frames, args.gif)
+    env.close()

@@ -1,0 +1,23 @@
+"""RL on Stable-Baselines3: m2r's encoders as features, RAD and the paper's online M2CURL.
+
+``M2RExtractor`` plugs the encoders into any SB3 policy; ``M2RSAC`` / ``M2RPPO`` add augmentation
+and the contrastive loss; :func:`m2r.rl.train.finetune` is what ``m2r finetune`` runs.
+:mod:`m2r.rl.sb3_zip` teaches :func:`m2r.load_encoder` to read SB3 model zips.
+
+Attributes are imported on first use, so that ``m2r.rl.options`` stays light for the CLI.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_LAZY = {"M2RExtractor": "m2r.rl.extractor", "M2RSAC": "m2r.rl.sac", "M2RPPO": "m2r.rl.ppo"}
+
+__all__ = ["M2RPPO", "M2RSAC", "M2RExtractor"]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'm2r.rl' has no attribute {name!r}")

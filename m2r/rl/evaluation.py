@@ -1,0 +1,125 @@
+"""Deterministic evaluation, ``eval.csv``, ``status.json`` and checkpoints of a run folder."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnv
+
+from m2r.config import atomic_write_text
+
+EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate")
+MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.pkl", "status.json", "eval.csv"
+
+
+def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int) -> dict[str, Any]:
+    """Deterministic returns over ``episodes`` episodes of a one-env VecEnv, reseeded identically each call."""
+    env.seed(seed)
+    obs = env.reset()
+    returns, lengths, successes = [], [], []
+    ret, length = 0.0, 0
+    while len(returns) < episodes:
+        action, _ = model.predict(obs, deterministic=True)
+        obs, reward, done, info = env.step(action)
+        ret += float(reward[0])
+        length += 1
+        if done[0]:
+            returns.append(ret)
+            lengths.append(length)
+            successes.append(float(bool(info[0].get("is_success", False))))
+            ret, length = 0.0, 0
+    return {
+        "returns": returns, "mean_return": float(np.mean(returns)), "std_return": float(np.std(returns)),
+        "mean_length": float(np.mean(lengths)), "success_rate": float(np.mean(successes)),
+    }  # fmt: skip
+
+
+def read_eval_csv(path: Path) -> list[dict[str, float]]:
+    if not path.exists():
+        return []
+    with path.open() as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def write_eval_csv(path: Path, rows: list[dict[str, float]]) -> None:
+    lines = [",".join(EVAL_COLUMNS)] + [",".join(repr(float(r[c])) for c in EVAL_COLUMNS) for r in rows]
+    atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def write_status(run_dir: Path, state: str, timesteps: int, total_steps: int) -> None:
+    atomic_write_text(
+        run_dir / STATUS_FILE,
+        json.dumps({"state": state, "timesteps": int(timesteps), "total_steps": int(total_steps),
+                    "updated": time.strftime("%Y-%m-%dT%H:%M:%S")}) + "\n",
+    )  # fmt: skip
+
+
+def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) -> None:
+    """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint."""
+    tmp = run_dir / ".model.tmp.zip"
+    model.save(tmp)
+    if replay_buffer and getattr(model, "replay_buffer", None) is not None:
+        tmp_buf = run_dir / ".replay_buffer.tmp.pkl"
+        model.save_replay_buffer(tmp_buf)
+        os.replace(tmp_buf, run_dir / BUFFER_FILE)
+    os.replace(tmp, run_dir / MODEL_FILE)
+
+
+class RunLogger(BaseCallback):
+    """Evaluates every ``eval_freq`` env steps (and at the start and the end), checkpoints every
+    ``save_freq`` env steps, and keeps ``eval.csv`` and ``status.json`` of the run folder current."""
+
+    def __init__(self, eval_env: VecEnv, run_dir: Path, total_steps: int, eval_freq: int, episodes: int,
+                 eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None) -> None:  # fmt: skip
+        super().__init__()
+        self.eval_env, self.run_dir, self.total_steps = eval_env, Path(run_dir), int(total_steps)
+        self.eval_freq, self.episodes, self.eval_seed = int(eval_freq), int(episodes), int(eval_seed)
+        self.save_freq, self.save_replay_buffer, self.progress = int(save_freq), bool(save_replay_buffer), progress
+        self.rows = read_eval_csv(self.run_dir / EVAL_FILE)
+
+    def _evaluate(self) -> None:
+        result = evaluate(self.model, self.eval_env, self.episodes, self.eval_seed)
+        row = {"timesteps": float(self.num_timesteps), **{c: result[c] for c in EVAL_COLUMNS[1:]}}
+        self.rows.append(row)
+        write_eval_csv(self.run_dir / EVAL_FILE, self.rows)
+        for key in EVAL_COLUMNS[1:]:
+            self.logger.record(f"eval/{key}", row[key])
+        if self.progress is not None:
+            self.progress.set_postfix(eval_return=f"{row['mean_return']:.1f}")
+
+    def _checkpoint(self, state: str) -> None:
+        save_checkpoint(self.model, self.run_dir, self.save_replay_buffer)
+        write_status(self.run_dir, state, self.num_timesteps, self.total_steps)
+
+    def _on_training_start(self) -> None:
+        self._next_eval = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+        self._next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+        if not self.rows:
+            self._evaluate()
+        write_status(self.run_dir, "running", self.num_timesteps, self.total_steps)
+
+    def _on_step(self) -> bool:
+        if self.progress is not None:
+            self.progress.n = min(self.num_timesteps, self.total_steps)
+            self.progress.refresh()
+        if self.num_timesteps >= self._next_eval:
+            self._evaluate()
+            self._next_eval += self.eval_freq
+        if self.num_timesteps >= self._next_save:
+            self._checkpoint("running")
+            self._next_save += self.save_freq
+        return True
+
+    def finish(self) -> None:
+        """Final evaluation (unless one was just made) and checkpoint; marks the run done."""
+        if not self.rows or self.rows[-1]["timesteps"] < self.num_timesteps:
+            self._evaluate()
+        self._checkpoint("done")

@@ -1,0 +1,143 @@
+"""PPO for m2r: plain, RAD (augmented minibatches) and M2CURL (L = L_PPO + β L_MM), on SB3's PPO.
+
+The update follows SB3's PPO (clipped surrogate, value loss, entropy bonus, target-KL early stop,
+gradient-norm clipping) and adds, per minibatch:
+- ``augment``: the minibatch observations get random shifts before the policy evaluates them (old
+  log-probabilities and values come from the unaugmented rollout, as RAD-PPO);
+- ``contrastive``: L_MM on two independent augmentations of the minibatch (the first is also the
+  policy's input), added to the loss with weight β; the momentum side is updated after every step.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from gymnasium import spaces
+from stable_baselines3 import PPO
+from stable_baselines3.common.utils import explained_variance
+
+from m2r.rl.auxiliary import ImageShift, build_m2curl, contrastive_loss, contrastive_settings
+from m2r.rl.extractor import image_keys
+
+
+class M2RPPO(PPO):
+    """SB3 PPO with optional augmentation and the online M2CURL loss (see the module docstring)."""
+
+    def __init__(
+        self,
+        policy: Any,
+        env: Any,
+        augment: bool = False,
+        aug_padding: int = 4,
+        contrastive: dict[str, float] | None = None,
+        **kwargs: Any,
+    ) -> None:
+        self.augment = bool(augment or contrastive is not None)
+        self.aug_padding = int(aug_padding)
+        self.contrastive = None if contrastive is None else contrastive_settings(contrastive)
+        super().__init__(policy, env, **kwargs)
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self.image_keys = tuple(image_keys(self.observation_space))
+        seed = 0 if self.seed is None else self.seed
+        self.augmentation = ImageShift(self.image_keys, self.aug_padding, seed) if self.augment else None
+        self.m2curl = None
+        if self.contrastive is not None:
+            encoder = self.policy.pi_features_extractor.encoder
+            if encoder is None:
+                raise ValueError("M2CURL needs image observations (visual and/or tactile), got a state-only space")
+            self.m2curl = build_m2curl(encoder, self.contrastive, self.device)
+            heads = [p for p in self.m2curl.heads.parameters() if p.requires_grad]
+            self.policy.optimizer.add_param_group({"params": heads})
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, variables = super()._get_torch_save_params()
+        return ([*state_dicts, "m2curl"] if self.m2curl is not None else state_dicts), variables
+
+    def _trainable(self) -> list[torch.nn.Parameter]:
+        params = [p for p in self.policy.parameters() if p.requires_grad]
+        if self.m2curl is not None:
+            params += [p for p in self.m2curl.heads.parameters() if p.requires_grad]
+        return params
+
+    def train(self) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        clip_range = self.clip_range(self._current_progress_remaining)
+        clip_range_vf = None if self.clip_range_vf is None else self.clip_range_vf(self._current_progress_remaining)
+        metrics: dict[str, list[float]] = defaultdict(list)
+        continue_training = True
+        for _ in range(self.n_epochs):
+            for batch in self.rollout_buffer.get(self.batch_size):
+                kl = self._update(batch, clip_range, clip_range_vf, metrics)
+                if self.target_kl is not None and kl > 1.5 * self.target_kl:
+                    continue_training = False
+                    break
+            self._n_updates += 1
+            if not continue_training:
+                break
+        metrics["train/explained_variance"].append(
+            float(explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten()))
+        )
+        for key, values in metrics.items():
+            self.logger.record(key, float(np.mean(values)))
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/clip_range", clip_range)
+
+    def _update(self, batch: Any, clip_range: float, clip_range_vf: float | None,
+                metrics: dict[str, list[float]]) -> float:  # fmt: skip
+        """One minibatch step; returns its approximate KL (the step is skipped above 1.5 x target_kl)."""
+        obs, view2 = batch.observations, None
+        if self.augmentation is not None:
+            raw = obs
+            obs = self.augmentation(raw)
+            if self.m2curl is not None:
+                view2 = self.augmentation(raw)
+        actions = batch.actions
+        if isinstance(self.action_space, spaces.Discrete):
+            actions = actions.long().flatten()
+        values, log_prob, entropy = self.policy.evaluate_actions(obs, actions)
+        values = values.flatten()
+        advantages = batch.advantages
+        if self.normalize_advantage and len(advantages) > 1:
+            advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
+        ratio = torch.exp(log_prob - batch.old_log_prob)
+        policy_loss = -torch.min(
+            advantages * ratio, advantages * torch.clamp(ratio, 1 - clip_range, 1 + clip_range)
+        ).mean()
+        if clip_range_vf is not None:
+            values = batch.old_values + torch.clamp(values - batch.old_values, -clip_range_vf, clip_range_vf)
+        value_loss = F.mse_loss(batch.returns, values)
+        entropy_loss = -torch.mean(-log_prob) if entropy is None else -torch.mean(entropy)
+        loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+        with torch.no_grad():
+            log_ratio = log_prob - batch.old_log_prob
+            kl = float(torch.mean((torch.exp(log_ratio) - 1) - log_ratio))
+        metrics["train/policy_gradient_loss"].append(policy_loss.item())
+        metrics["train/value_loss"].append(value_loss.item())
+        metrics["train/entropy_loss"].append(entropy_loss.item())
+        metrics["train/approx_kl"].append(kl)
+        metrics["train/clip_fraction"].append(float(torch.mean((torch.abs(ratio - 1) > clip_range).float())))
+        if self.target_kl is not None and kl > 1.5 * self.target_kl:
+            return kl
+        if self.m2curl is not None:
+            terms = contrastive_loss(self.m2curl, obs, view2, self.image_keys)
+            loss = loss + self.contrastive["beta"] * terms["total"]
+            for name, value in terms.items():
+                metrics[f"m2curl/{name}"].append(value.item())
+        metrics["train/loss"].append(loss.item())
+        self.policy.optimizer.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self._trainable(), self.max_grad_norm)
+        self.policy.optimizer.step()
+        if self.m2curl is not None:
+            self.m2curl.momentum_update()
+        return kl

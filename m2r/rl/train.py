@@ -1,0 +1,221 @@
+"""``finetune``: one straight-line RL run (envs → model → learn with evaluation → run folder).
+
+A run folder holds ``config.yaml`` (the effective options), ``eval.csv``, ``status.json``,
+``model.zip`` (+ ``replay_buffer.pkl`` for SAC) and TensorBoard logs under ``tb/``.
+"""
+
+from __future__ import annotations
+
+import shutil
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import yaml
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from m2r.checkpoint import load_encoder
+from m2r.config import CONFIG_FILE, save_effective_config
+from m2r.rl.envs import make_vec_env
+from m2r.rl.evaluation import MODEL_FILE, STATUS_FILE, RunLogger, read_eval_csv, write_eval_csv
+from m2r.rl.extractor import M2RExtractor
+from m2r.rl.options import ALGOS, MODES, family
+from m2r.rl.ppo import M2RPPO
+from m2r.rl.sac import M2RSAC
+
+SAC_KEYS = ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
+            "gradient_steps", "ent_coef", "target_update_interval")  # fmt: skip
+PPO_KEYS = ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
+            "ent_coef", "vf_coef", "max_grad_norm", "target_kl")  # fmt: skip
+M2CURL_KEYS = ("beta", "temperature", "momentum", "lambda_vv", "lambda_tt", "lambda_vt", "lambda_tv",
+               "proj_dim", "hidden_dim")  # fmt: skip
+
+
+class FinetuneError(ValueError):
+    """Options that do not make a valid run."""
+
+
+def resolve_mode(cfg: dict[str, Any]) -> str:
+    """The run's mode, checked against the algorithm, the encoder and the observation mode."""
+    algo, mode, encoder = cfg["algo"], cfg.get("mode"), cfg.get("encoder")
+    if algo not in ALGOS:
+        raise FinetuneError(f"unknown algo {algo!r}; expected one of {ALGOS}")
+    if mode is None:
+        mode = "joint" if algo.startswith("m2curl") else ("finetune" if encoder else "scratch")
+    if mode not in MODES:
+        raise FinetuneError(f"unknown mode {mode!r}; expected one of {MODES}")
+    if algo.startswith("m2curl") != (mode == "joint"):
+        raise FinetuneError(
+            f"mode {mode!r} with algo {algo!r}: joint mode (L_MM trained online with the RL loss) is what "
+            "m2curl_sac / m2curl_ppo do, and they only run in it"
+        )
+    if mode in ("frozen", "finetune") and not encoder:
+        raise FinetuneError(f"mode {mode!r} needs --encoder PATH (an m2r pretrain export or checkpoint)")
+    if mode == "scratch" and encoder:
+        raise FinetuneError("--encoder given with mode 'scratch'; use --mode frozen or finetune")
+    if cfg.get("obs_mode") == "state" and (mode != "scratch" or algo not in ("sac", "ppo")):
+        raise FinetuneError("state observations have no images: use --algo sac or ppo in mode scratch")
+    return mode
+
+
+def default_run_dir(cfg: dict[str, Any]) -> Path:
+    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>__s<seed>`` (what ``m2r report`` groups by)."""
+    task = cfg["env"].replace("/", "-").replace(":", "-")
+    return Path(cfg["runs_dir"]) / f"{task}__{cfg['algo']}__{cfg['mode']}__{cfg['obs_mode']}__s{cfg['seed']}"
+
+
+def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
+    keys = SAC_KEYS if family(cfg["algo"]) == "sac" else PPO_KEYS
+    kwargs = {k: cfg[k] for k in keys if cfg.get(k) is not None}
+    if cfg["algo"].startswith("rad"):
+        kwargs["augment"] = True
+    if cfg["algo"].startswith(("rad", "m2curl")):
+        kwargs["aug_padding"] = cfg["aug_padding"]
+    if cfg["algo"].startswith("m2curl"):
+        kwargs["contrastive"] = {k: cfg[k] for k in M2CURL_KEYS if cfg.get(k) is not None}
+        if family(cfg["algo"]) == "sac":
+            kwargs["critic_encoder_copy_interval"] = cfg["critic_encoder_copy_interval"]
+    return kwargs
+
+
+def warn_replay_memory(env: Any, buffer_size: int) -> int:
+    """Bytes a uint8 replay buffer of ``buffer_size`` needs (obs and next obs); warns when it exceeds RAM."""
+    per = sum(int(np.prod(s.shape)) * np.dtype(s.dtype).itemsize for s in env.observation_space.spaces.values())
+    need = 2 * per * int(buffer_size)
+    try:
+        with open("/proc/meminfo") as fh:
+            available = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
+    except (OSError, StopIteration):
+        return need
+    if need > 0.8 * available:
+        warnings.warn(
+            f"the replay buffer needs {need / 2**30:.1f} GiB ({buffer_size} transitions x {2 * per} bytes) but only "
+            f"{available / 2**30:.1f} GiB are available; lower --buffer-size",
+            stacklevel=2,
+        )
+    return need
+
+
+def build_model(cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
+    """The SB3 model of a run config, with pretrained weights in every extractor when given."""
+    mode = resolve_mode(cfg)
+    encoder = load_encoder(cfg["encoder"]) if cfg.get("encoder") else None
+    extractor_kwargs = {
+        "encoder_config": None if encoder is None else encoder.config(),
+        "freeze": mode == "frozen",
+        "features_dim": cfg["features_dim"],
+        "architecture": cfg["architecture"],
+    }
+    policy_kwargs: dict[str, Any] = {
+        "features_extractor_class": M2RExtractor,
+        "features_extractor_kwargs": extractor_kwargs,
+        "net_arch": list(cfg["net_arch"]),
+    }
+    cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
+    if cls is M2RSAC:
+        warn_replay_memory(venv, cfg["buffer_size"])
+    model = cls(
+        "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=cfg["seed"], device=cfg["device"],
+        tensorboard_log=None, verbose=0, **_algo_kwargs(cfg),
+    )  # fmt: skip
+    if encoder is not None:
+        load_pretrained_encoders(model, encoder.state_dict())
+    return model
+
+
+def extractors(model: BaseAlgorithm) -> list[M2RExtractor]:
+    """Every distinct M2RExtractor of a model's policy (SAC: actor, critic, critic target)."""
+    seen: dict[int, M2RExtractor] = {}
+    for module in model.policy.modules():
+        if isinstance(module, M2RExtractor):
+            seen.setdefault(id(module), module)
+    return list(seen.values())
+
+
+def load_pretrained_encoders(model: BaseAlgorithm, state: dict[str, torch.Tensor]) -> None:
+    """Pretrained weights into every extractor (after SB3's init), and the momentum copy reset to them."""
+    for extractor in extractors(model):
+        extractor.load_pretrained(state)
+    m2curl = getattr(model, "m2curl", None)
+    if m2curl is not None:
+        m2curl.momentum_encoder.load_state_dict(m2curl.encoder.state_dict())
+
+
+def _prepare_run_dir(cfg: dict[str, Any]) -> tuple[Path, dict[str, Any], bool]:
+    """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
+    run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
+    saved = run_dir / CONFIG_FILE
+    if cfg.get("resume"):
+        if not (run_dir / MODEL_FILE).exists():
+            raise FinetuneError(f"{run_dir}: nothing to resume (no {MODEL_FILE}); start it without --resume")
+        prev = yaml.safe_load(saved.read_text())
+        steps = cfg["steps"]
+        cfg = {**prev, "steps": max(int(steps), int(prev["steps"])), "resume": True}
+        return run_dir, cfg, True
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not cfg.get("overwrite"):
+            raise FinetuneError(
+                f"{run_dir} already holds a run; pass --resume to continue it or --overwrite to start over"
+            )
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    return run_dir, cfg, False
+
+
+def finetune(cfg: dict[str, Any]) -> Path:
+    """Train one run as configured (see ``m2r finetune --help``); returns its folder."""
+    from tqdm import tqdm
+
+    from m2r.runtime import configure_torch
+
+    cfg = dict(cfg)
+    cfg["mode"] = resolve_mode(cfg)
+    # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
+    # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
+    configure_torch(cfg.get("threads") or 1)
+    run_dir, cfg, resuming = _prepare_run_dir(cfg)
+    save_effective_config({k: v for k, v in cfg.items() if k not in ("resume", "overwrite")}, run_dir)
+    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
+    venv = make_vec_env(cfg["env"], env_kwargs, cfg["n_envs"], cfg["seed"], cfg["frame_stack"], cfg["subproc"])
+    eval_env = make_vec_env(cfg["env"], env_kwargs, 1, cfg["seed"] + 10_000, cfg["frame_stack"], subproc=False)
+    if resuming:
+        cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
+        model = cls.load(run_dir / MODEL_FILE, env=venv, device=cfg["device"])
+        if (run_dir / "replay_buffer.pkl").exists() and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(run_dir / "replay_buffer.pkl")
+        # evaluations made after the last checkpoint are redone by the resumed run
+        rows = [r for r in read_eval_csv(run_dir / "eval.csv") if r["timesteps"] <= model.num_timesteps]
+        write_eval_csv(run_dir / "eval.csv", rows)
+    else:
+        model = build_model(cfg, venv)
+    from stable_baselines3.common.logger import configure
+
+    model.set_logger(configure(str(run_dir / "tb"), ["tensorboard", "csv"]))
+    done = model.num_timesteps
+    progress = tqdm(total=cfg["steps"], initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
+    logger = RunLogger(
+        eval_env, run_dir, cfg["steps"], cfg["eval_freq"], cfg["eval_episodes"], cfg["seed"] + 10_000,
+        cfg["save_freq"] or cfg["eval_freq"], cfg["save_replay_buffer"], progress,
+    )  # fmt: skip
+    try:
+        if cfg["steps"] > done:
+            model.learn(cfg["steps"] - done, callback=logger, reset_num_timesteps=not resuming)
+        else:
+            logger.init_callback(model)
+        logger.finish()
+    finally:
+        progress.close()
+        venv.close()
+        eval_env.close()
+    last = logger.rows[-1]
+    print(f"{run_dir}: {model.num_timesteps} steps, eval return {last['mean_return']:.2f} ± {last['std_return']:.2f}")
+    return run_dir
+
+
+def run_status(run_dir: Path) -> str:
+    import json
+
+    path = Path(run_dir) / STATUS_FILE
+    return json.loads(path.read_text())["state"] if path.exists() else "missing"
