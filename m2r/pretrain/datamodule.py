@@ -90,13 +90,11 @@ class RolloutDataModule(L.LightningDataModule):
         seed: int = 0,
         num_workers: int = 0,
         cache: bool = False,
-        extra_keys: Sequence[str] = (),
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
         self.data = str(data)
         self.modalities = tuple(modalities)
-        self.keys = (*self.modalities, *extra_keys)
         self.train_set: Dataset | None = None
         self.val_set: Dataset | None = None
 
@@ -107,7 +105,7 @@ class RolloutDataModule(L.LightningDataModule):
 
         hp = self.hparams
         train_refs, val_refs = split_episodes(self.data, val_fraction=hp.val_fraction, seed=hp.seed)
-        common = {"keys": self.keys, "frame_stack": hp.frame_stack, "cache": hp.cache}
+        common = {"keys": self.modalities, "frame_stack": hp.frame_stack, "cache": hp.cache}
         self.train_set = FrameDataset(self.data, episodes=train_refs, **common)
         val = FrameDataset(self.data, episodes=val_refs, **common) if len(val_refs) else None
         if val is not None and len(val) < hp.val_batch_size:

@@ -36,8 +36,8 @@ class MomentumUpdate(L.Callback):
     """EMA of the momentum encoders and heads after each optimizer step.
 
     A callback rather than the module's own hook: Lightning runs callbacks before the module's
-    ``on_train_batch_end`` and always runs ``ModelCheckpoint`` last, so a checkpoint taken at step N
-    holds the momentum weights after update N and a resumed run continues exactly. The update is
+    ``on_train_batch_end`` and checkpoint callbacks after all others, so a checkpoint taken at
+    step N holds the momentum weights after update N and a resumed run continues exactly. The update is
     skipped on batches that did not step the optimizer (gradient accumulation).
     """
 
@@ -70,7 +70,8 @@ class LastCheckpoint(Checkpoint):
 
     def on_train_batch_end(self, trainer: L.Trainer, pl_module: L.LightningModule, *args: Any) -> None:
         step = trainer.global_step
-        if step != self._saved_step and (step % self.every == 0 or step >= trainer.max_steps > 0):
+        due = step % self.every == 0 or step >= trainer.max_steps > 0
+        if step > 0 and step != self._saved_step and due:
             tmp = self.path.with_name(f".{self.path.name}.tmp")
             trainer.save_checkpoint(tmp, weights_only=False)
             if trainer.is_global_zero:
