@@ -108,8 +108,7 @@ class RunLogger(BaseCallback):
 
     def _on_step(self) -> bool:
         if self.progress is not None:
-            self.progress.n = min(self.num_timesteps, self.total_steps)
-            self.progress.refresh()
+            self.progress.update(min(self.num_timesteps, self.total_steps) - self.progress.n)
         if self.num_timesteps >= self._next_eval:
             self._evaluate()
             self._next_eval += self.eval_freq

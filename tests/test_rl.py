@@ -1,0 +1,252 @@
+"""RL stage: every algorithm and mode trains briefly on a real task, saves, loads, evaluates."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+import yaml
+from stable_baselines3.common.preprocessing import preprocess_obs
+
+import m2r
+from m2r.checkpoint import save_encoder
+from m2r.cli import main
+from m2r.nn.encoders import MultimodalEncoder
+from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
+from m2r.rl.auxiliary import ImageShift, contrastive_loss
+from m2r.rl.train import extractors
+
+ENV = "m2r/EdgeFollow-v0"
+TINY = ["--image-size", "64", "--features-dim", "32", "--net-arch", "32 32", "--hidden-dim", "64", "--proj-dim", "16",
+        "--eval-episodes", "1", "--env-kwargs", '{"max_episode_steps": 40}', "--batch-size", "16"]  # fmt: skip
+SAC_TINY = ["--learning-starts", "60", "--buffer-size", "500"]
+PPO_TINY = ["--n-steps", "64", "--n-epochs", "2"]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("runs")
+
+
+@pytest.fixture(scope="module")
+def encoder_ckpt(tmp_path_factory) -> Path:
+    """A real m2r encoder export for visuotactile 64x64 observations."""
+    torch.manual_seed(0)
+    enc = MultimodalEncoder.build(
+        {"tactile": {"in_channels": 1, "image_size": 64}, "visual": {"in_channels": 3, "image_size": 64}},
+        features_dim=32,
+    )
+    return save_encoder(tmp_path_factory.mktemp("enc") / "encoder.pt", enc)
+
+
+def finetune(runs: Path, algo: str, *extra: str, steps: int = 160, seed: int = 0) -> Path:
+    family = SAC_TINY if algo.endswith("sac") else PPO_TINY
+    args = ["finetune", "--env", ENV, "--algo", algo, "--steps", str(steps), "--eval-freq", "80", "--seed", str(seed),
+            "--runs-dir", str(runs), *TINY, *family, *extra]  # fmt: skip
+    assert main(args) == 0
+    cfg_mode = next((extra[i + 1] for i, a in enumerate(extra) if a == "--mode"), None)
+    mode = cfg_mode or ("joint" if algo.startswith("m2curl") else ("finetune" if "--encoder" in extra else "scratch"))
+    obs = next((extra[i + 1] for i, a in enumerate(extra) if a == "--obs-mode"), "visuotactile")
+    return runs / f"m2r-EdgeFollow-v0__{algo}__{mode}__{obs}__s{seed}"
+
+
+def _load(run: Path):
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    cls = M2RSAC if cfg["algo"].endswith("sac") else M2RPPO
+    return cls.load(run / "model.zip", device="cpu"), cfg
+
+
+def _check_run(run: Path, steps: int = 160) -> None:
+    status = json.loads((run / "status.json").read_text())
+    assert status["state"] == "done"
+    done = status["timesteps"]
+    assert steps <= done < steps + 64  # PPO finishes its last rollout of n_steps
+    rows = (run / "eval.csv").read_text().strip().splitlines()
+    assert rows[0] == "timesteps,mean_return,std_return,mean_length,success_rate"
+    timesteps = [float(r.split(",")[0]) for r in rows[1:]]
+    assert timesteps[0] == 0 and timesteps[-1] == done and timesteps == sorted(set(timesteps))
+    model, _ = _load(run)
+    assert model.num_timesteps == done
+    env = gym.make(ENV, obs_mode=(model.observation_space.spaces.get("visual") and "visuotactile") or "state",
+                   image_size=64)  # fmt: skip
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert action.shape == (2,) and np.all(np.abs(action) <= 1)
+
+
+@pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
+def test_scratch_baselines_train_save_load_evaluate(runs, algo) -> None:
+    _check_run(finetune(runs, algo))
+
+
+@pytest.mark.parametrize("algo", ["sac", "ppo"])
+def test_state_baselines(runs, algo) -> None:
+    _check_run(finetune(runs, algo, "--obs-mode", "state"))
+
+
+@pytest.mark.parametrize("algo", ["m2curl_sac", "m2curl_ppo"])
+def test_m2curl_joint_from_scratch_and_from_checkpoint(runs, encoder_ckpt, algo) -> None:
+    _check_run(finetune(runs, algo))
+    model, _ = _load(finetune(runs, algo, "--encoder", str(encoder_ckpt), seed=1))
+    assert model.m2curl is not None and model.m2curl.encoder is extractors(model)[0].encoder
+
+
+def _encoder_states(model) -> list[dict[str, torch.Tensor]]:
+    return [e.encoder.state_dict() for e in extractors(model)]
+
+
+@pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
+def test_frozen_encoders_stay_bit_identical(runs, encoder_ckpt, algo) -> None:
+    reference = m2r.load_encoder(encoder_ckpt).state_dict()
+    run = finetune(runs, algo, "--mode", "frozen", "--encoder", str(encoder_ckpt))
+    _check_run(run)
+    model, _ = _load(run)
+    states = _encoder_states(model)
+    assert len(states) == (3 if algo.endswith("sac") else 1)  # SAC: actor, critic, critic target
+    for state in states:
+        for key, value in reference.items():
+            assert torch.equal(state[key], value), key
+    assert all(not e.encoder.training for e in extractors(model))
+
+
+@pytest.mark.parametrize("algo", ["sac", "ppo"])
+def test_finetune_changes_the_encoder(runs, encoder_ckpt, algo) -> None:
+    reference = m2r.load_encoder(encoder_ckpt).state_dict()
+    run = finetune(runs, algo, "--mode", "finetune", "--encoder", str(encoder_ckpt))
+    _check_run(run)
+    model, _ = _load(run)
+    actor_state = _encoder_states(model)[0]
+    changed = [k for k, v in reference.items() if k.endswith("weight") and not torch.equal(actor_state[k], v)]
+    assert changed, "no encoder weight moved under the RL loss"
+
+
+def test_sb3_zip_features_equal_load_encoder(runs) -> None:
+    run = runs / "m2r-EdgeFollow-v0__m2curl_sac__joint__visuotactile__s0"
+    if not run.exists():
+        run = finetune(runs, "m2curl_sac")
+    model, _ = _load(run)
+    encoder = m2r.load_encoder(run / "model.zip")
+    assert encoder.features_dim == 64
+    env = gym.make(ENV, obs_mode="visuotactile", image_size=64)
+    obs, _ = env.reset(seed=3)
+    tensor, _ = model.policy.obs_to_tensor(obs)  # what SB3 feeds its extractor: transposed, then /255
+    with torch.no_grad():
+        sb3 = model.actor.features_extractor(preprocess_obs(tensor, model.observation_space, normalize_images=True))
+        ours = encoder(obs).unsqueeze(0)  # uint8 HWC straight from the env
+    torch.testing.assert_close(sb3, ours, rtol=1e-5, atol=1e-6)
+
+
+def test_joint_contrastive_loss_falls_on_a_fixed_batch(runs) -> None:
+    run = finetune(runs, "m2curl_sac", "--beta", "1.0", "--learning-rate", "0.001", seed=2, steps=120)
+    model, _ = _load(run)
+    env = gym.make(ENV, obs_mode="visuotactile", image_size=64)
+    obs = []
+    for seed in range(4):
+        o, _ = env.reset(seed=seed)
+        obs.append(o)
+        for _ in range(3):
+            o, *_ = env.step(env.action_space.sample())
+            obs.append(o)
+    batch = {k: torch.as_tensor(np.stack([o[k] for o in obs])).permute(0, 3, 1, 2) for k in obs[0]}
+
+    def fixed_loss() -> float:
+        shift = ImageShift(model.image_keys, 4, seed=0)  # the same two views every time
+        with torch.no_grad():
+            return contrastive_loss(model.m2curl, shift(batch), shift(batch), model.image_keys)["total"].item()
+
+    before = fixed_loss()
+    # contrastive steps on that batch through the actor's optimizer, as the joint update takes them
+    shift = ImageShift(model.image_keys, 4, seed=1)
+    for _ in range(30):
+        loss = contrastive_loss(model.m2curl, shift(batch), shift(batch), model.image_keys)["total"]
+        model.actor.optimizer.zero_grad()
+        loss.backward()
+        model.actor.optimizer.step()
+        model.m2curl.momentum_update()
+    after = fixed_loss()
+    assert after < 0.8 * before, (before, after)
+
+
+def test_hand_built_sb3_ppo_with_m2r_extractor(encoder_ckpt) -> None:
+    from stable_baselines3 import PPO
+
+    env = gym.make(ENV, obs_mode="visuotactile", image_size=64, max_episode_steps=30)
+    model = PPO(
+        "MultiInputPolicy", env, n_steps=32, batch_size=16, n_epochs=1, seed=0, device="cpu",
+        policy_kwargs=dict(features_extractor_class=M2RExtractor,
+                           features_extractor_kwargs=dict(encoder=str(encoder_ckpt), freeze=True)),
+    )  # fmt: skip
+    reference = m2r.load_encoder(encoder_ckpt).state_dict()
+    for key, value in reference.items():  # survived PPO's orthogonal init
+        assert torch.equal(model.policy.features_extractor.encoder.state_dict()[key], value), key
+    model.learn(64)
+    for key, value in reference.items():
+        assert torch.equal(model.policy.features_extractor.encoder.state_dict()[key], value), key
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--algo", "sac", "--mode", "joint"], "joint mode"),
+        (["--algo", "m2curl_sac", "--mode", "frozen"], "joint mode"),
+        (["--algo", "sac", "--mode", "frozen"], "needs --encoder"),
+        (["--algo", "rad_sac", "--obs-mode", "state"], "state observations"),
+    ],
+)
+def test_bad_combinations_are_clear_errors(tmp_path, capsys, extra, match) -> None:
+    assert main(["finetune", "--env", ENV, "--runs-dir", str(tmp_path), *extra]) == 2
+    assert match in capsys.readouterr().out
+
+
+def test_existing_run_is_never_overwritten_silently(runs, capsys) -> None:
+    run = runs / "m2r-EdgeFollow-v0__sac__scratch__visuotactile__s0"
+    if not run.exists():
+        finetune(runs, "sac")
+    before = (run / "eval.csv").read_text()
+    assert main(["finetune", "--env", ENV, "--algo", "sac", "--runs-dir", str(runs)]) == 2
+    assert "already holds a run" in capsys.readouterr().out
+    assert (run / "eval.csv").read_text() == before
+
+
+def test_resume_after_interruption(tmp_path) -> None:
+    args = [sys.executable, "-m", "m2r", "finetune", "--env", ENV, "--algo", "sac", "--steps", "400",
+            "--eval-freq", "60", "--save-freq", "60", "--runs-dir", str(tmp_path), *TINY, *SAC_TINY]  # fmt: skip
+    run = tmp_path / "m2r-EdgeFollow-v0__sac__scratch__visuotactile__s0"
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    while time.time() < deadline:  # kill it once a checkpoint past the first evaluation exists
+        status = run / "status.json"
+        if (run / "model.zip").exists() and status.exists() and json.loads(status.read_text())["timesteps"] >= 120:
+            break
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed_at = json.loads((run / "status.json").read_text())
+    assert killed_at["state"] == "running" and killed_at["timesteps"] < 400
+    assert main(["finetune", "--env", ENV, "--algo", "sac", "--steps", "400", "--runs-dir", str(tmp_path),
+                 "--resume"]) == 0  # fmt: skip
+    model, _ = _load(run)
+    assert model.num_timesteps == 400
+    ts = [float(r.split(",")[0]) for r in (run / "eval.csv").read_text().strip().splitlines()[1:]]
+    assert ts == sorted(set(ts)) and ts[0] == 0 and ts[-1] == 400
+    assert json.loads((run / "status.json").read_text())["state"] == "done"
+
+
+def test_report_on_test_runs(runs, tmp_path) -> None:
+    if not any(runs.iterdir()):
+        finetune(runs, "m2curl_sac")
+        finetune(runs, "sac")
+    out = tmp_path / "report"
+    assert main(["report", str(runs), "--out", str(out), "--milestones", "80", "160"]) == 0
+    assert (out / "report.md").exists() and (out / "report.csv").exists()
+    pngs = list(out.glob("*.png"))
+    assert pngs and all(p.stat().st_size > 1000 for p in pngs)
