@@ -15,6 +15,11 @@ import json
 from m2r.rl.options import ALGOS, MODES, OBS_MODES
 
 
+def _ent_coef(text: str) -> float | str:
+    """A number, or SAC's ``auto`` / ``auto_0.1`` (learned, with an initial value)."""
+    return text if str(text).startswith("auto") else float(text)
+
+
 def _net_arch(text: str) -> list[int]:
     return [int(x) for x in text.replace(",", " ").split()]
 
@@ -51,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     n.add_argument("--net-arch", type=_net_arch, default=[256, 256], help="policy/value MLP, e.g. '256 256'")
 
     a = parser.add_argument_group("algorithm (SB3 names; unset = SB3 default)")
-    for name, typ in [("learning-rate", float), ("batch-size", int), ("gamma", float), ("ent-coef", str),
+    for name, typ in [("learning-rate", float), ("batch-size", int), ("gamma", float), ("ent-coef", _ent_coef),
                       ("buffer-size", int), ("learning-starts", int), ("tau", float), ("train-freq", int),
                       ("gradient-steps", int), ("target-update-interval", int), ("n-steps", int),
                       ("n-epochs", int), ("gae-lambda", float), ("clip-range", float), ("vf-coef", float),

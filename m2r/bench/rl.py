@@ -1,0 +1,115 @@
+"""``m2r bench rl``: training throughput per algorithm and mode (env steps/s, gradient updates/s).
+
+Each configuration builds the real model of ``m2r finetune`` on one env, warms up, then times
+``learn`` (env steps/s, updates included) and ``train`` alone (updates/s; PPO: minibatch steps/s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+from m2r.bench.common import machine, markdown_table
+
+CONFIGS = [("sac", "scratch"), ("sac", "frozen"), ("rad_sac", "scratch"), ("m2curl_sac", "joint"),
+           ("ppo", "scratch"), ("ppo", "frozen"), ("rad_ppo", "scratch"), ("m2curl_ppo", "joint")]  # fmt: skip
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", default="m2r/EdgeFollow-v0")
+    parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
+    parser.add_argument("--algos", nargs="+", default=[f"{a}:{m}" for a, m in CONFIGS], help="algo:mode pairs")
+    parser.add_argument("--steps", type=int, default=256, help="timed env steps per configuration")
+    parser.add_argument("--batch-size", type=int, default=64)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--out", help="also write the table as Markdown to this file")
+
+
+def _config(env: str, algo: str, mode: str, size: int, encoder: str | None, args: argparse.Namespace) -> dict:
+    from m2r.cli import build_parser
+    from m2r.config import effective_config
+
+    argv = ["finetune", "--env", env, "--algo", algo, "--mode", mode, "--image-size", str(size),
+            "--batch-size", str(args.batch_size), "--learning-starts", str(args.batch_size), "--buffer-size", "5000",
+            "--n-steps", "128", "--n-epochs", "1", "--device", args.device]  # fmt: skip
+    if encoder:
+        argv += ["--encoder", encoder]
+    cfg = effective_config(build_parser().parse_args(argv))
+    cfg["beta"] = 0.1 if algo.endswith("sac") else 1.0
+    cfg["temperature"] = 0.1 if algo.endswith("sac") else 0.05
+    return cfg
+
+
+def _encoder(size: int, folder: Path) -> str:
+    from m2r.checkpoint import save_encoder
+    from m2r.nn.encoders import MultimodalEncoder
+
+    spec = {"tactile": {"in_channels": 1, "image_size": size}, "visual": {"in_channels": 3, "image_size": size}}
+    return str(save_encoder(folder / f"encoder{size}.pt", MultimodalEncoder.build(spec)))
+
+
+def measure(cfg: dict, steps: int) -> tuple[float, float]:
+    """(env steps/s of learn, gradient updates/s of train)."""
+    from m2r.rl.envs import make_vec_env
+    from m2r.rl.train import build_model
+
+    venv = make_vec_env(cfg["env"], {"obs_mode": "visuotactile", "image_size": cfg["image_size"]}, 1, 0)
+    model = build_model(cfg, venv)
+    model.learn(max(cfg["batch_size"] * 2, 128))  # fill the buffer / one rollout, warm up
+    t0 = time.perf_counter()
+    start = model.num_timesteps
+    model.learn(steps, reset_num_timesteps=False)
+    env_rate = (model.num_timesteps - start) / (time.perf_counter() - t0)
+    if cfg["algo"].endswith("sac"):
+        n = 32
+        t0 = time.perf_counter()
+        model.train(gradient_steps=n, batch_size=cfg["batch_size"])
+        upd_rate = n / (time.perf_counter() - t0)
+    else:
+        n0 = model._n_updates
+        t0 = time.perf_counter()
+        model.train()  # n_epochs x (n_steps / batch) minibatch steps
+        minibatches = (model._n_updates - n0) * (model.n_steps // model.batch_size)
+        upd_rate = minibatches / (time.perf_counter() - t0)
+    venv.close()
+    return env_rate, upd_rate
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from m2r.runtime import configure_torch
+
+    configure_torch(args.threads)
+    rows, rates = [], {}
+    with tempfile.TemporaryDirectory() as tmp:
+        pairs = [tuple(p.split(":")) for p in args.algos]
+        for size in args.sizes:
+            encoder = _encoder(size, Path(tmp))
+            for algo, mode in tqdm(pairs, desc=f"bench rl {size}px", unit="config"):
+                cfg = _config(args.env, algo, mode, size, encoder if mode in ("frozen", "finetune") else None, args)
+                env_rate, upd_rate = measure(cfg, args.steps)
+                rates[(algo, mode, size)] = (env_rate, upd_rate)
+                rows.append([algo, mode, size, env_rate, upd_rate])
+    ratios = []
+    for size in args.sizes:
+        for fam in ("sac", "ppo"):
+            frozen, joint = rates.get((fam, "frozen", size)), rates.get((f"m2curl_{fam}", "joint", size))
+            rad = rates.get((f"rad_{fam}", "scratch", size))
+            if frozen and joint:
+                name = f"{fam.upper()} frozen / M2CURL joint, env steps/s"
+                ratios.append([name, size, f"{frozen[0] / joint[0]:.2f}x"])
+            if rad and joint:
+                ratios.append([f"M2CURL / RAD cost per update ({fam.upper()})", size, f"{rad[1] / joint[1]:.2f}x"])
+    text = "\n\n".join([
+        f"Machine: {machine()}; torch threads {args.threads}; batch {args.batch_size}; env {args.env} (visuotactile)",
+        markdown_table(["algo", "mode", "size", "env steps/s (learn)", "updates/s (train)"], rows),
+        markdown_table(["ratio", "size", "value"], ratios),
+    ])  # fmt: skip
+    print(text)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+    return 0

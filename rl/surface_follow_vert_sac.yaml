@@ -1,0 +1,36 @@
+# SAC family on m2r/SurfaceFollowVert-v0: shared by sac, rad_sac, m2curl_sac (pick with --algo) and the
+# state baseline (--obs-mode state). Paper / Tactile Gym 2 settings; where the official configs
+# gave a method and its baseline different values, the one below is used for both (docs/rl.md).
+env: m2r/SurfaceFollowVert-v0
+obs_mode: visuotactile
+image_size: 128
+frame_stack: 1
+n_envs: 1
+steps: 500000
+eval_freq: 10000
+eval_episodes: 10
+seed: 0
+features_dim: 512
+architecture: nature
+net_arch: [256, 256]
+learning_rate: 0.0003
+batch_size: 64
+buffer_size: 100000
+learning_starts: 10000
+gamma: 0.95
+tau: 0.005
+train_freq: 1
+gradient_steps: 1
+ent_coef: auto
+aug_padding: 4
+# M2CURL (m2curl_sac only): the paper's β and τ for SAC, λ = 1
+beta: 0.1
+temperature: 0.1
+momentum: 0.99
+lambda_vv: 1.0
+lambda_tt: 1.0
+lambda_vt: 1.0
+lambda_tv: 1.0
+proj_dim: 128
+hidden_dim: 2048
+critic_encoder_copy_interval: 1000

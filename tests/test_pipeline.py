@@ -1,0 +1,38 @@
+"""The whole pipeline through its real entry points, at tiny budgets; and the shipped presets."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from m2r.cli import build_parser, main
+from m2r.config import apply_preset, effective_config
+from m2r.rl.options import ALGOS, family
+from m2r.rl.train import resolve_mode
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("preset", sorted((ROOT / "rl").glob("*.yaml")), ids=lambda p: p.name)
+def test_rl_presets_parse_for_every_algorithm_of_their_family(preset: Path) -> None:
+    fam = preset.stem.rsplit("_", 1)[1]
+    for algo in [a for a in ALGOS if family(a) == fam]:
+        args = apply_preset(build_parser(), ["finetune", "--config", str(preset), "--algo", algo])
+        cfg = effective_config(args)
+        assert resolve_mode(cfg) == ("joint" if algo.startswith("m2curl") else "scratch")
+        assert cfg["image_size"] == 128 and cfg["steps"] == 500_000
+        assert (cfg["beta"], cfg["temperature"]) == ((0.1, 0.1) if fam == "sac" else (1.0, 0.05))
+
+
+def test_quickstart_end_to_end(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "qs"
+    argv = ["quickstart", "--out", str(out), "--episodes", "2", "--pretrain-steps", "4", "--rl-steps", "480"]
+    assert main(argv) == 0
+    assert (out / "pretrain" / "encoder.pt").exists()
+    report = (out / "report" / "report.md").read_text()
+    assert "M2CURL-SAC (joint)" in report and "SAC (frozen)" in report
+    assert list((out / "report").glob("*.png"))
+    # a second run finds every stage done
+    assert main(argv) == 0
+    assert capsys.readouterr().out.count("done already, skipped") == 3
