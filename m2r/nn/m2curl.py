@@ -86,22 +86,35 @@ class M2CURL(nn.Module):
                 yield p
 
     def _pairs(
-        self, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor]
+        self,
+        view1: Mapping[str, torch.Tensor],
+        view2: Mapping[str, torch.Tensor],
+        online_features: Mapping[str, torch.Tensor] | None = None,
     ) -> dict[str, tuple[torch.Tensor, torch.Tensor]]:
         terms = self.active_terms
         queries = {TERMS[t][0] for t in terms}
         keys = {TERMS[t][1] for t in terms}
-        z = {m: self.encoder.encode(m, view1[m]) for m in queries}
+        if online_features is not None:
+            z = {m: online_features[m] for m in queries}
+        else:
+            z = {m: self.encoder.encode(m, view1[m]) for m in queries}
         with torch.no_grad():
             zk = {m: self.momentum_encoder.encode(m, view2[m]) for m in keys}
             k = {t: self.momentum_heads[key_head(t)](zk[TERMS[t][1]]) for t in terms}
         return {t: (self.heads[t](z[TERMS[t][0]]), k[t]) for t in terms}
 
     def loss(
-        self, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor]
+        self,
+        view1: Mapping[str, torch.Tensor] | None,
+        view2: Mapping[str, torch.Tensor],
+        online_features: Mapping[str, torch.Tensor] | None = None,
     ) -> dict[str, torch.Tensor]:
-        """L_MM and its active terms: view 1 → online queries, view 2 → momentum keys (no gradient)."""
-        return self.criterion(self._pairs(view1, view2))
+        """L_MM and its active terms: view 1 → online queries, view 2 → momentum keys (no gradient).
+
+        ``online_features`` (``{modality: f(view1)}``) lets a caller that has already encoded view 1
+        with the online encoder, as the RL update has, skip encoding it again (``view1`` may be None).
+        """
+        return self.criterion(self._pairs(view1, view2, online_features))
 
     forward = loss
 

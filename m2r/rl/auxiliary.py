@@ -53,7 +53,17 @@ def as_unit_float(obs: Mapping[str, torch.Tensor], keys: tuple[str, ...]) -> dic
     return {k: obs[k].float() / 255.0 for k in keys}
 
 
-def contrastive_loss(m2curl: M2CURL, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor],
-                     keys: tuple[str, ...]) -> dict[str, torch.Tensor]:  # fmt: skip
-    """L_MM and its terms for two augmented views of one batch (view 1 online, view 2 momentum)."""
-    return m2curl.loss(as_unit_float(view1, keys), as_unit_float(view2, keys))
+def contrastive_loss(
+    m2curl: M2CURL,
+    view1: Mapping[str, torch.Tensor] | None,
+    view2: Mapping[str, torch.Tensor],
+    keys: tuple[str, ...],
+    online_features: Mapping[str, torch.Tensor] | None = None,
+) -> dict[str, torch.Tensor]:
+    """L_MM and its terms for two augmented views of one batch (view 1 online, view 2 momentum).
+
+    ``online_features``: the online encoder's output on view 1 when the RL loss has computed it
+    already (it is then shared, gradients and all, instead of encoding view 1 twice).
+    """
+    first = None if view1 is None else as_unit_float(view1, keys)
+    return m2curl.loss(first, as_unit_float(view2, keys), online_features)

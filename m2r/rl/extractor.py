@@ -122,6 +122,15 @@ class M2RExtractor(BaseFeaturesExtractor):
         parts += [observations[k].flatten(1).float() for k in self.vector_keys]
         return torch.cat(parts, dim=1)
 
+    def split_image_features(self, features: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The per-modality parts of this extractor's output (encoder features come first, in order)."""
+        out, start = {}, 0
+        for name in self.encoder.modalities:
+            n = self.encoder.encoders[name].features_dim
+            out[name] = features[:, start : start + n]
+            start += n
+        return out
+
     def train(self, mode: bool = True) -> M2RExtractor:
         super().train(mode)
         if self.freeze and self.encoder is not None:

@@ -5,7 +5,8 @@ gradient-norm clipping) and adds, per minibatch:
 - ``augment``: the minibatch observations get random shifts before the policy evaluates them (old
   log-probabilities and values come from the unaugmented rollout, as RAD-PPO);
 - ``contrastive``: L_MM on two independent augmentations of the minibatch (the first is also the
-  policy's input), added to the loss with weight β; the momentum side is updated after every step.
+  policy's input, and its online features are shared with the PPO loss), added to the loss with
+  weight β; the momentum side is updated after every step.
 """
 
 from __future__ import annotations
@@ -92,6 +93,21 @@ class M2RPPO(PPO):
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/clip_range", clip_range)
 
+    def _evaluate(self, obs: Any, actions: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """SB3's ``evaluate_actions``, also returning the policy's features (L_MM reuses them)."""
+        policy = self.policy
+        features = policy.extract_features(obs)
+        if policy.share_features_extractor:
+            pi_features = features
+            latent_pi, latent_vf = policy.mlp_extractor(features)
+        else:
+            pi_features, vf_features = features
+            latent_pi = policy.mlp_extractor.forward_actor(pi_features)
+            latent_vf = policy.mlp_extractor.forward_critic(vf_features)
+        distribution = policy._get_action_dist_from_latent(latent_pi)
+        values = policy.value_net(latent_vf).flatten()
+        return values, distribution.log_prob(actions), distribution.entropy(), pi_features
+
     def _update(self, batch: Any, clip_range: float, clip_range_vf: float | None,
                 metrics: dict[str, list[float]]) -> float:  # fmt: skip
         """One minibatch step; returns its approximate KL (the step is skipped above 1.5 x target_kl)."""
@@ -104,8 +120,7 @@ class M2RPPO(PPO):
         actions = batch.actions
         if isinstance(self.action_space, spaces.Discrete):
             actions = actions.long().flatten()
-        values, log_prob, entropy = self.policy.evaluate_actions(obs, actions)
-        values = values.flatten()
+        values, log_prob, entropy, pi_features = self._evaluate(obs, actions)
         advantages = batch.advantages
         if self.normalize_advantage and len(advantages) > 1:
             advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
@@ -129,7 +144,8 @@ class M2RPPO(PPO):
         if self.target_kl is not None and kl > 1.5 * self.target_kl:
             return kl
         if self.m2curl is not None:
-            terms = contrastive_loss(self.m2curl, obs, view2, self.image_keys)
+            online = self.policy.pi_features_extractor.split_image_features(pi_features)
+            terms = contrastive_loss(self.m2curl, None, view2, self.image_keys, online_features=online)
             loss = loss + self.contrastive["beta"] * terms["total"]
             for name, value in terms.items():
                 metrics[f"m2curl/{name}"].append(value.item())

@@ -1,6 +1,8 @@
 """SAC for m2r: plain, RAD (augmented batches) and M2CURL (L'_actor = L_actor + β L_MM), on SB3's SAC.
 
-The update follows SB3's SAC step for step (entropy coefficient, critic, actor, Polyak target) and adds:
+The update follows SB3's SAC step for step (entropy coefficient, critic, actor, Polyak target), on
+features: each network's extractor runs once per input it needs (a frozen encoder shared by actor,
+critic and target runs once per batch and observation), and it adds:
 - ``augment``: every batch's observations and next observations get independent random shifts;
 - ``contrastive``: M2CURL settings; L_MM on two independent augmentations of the batch (the first
   one is also the actor's input), added to the actor's loss with weight β; the momentum encoders and
@@ -19,6 +21,7 @@ import torch
 import torch.nn.functional as F
 from stable_baselines3 import SAC
 from stable_baselines3.common.utils import polyak_update
+from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN
 
 from m2r.rl.auxiliary import ImageShift, build_m2curl, contrastive_loss, contrastive_settings
 from m2r.rl.extractor import image_keys
@@ -45,6 +48,9 @@ class M2RSAC(SAC):
 
     def _setup_model(self) -> None:
         super()._setup_model()
+        if self.use_sde:
+            raise ValueError("m2r's SAC update does not support gSDE (use_sde=True)")
+        self._frozen_shared: bool | None = None
         self.image_keys = tuple(image_keys(self.observation_space))
         seed = 0 if self.seed is None else self.seed
         self.augmentation = ImageShift(self.image_keys, self.aug_padding, seed) if self.augment else None
@@ -58,7 +64,7 @@ class M2RSAC(SAC):
             self.actor.optimizer.add_param_group({"params": heads})
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys"]
+        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys", "_frozen_shared"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, variables = super()._get_torch_save_params()
@@ -77,6 +83,35 @@ class M2RSAC(SAC):
         for key, values in metrics.items():
             self.logger.record(key, float(np.mean(values)))
 
+    # --- the update, on features: each network's extractor runs once per input it needs -------------
+    def _features(self, net: Any, obs: dict[str, torch.Tensor], grad: bool) -> torch.Tensor:
+        with torch.set_grad_enabled(grad):
+            return net.extract_features(obs, net.features_extractor)
+
+    def _act(self, features: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Sampled actions and log-probabilities from actor features (SB3's ``Actor.action_log_prob``)."""
+        latent = self.actor.latent_pi(features)
+        log_std = torch.clamp(self.actor.log_std(latent), LOG_STD_MIN, LOG_STD_MAX)
+        actions, log_prob = self.actor.action_dist.log_prob_from_params(self.actor.mu(latent), log_std)
+        return actions, log_prob.reshape(-1, 1)
+
+    @staticmethod
+    def _q(critic: Any, features: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """(B, n_critics) Q-values from critic features (SB3's ``ContinuousCritic.forward``)."""
+        x = torch.cat([features, actions], dim=1)
+        return torch.cat([q(x) for q in critic.q_networks], dim=1)
+
+    def _shared_frozen(self) -> bool:
+        """Whether actor, critic and target hold one frozen encoder (then features are computed once)."""
+        if self._frozen_shared is None:
+            nets = [self.actor, self.critic, self.critic_target]
+            ext = [n.features_extractor for n in nets]
+            self._frozen_shared = all(e.freeze and e.encoder is not None and not e.vector_keys for e in ext) and all(
+                all(torch.equal(a, b) for a, b in zip(ext[0].state_dict().values(), e.state_dict().values()))
+                for e in ext[1:]
+            )
+        return self._frozen_shared
+
     def _update(self, data: Any, metrics: dict[str, list[float]]) -> None:
         obs, next_obs = data.observations, data.next_observations
         view2 = None
@@ -86,32 +121,36 @@ class M2RSAC(SAC):
             if self.m2curl is not None:
                 view2 = self.augmentation(raw)
         discounts = data.discounts if getattr(data, "discounts", None) is not None else self.gamma
-        if self.use_sde:
-            self.actor.reset_noise()
+        shared = self._shared_frozen()
 
-        actions_pi, log_prob = self.actor.action_log_prob(obs)
-        log_prob = log_prob.reshape(-1, 1)
+        f_actor = self._features(self.actor, obs, grad=not shared)
+        with torch.no_grad():
+            f_next = self._features(self.actor, next_obs, grad=False)
+            f_next_target = f_next if shared else self._features(self.critic_target, next_obs, grad=False)
+        actions_pi, log_prob = self._act(f_actor)
         ent_coef = self._entropy_step(log_prob, metrics)
 
         # critic
         with torch.no_grad():
-            next_actions, next_log_prob = self.actor.action_log_prob(next_obs)
-            next_q = torch.cat(self.critic_target(next_obs, next_actions), dim=1).min(dim=1, keepdim=True).values
-            next_q = next_q - ent_coef * next_log_prob.reshape(-1, 1)
-            target_q = data.rewards + (1 - data.dones) * discounts * next_q
-        current_q = self.critic(obs, data.actions)
-        critic_loss = 0.5 * sum(F.mse_loss(q, target_q) for q in current_q)
+            next_actions, next_log_prob = self._act(f_next)
+            next_q = self._q(self.critic_target, f_next_target, next_actions).min(dim=1, keepdim=True).values
+            target_q = data.rewards + (1 - data.dones) * discounts * (next_q - ent_coef * next_log_prob)
+        f_critic = f_actor if shared else self._features(self.critic, obs, grad=True)
+        current_q = self._q(self.critic, f_critic, data.actions)
+        critic_loss = 0.5 * sum(F.mse_loss(current_q[:, i : i + 1], target_q) for i in range(current_q.shape[1]))
         self.critic.optimizer.zero_grad()
         critic_loss.backward()
         self.critic.optimizer.step()
         metrics["train/critic_loss"].append(critic_loss.item())
 
-        # actor (+ β L_MM)
-        min_q_pi = torch.cat(self.critic(obs, actions_pi), dim=1).min(dim=1, keepdim=True).values
+        # actor (+ β L_MM); the critic's features are constants for the actor's loss, as in SB3
+        f_critic_pi = f_critic if shared else self._features(self.critic, obs, grad=False)
+        min_q_pi = self._q(self.critic, f_critic_pi, actions_pi).min(dim=1, keepdim=True).values
         actor_loss = (ent_coef * log_prob - min_q_pi).mean()
         metrics["train/actor_loss"].append(actor_loss.item())
         if self.m2curl is not None:
-            terms = contrastive_loss(self.m2curl, obs, view2, self.image_keys)
+            online = self.actor.features_extractor.split_image_features(f_actor)
+            terms = contrastive_loss(self.m2curl, None, view2, self.image_keys, online_features=online)
             actor_loss = actor_loss + self.contrastive["beta"] * terms["total"]
             for name, value in terms.items():
                 metrics[f"m2curl/{name}"].append(value.item())
