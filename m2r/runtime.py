@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import random
 
@@ -25,10 +26,8 @@ def configure_torch(threads: int | None = None) -> int:
 
     n = threads or default_threads()
     torch.set_num_threads(n)
-    try:
+    with contextlib.suppress(RuntimeError):  # settable once per process
         torch.set_num_interop_threads(1)
-    except RuntimeError:  # already set once in this process
-        pass
     return n
 
 

@@ -23,7 +23,7 @@ from m2r.cli import main
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
-from m2r.rl.train import extractors
+from m2r.rl.train import extractors, make_run_env
 
 ENV = "m2r/EdgeFollow-v0"
 TINY = ["--image-size", "64", "--features-dim", "32", "--net-arch", "32 32", "--hidden-dim", "64", "--proj-dim", "16",
@@ -74,13 +74,12 @@ def _check_run(run: Path, steps: int = 160) -> None:
     assert rows[0] == "timesteps,mean_return,std_return,mean_length,success_rate"
     timesteps = [float(r.split(",")[0]) for r in rows[1:]]
     assert timesteps[0] == 0 and timesteps[-1] == done and timesteps == sorted(set(timesteps))
-    model, _ = _load(run)
+    model, cfg = _load(run)
     assert model.num_timesteps == done
-    env = gym.make(ENV, obs_mode=(model.observation_space.spaces.get("visual") and "visuotactile") or "state",
-                   image_size=64)  # fmt: skip
-    obs, _ = env.reset(seed=0)
-    action, _ = model.predict(obs, deterministic=True)
-    assert action.shape == (2,) and np.all(np.abs(action) <= 1)
+    env = make_run_env(cfg, run, 1, 0, subproc=False)
+    action, _ = model.predict(env.reset(), deterministic=True)
+    assert action.shape == (1, 2) and np.all(np.abs(action) <= 1)
+    env.close()
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
@@ -106,16 +105,34 @@ def _encoder_states(model) -> list[dict[str, torch.Tensor]]:
 
 @pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
 def test_frozen_encoders_stay_bit_identical(runs, encoder_ckpt, algo) -> None:
+    """Without feature caching: every extractor (SAC: actor, critic, target) keeps the checkpoint."""
     reference = m2r.load_encoder(encoder_ckpt).state_dict()
-    run = finetune(runs, algo, "--mode", "frozen", "--encoder", str(encoder_ckpt))
+    run = finetune(runs, algo, "--mode", "frozen", "--encoder", str(encoder_ckpt), "--no-cache-features")
     _check_run(run)
     model, _ = _load(run)
     states = _encoder_states(model)
-    assert len(states) == (3 if algo.endswith("sac") else 1)  # SAC: actor, critic, critic target
+    assert len(states) == (3 if algo.endswith("sac") else 1)
     for state in states:
         for key, value in reference.items():
             assert torch.equal(state[key], value), key
     assert all(not e.encoder.training for e in extractors(model))
+
+
+@pytest.mark.parametrize("algo", ["sac", "ppo"])
+def test_frozen_with_cached_features(runs, encoder_ckpt, algo, tmp_path) -> None:
+    """The default frozen path: the env encodes once; the run keeps the encoder; eval and load work."""
+    reference = m2r.load_encoder(encoder_ckpt).state_dict()
+    run = finetune(runs, algo, "--mode", "frozen", "--encoder", str(encoder_ckpt), seed=5)
+    _check_run(run)
+    model, _ = _load(run)
+    assert list(model.observation_space.spaces) == ["features"]
+    assert all(e.encoder is None for e in extractors(model))  # the policy holds no encoder copy
+    for loaded in (m2r.load_encoder(run / "encoder.pt"), m2r.load_encoder(run / "model.zip")):
+        for key, value in reference.items():
+            assert torch.equal(loaded.state_dict()[key], value), key
+    gif = tmp_path / "frozen.gif"
+    assert main(["eval", str(run / "model.zip"), "--episodes", "2", "--gif", str(gif)]) == 0
+    assert gif.stat().st_size > 0
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])

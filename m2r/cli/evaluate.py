@@ -19,9 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from m2r.config import CONFIG_FILE
-    from m2r.rl.envs import make_vec_env
     from m2r.rl.evaluation import evaluate
     from m2r.rl.options import family
+    from m2r.rl.train import make_run_env
 
     cfg_path = args.model.parent / CONFIG_FILE
     if not args.model.is_file() or not cfg_path.is_file():
@@ -31,8 +31,7 @@ def run(args: argparse.Namespace) -> int:
     from m2r.rl import M2RPPO, M2RSAC
 
     cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
-    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
-    env = make_vec_env(cfg["env"], env_kwargs, 1, args.seed, cfg["frame_stack"], subproc=False)
+    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False)
     model = cls.load(args.model, env=env, device=args.device)
     result = evaluate(model, env, args.episodes, args.seed)
     r = np.asarray(result["returns"])
@@ -42,19 +41,22 @@ def run(args: argparse.Namespace) -> int:
         f"length {result['mean_length']:.1f}, success {100 * result['success_rate']:.0f}%"
     )
     if args.gif:
-        _write_gif(model, cfg, env_kwargs, args)
+        _write_gif(model, cfg, args)
         print(f"GIF -> {args.gif}")
     env.close()
     return 0
 
 
-def _write_gif(model, cfg, env_kwargs, args) -> None:
+def _write_gif(model, cfg, args) -> None:
     """One deterministic episode with both image streams rendered (whatever the policy observes)."""
     from m2r.envs.viz import write_gif
-    from m2r.rl.envs import make_vec_env
+    from m2r.rl.train import make_run_env
 
-    env = make_vec_env(cfg["env"], env_kwargs, 1, args.seed, cfg["frame_stack"], subproc=False)
-    task = env.envs[0].unwrapped if hasattr(env, "envs") else env.venv.envs[0].unwrapped
+    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False)
+    base = env
+    while not hasattr(base, "envs"):
+        base = base.venv
+    task = base.envs[0].unwrapped
     obs, frames, done = env.reset(), [], False
     while not done:
         frames.append({"visual": task.camera.image(), "tactile": task.tactile_image()})

@@ -31,6 +31,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--mode", choices=MODES, help="default: joint for m2curl_*, finetune with --encoder, else scratch")
     g.add_argument("--encoder", help="pretrained encoder (m2r export, Lightning .ckpt or SB3 zip)")
     g.add_argument("--obs-mode", default="visuotactile", choices=OBS_MODES)
+    g.add_argument("--cache-features", action=argparse.BooleanOptionalAction, default=True,
+                   help="frozen mode: encode each observation once, in the env, not in every update")  # fmt: skip
     g.add_argument("--image-size", type=int, default=64)
     g.add_argument("--env-kwargs", type=json.loads, default=None, help="extra env kwargs as JSON")
     g.add_argument("--steps", type=int, default=100_000, help="total env steps")

@@ -29,6 +29,11 @@ def load_encoder_from_sb3_zip(path: Path, map_location: str | torch.device = "cp
     data, params, _ = load_from_zip_file(path, device="cpu", print_system_info=False)
     state = params.get("policy", {})
     prefix = next((p for p in PREFIXES if any(k.startswith(p) for k in state)), None)
+    if prefix is None and (Path(path).parent / "encoder.pt").is_file():
+        # a frozen run with cached features: the encoder ran in the env, and the run folder keeps it
+        from m2r.checkpoint import load_encoder
+
+        return load_encoder(Path(path).parent / "encoder.pt", map_location=map_location)
     if prefix is None:
         raise CheckpointError(
             f"{path}: an SB3 model whose policy has no m2r encoder (was it trained with m2r.rl.M2RExtractor?)"

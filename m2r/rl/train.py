@@ -16,11 +16,12 @@ import torch
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from m2r.checkpoint import load_encoder
+from m2r.checkpoint import load_encoder, save_encoder
 from m2r.config import CONFIG_FILE, save_effective_config
 from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import MODEL_FILE, STATUS_FILE, RunLogger, read_eval_csv, write_eval_csv
 from m2r.rl.extractor import M2RExtractor
+from m2r.rl.features import ENCODER_FILE, FrozenFeatures
 from m2r.rl.options import ALGOS, MODES, family
 from m2r.rl.ppo import M2RPPO
 from m2r.rl.sac import M2RSAC
@@ -98,10 +99,27 @@ def warn_replay_memory(env: Any, buffer_size: int) -> int:
     return need
 
 
+def caches_features(cfg: dict[str, Any]) -> bool:
+    """Frozen runs encode observations once, in the env (:mod:`m2r.rl.features`), unless told not to."""
+    return cfg.get("mode") == "frozen" and bool(cfg.get("cache_features", True))
+
+
+def make_run_env(cfg: dict[str, Any], run_dir: Path, n_envs: int, seed: int, subproc: bool) -> Any:
+    """The envs of a run as its model sees them (frame stack, and frozen features when cached)."""
+    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
+    venv = make_vec_env(cfg["env"], env_kwargs, n_envs, seed, cfg["frame_stack"], subproc)
+    if caches_features(cfg):
+        venv = FrozenFeatures(venv, load_encoder(Path(run_dir) / ENCODER_FILE))
+    return venv
+
+
 def build_model(cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
-    """The SB3 model of a run config, with pretrained weights in every extractor when given."""
+    """The SB3 model of a run config, with pretrained weights in every extractor when given.
+
+    With cached frozen features the env already applies the encoder: the policy gets none.
+    """
     mode = resolve_mode(cfg)
-    encoder = load_encoder(cfg["encoder"]) if cfg.get("encoder") else None
+    encoder = load_encoder(cfg["encoder"]) if cfg.get("encoder") and not caches_features(cfg) else None
     extractor_kwargs = {
         "encoder_config": None if encoder is None else encoder.config(),
         "freeze": mode == "frozen",
@@ -177,9 +195,10 @@ def finetune(cfg: dict[str, Any]) -> Path:
     configure_torch(cfg.get("threads") or 1)
     run_dir, cfg, resuming = _prepare_run_dir(cfg)
     save_effective_config({k: v for k, v in cfg.items() if k not in ("resume", "overwrite")}, run_dir)
-    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
-    venv = make_vec_env(cfg["env"], env_kwargs, cfg["n_envs"], cfg["seed"], cfg["frame_stack"], cfg["subproc"])
-    eval_env = make_vec_env(cfg["env"], env_kwargs, 1, cfg["seed"] + 10_000, cfg["frame_stack"], subproc=False)
+    if caches_features(cfg) and not resuming:  # the run keeps its own copy of the frozen encoder
+        save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]), {"source": str(cfg["encoder"])})
+    venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
+    eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False)
     if resuming:
         cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
         model = cls.load(run_dir / MODEL_FILE, env=venv, device=cfg["device"])
