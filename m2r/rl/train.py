@@ -130,6 +130,8 @@ def build_model(cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
         "features_extractor_class": M2RExtractor,
         "features_extractor_kwargs": extractor_kwargs,
         "net_arch": list(cfg["net_arch"]),
+        # fused Adam: one kernel over all parameters; measured 1.2-1.4x faster updates on CPU (docs/benchmarks.md)
+        "optimizer_kwargs": {"fused": True},
     }
     cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
     if cls is M2RSAC:
