@@ -183,14 +183,14 @@ def test_joint_contrastive_loss_falls_on_a_fixed_batch(runs) -> None:
     before = fixed_loss()
     # contrastive steps on that batch through the actor's optimizer, as the joint update takes them
     shift = ImageShift(model.image_keys, 4, seed=1)
-    for _ in range(30):
+    for _ in range(60):
         loss = contrastive_loss(model.m2curl, shift(batch), shift(batch), model.image_keys)["total"]
         model.actor.optimizer.zero_grad()
         loss.backward()
         model.actor.optimizer.step()
         model.m2curl.momentum_update()
     after = fixed_loss()
-    assert after < 0.8 * before, (before, after)
+    assert after < 0.7 * before, (before, after)
 
 
 def test_hand_built_sb3_ppo_with_m2r_extractor(encoder_ckpt) -> None:
