@@ -9,6 +9,7 @@ import torch
 
 from m2r.augment import random_crop
 from m2r.nn.m2curl import M2CURL
+from m2r.rl.extractor import M2RExtractor, image_keys
 
 # The M2CURL settings an algorithm takes (``contrastive`` kwargs); anything else is an error.
 CONTRASTIVE_DEFAULTS: dict[str, float] = {
@@ -67,3 +68,36 @@ def contrastive_loss(
     """
     first = None if view1 is None else as_unit_float(view1, keys)
     return m2curl.loss(first, as_unit_float(view2, keys), online_features)
+
+
+class AuxiliaryLosses:
+    """What :class:`~m2r.rl.sac.M2RSAC` and :class:`~m2r.rl.ppo.M2RPPO` share: options, setup, saving.
+
+    A mixin in front of an SB3 algorithm: ``augment`` turns on random shifts of every batch,
+    ``contrastive`` (M2CURL settings) adds L_MM over the policy's online encoder with heads and
+    momentum copies of its own, saved in the model zip next to the policy.
+    """
+
+    def _init_auxiliary(self, augment: bool, aug_padding: int, contrastive: Mapping[str, float] | None) -> None:
+        self.augment = bool(augment or contrastive is not None)
+        self.aug_padding = int(aug_padding)
+        self.contrastive = None if contrastive is None else contrastive_settings(contrastive)
+
+    def _setup_auxiliary(self, extractor: M2RExtractor, optimizer: torch.optim.Optimizer) -> None:
+        """Build the augmentation and M2CURL (call after SB3's ``_setup_model``)."""
+        self.image_keys = tuple(image_keys(self.observation_space))
+        seed = 0 if self.seed is None else self.seed
+        self.augmentation = ImageShift(self.image_keys, self.aug_padding, seed) if self.augment else None
+        self.m2curl = None
+        if self.contrastive is not None:
+            if extractor.encoder is None:
+                raise ValueError("M2CURL needs image observations (visual and/or tactile), got a state-only space")
+            self.m2curl = build_m2curl(extractor.encoder, self.contrastive, self.device)
+            optimizer.add_param_group({"params": [p for p in self.m2curl.heads.parameters() if p.requires_grad]})
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts, variables = super()._get_torch_save_params()
+        return ([*state_dicts, "m2curl"] if self.m2curl is not None else state_dicts), variables

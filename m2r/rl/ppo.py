@@ -21,11 +21,10 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.utils import explained_variance
 
-from m2r.rl.auxiliary import ImageShift, build_m2curl, contrastive_loss, contrastive_settings
-from m2r.rl.extractor import image_keys
+from m2r.rl.auxiliary import AuxiliaryLosses, contrastive_loss
 
 
-class M2RPPO(PPO):
+class M2RPPO(AuxiliaryLosses, PPO):
     """SB3 PPO with optional augmentation and the online M2CURL loss (see the module docstring)."""
 
     def __init__(
@@ -37,31 +36,12 @@ class M2RPPO(PPO):
         contrastive: dict[str, float] | None = None,
         **kwargs: Any,
     ) -> None:
-        self.augment = bool(augment or contrastive is not None)
-        self.aug_padding = int(aug_padding)
-        self.contrastive = None if contrastive is None else contrastive_settings(contrastive)
+        self._init_auxiliary(augment, aug_padding, contrastive)
         super().__init__(policy, env, **kwargs)
 
     def _setup_model(self) -> None:
         super()._setup_model()
-        self.image_keys = tuple(image_keys(self.observation_space))
-        seed = 0 if self.seed is None else self.seed
-        self.augmentation = ImageShift(self.image_keys, self.aug_padding, seed) if self.augment else None
-        self.m2curl = None
-        if self.contrastive is not None:
-            encoder = self.policy.pi_features_extractor.encoder
-            if encoder is None:
-                raise ValueError("M2CURL needs image observations (visual and/or tactile), got a state-only space")
-            self.m2curl = build_m2curl(encoder, self.contrastive, self.device)
-            heads = [p for p in self.m2curl.heads.parameters() if p.requires_grad]
-            self.policy.optimizer.add_param_group({"params": heads})
-
-    def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys"]
-
-    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        state_dicts, variables = super()._get_torch_save_params()
-        return ([*state_dicts, "m2curl"] if self.m2curl is not None else state_dicts), variables
+        self._setup_auxiliary(self.policy.pi_features_extractor, self.policy.optimizer)
 
     def _trainable(self) -> list[torch.nn.Parameter]:
         params = [p for p in self.policy.parameters() if p.requires_grad]

@@ -23,11 +23,10 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN
 
-from m2r.rl.auxiliary import ImageShift, build_m2curl, contrastive_loss, contrastive_settings
-from m2r.rl.extractor import image_keys
+from m2r.rl.auxiliary import AuxiliaryLosses, contrastive_loss
 
 
-class M2RSAC(SAC):
+class M2RSAC(AuxiliaryLosses, SAC):
     """SB3 SAC with optional augmentation and the online M2CURL loss (see the module docstring)."""
 
     def __init__(
@@ -40,9 +39,7 @@ class M2RSAC(SAC):
         critic_encoder_copy_interval: int = 1000,
         **kwargs: Any,
     ) -> None:
-        self.augment = bool(augment or contrastive is not None)
-        self.aug_padding = int(aug_padding)
-        self.contrastive = None if contrastive is None else contrastive_settings(contrastive)
+        self._init_auxiliary(augment, aug_padding, contrastive)
         self.critic_encoder_copy_interval = int(critic_encoder_copy_interval)
         super().__init__(policy, env, **kwargs)
 
@@ -51,24 +48,10 @@ class M2RSAC(SAC):
         if self.use_sde:
             raise ValueError("m2r's SAC update does not support gSDE (use_sde=True)")
         self._frozen_shared: bool | None = None
-        self.image_keys = tuple(image_keys(self.observation_space))
-        seed = 0 if self.seed is None else self.seed
-        self.augmentation = ImageShift(self.image_keys, self.aug_padding, seed) if self.augment else None
-        self.m2curl = None
-        if self.contrastive is not None:
-            encoder = self.actor.features_extractor.encoder
-            if encoder is None:
-                raise ValueError("M2CURL needs image observations (visual and/or tactile), got a state-only space")
-            self.m2curl = build_m2curl(encoder, self.contrastive, self.device)
-            heads = [p for p in self.m2curl.heads.parameters() if p.requires_grad]
-            self.actor.optimizer.add_param_group({"params": heads})
+        self._setup_auxiliary(self.actor.features_extractor, self.actor.optimizer)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys", "_frozen_shared"]
-
-    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        state_dicts, variables = super()._get_torch_save_params()
-        return ([*state_dicts, "m2curl"] if self.m2curl is not None else state_dicts), variables
+        return [*super()._excluded_save_params(), "_frozen_shared"]
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         self.policy.set_training_mode(True)
