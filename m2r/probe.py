@@ -19,7 +19,7 @@ import torch
 from torch import nn
 from torch.utils.data import DataLoader
 
-DEFAULT_ALPHAS = (1e-2, 1e-1, 1.0, 10.0, 100.0, 1000.0)
+DEFAULT_ALPHAS = (1e-2, 1e-1, 1.0, 10.0, 1e2, 1e3, 1e4, 1e5)
 
 
 @torch.no_grad()
@@ -65,9 +65,12 @@ def r2_scores(y_true: np.ndarray, y_pred: np.ndarray) -> np.ndarray:
         return np.where(ss_tot > 1e-12, 1.0 - ss_res / ss_tot, np.nan)
 
 
-def mean_r2(r2: np.ndarray) -> float:
-    """Mean R² over the fields where it is defined."""
+def mean_r2(r2: np.ndarray, clip: bool = False) -> float:
+    """Mean R² over the fields where it is defined; ``clip`` counts a negative R² (worse than
+    predicting the held-out mean) as 0, so one badly extrapolated field cannot dominate the mean."""
     defined = r2[~np.isnan(r2)]
+    if clip:
+        defined = np.clip(defined, 0.0, None)
     return float(defined.mean()) if defined.size else math.nan
 
 
@@ -87,9 +90,14 @@ class ProbeResult:
     def mean_r2(self) -> float:
         return mean_r2(np.asarray(self.r2, dtype=float))
 
+    @property
+    def mean_r2_clipped(self) -> float:
+        return mean_r2(np.asarray(self.r2, dtype=float), clip=True)
+
     def as_dict(self) -> dict[str, Any]:
         return {
             "mean_r2": self.mean_r2,
+            "mean_r2_clipped": self.mean_r2_clipped,
             "r2": dict(zip(self.fields, self.r2)),
             "alpha": self.alpha,
             "n_train_frames": self.n_train,

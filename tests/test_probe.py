@@ -22,6 +22,8 @@ def test_r2_by_hand():
     assert r2[0] == pytest.approx(1 - 1 / 2)  # SS_res 1, SS_tot 2
     assert math.isnan(r2[1])  # a constant field has no R²
     assert mean_r2(r2) == pytest.approx(0.5)
+    assert mean_r2(np.array([0.8, -3.0, np.nan])) == pytest.approx(-1.1)
+    assert mean_r2(np.array([0.8, -3.0, np.nan]), clip=True) == pytest.approx(0.4)
     assert r2_scores(y[:, :1], np.full((3, 1), 2.0))[0] == pytest.approx(0.0)  # predicting the mean
 
 

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(f) for f in result.fields)
     for name, r2 in zip(result.fields, result.r2):
         print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}")
-    print(f"  {'mean':<{width}}  R² {result.mean_r2:.3f}")
+    print(f"  {'mean':<{width}}  R² {result.mean_r2:.3f} (negatives as 0: {result.mean_r2_clipped:.3f})")
     if args.out:
         payload = {
             "encoder": args.encoder,
