@@ -122,3 +122,22 @@ def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tm
         assert all(math.isnan(v) or v <= 1.0 for v in result["r2"].values())
     # even 60 tiny steps carry more of the state than random conv features (0.35 vs -0.10 here)
     assert results["pretrained"]["mean_r2"] > results["random"]["mean_r2"] + 0.1
+
+
+def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
+    from m2r.pretrain import results
+
+    out, summary = run
+    task = tmp_path / "results" / "edge"
+    task.mkdir(parents=True)
+    (task / "m2curl").symlink_to(out, target_is_directory=True)
+    assert main(["probe", "--encoder", str(out / "encoder.pt"), "--data", str(edge_rollouts),
+                 "--val-fraction", "0.25", "--out", str(tmp_path / "probe.json")]) == 0  # fmt: skip
+    (task / "random.probe.json").write_text((tmp_path / "probe.json").read_text())
+    assert results.main([str(tmp_path / "results"), str(tmp_path / "docs")]) == 0
+    table = (tmp_path / "docs" / "pretrain_results.md").read_text()
+    row = next(line for line in table.splitlines() if line.startswith("| M2CURL"))
+    assert f"{summary['final']['val/loss_vv']:.3f}" in row
+    random_row = next(line for line in table.splitlines() if line.startswith("| random init"))
+    assert f"{summary['initial']['val/loss_vv']:.3f}" in random_row  # step 0 = the random encoder
+    assert (tmp_path / "docs" / "pretrain_curves.png").stat().st_size > 10_000

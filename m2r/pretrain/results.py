@@ -43,8 +43,8 @@ def tables(results: Path) -> str:
         probes["random"] = _json(task / "random.probe.json")
         lines += [f"### {task.name}", ""]
         lines += [
-            "| encoder | L_VV | L_TT | L_VT | L_TV | retrieval v→t | retrieval t→v | probe mean R² |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|",
+            "| encoder | L_VV | L_TT | L_VT | L_TV | retrieval v→t | retrieval t→v | probe mean R² | (R² < 0 as 0) |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
         chance = None
         for variant, label in VARIANTS.items():
@@ -54,7 +54,7 @@ def tables(results: Path) -> str:
             chance = final.get("val/retrieval_chance", chance)
             cells = [_fmt(final.get(f"val/loss_{t}")) for t in TERMS]
             cells += [_fmt(final.get("val/retrieval_v2t")), _fmt(final.get("val/retrieval_t2v"))]
-            cells.append(_fmt(probes[variant].get("mean_r2")))
+            cells += [_fmt(probes[variant].get("mean_r2")), _fmt(probes[variant].get("mean_r2_clipped"))]
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         lines += ["", f"Retrieval chance: {_fmt(chance)} (1 / held-out batch size).", ""]
         fields = next((list(p["r2"]) for p in probes.values() if p.get("r2")), [])
@@ -78,13 +78,14 @@ def plot(results: Path, out: Path) -> None:
     keys = [*(f"val/loss_{t}" for t in TERMS), "val/retrieval"]
     titles = [*(f"L_{t.upper()} (val)" for t in TERMS), "retrieval top-1 (val)"]
     fig, axes = plt.subplots(len(tasks), len(keys), figsize=(3.2 * len(keys), 2.6 * len(tasks)), squeeze=False)
+    colors = {"m2curl": "tab:blue", "intra": "tab:orange", "inter": "tab:green"}
     for row, task in zip(axes, tasks):
-        for variant in ("m2curl", "intra", "inter"):
+        for variant, color in colors.items():
             rows = [r for r in read_metrics(task / variant) if "val/loss" in r]
             for ax, key in zip(row, keys):
                 pts = [(r["step"], r[key]) for r in rows if key in r]
                 if pts:
-                    ax.plot(*zip(*pts), marker=".", label=VARIANTS[variant])
+                    ax.plot(*zip(*pts), marker=".", color=color, label=VARIANTS[variant])
             chance = next((r["val/retrieval_chance"] for r in rows if "val/retrieval_chance" in r), None)
             if chance is not None:
                 row[-1].axhline(chance, color="grey", lw=0.8, ls="--")
@@ -93,8 +94,10 @@ def plot(results: Path, out: Path) -> None:
             ax.set_title(title, fontsize=9)
             ax.set_xlabel("step", fontsize=8)
             ax.tick_params(labelsize=7)
-    axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
+    handles = [plt.Line2D([], [], color=c, marker=".", label=VARIANTS[v]) for v, c in colors.items()]
+    handles.append(plt.Line2D([], [], color="grey", lw=0.8, ls="--", label="chance"))
+    fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     plt.close(fig)
