@@ -51,12 +51,15 @@ def _encoder(size: int, folder: Path) -> str:
     return str(save_encoder(folder / f"encoder{size}.pt", MultimodalEncoder.build(spec)))
 
 
-def measure(cfg: dict, steps: int) -> tuple[float, float]:
-    """(env steps/s of learn, gradient updates/s of train)."""
-    from m2r.rl.envs import make_vec_env
-    from m2r.rl.train import build_model
+def measure(cfg: dict, steps: int, run_dir: Path) -> tuple[float, float]:
+    """(env steps/s of learn, gradient updates/s of train), with the envs exactly as `m2r finetune` makes them."""
+    from m2r.checkpoint import load_encoder, save_encoder
+    from m2r.rl.features import ENCODER_FILE
+    from m2r.rl.train import build_model, caches_features, make_run_env
 
-    venv = make_vec_env(cfg["env"], {"obs_mode": "visuotactile", "image_size": cfg["image_size"]}, 1, 0)
+    if caches_features(cfg):  # frozen: the run folder holds the encoder its envs apply
+        save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]))
+    venv = make_run_env(cfg, run_dir, 1, 0, subproc=False)
     model = build_model(cfg, venv)
     model.learn(max(cfg["batch_size"] * 2, 128))  # fill the buffer / one rollout, warm up
     t0 = time.perf_counter()
@@ -91,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
             encoder = _encoder(size, Path(tmp))
             for algo, mode in tqdm(pairs, desc=f"bench rl {size}px", unit="config"):
                 cfg = _config(args.env, algo, mode, size, encoder if mode in ("frozen", "finetune") else None, args)
-                env_rate, upd_rate = measure(cfg, args.steps)
+                env_rate, upd_rate = measure(cfg, args.steps, Path(tmp))
                 rates[(algo, mode, size)] = (env_rate, upd_rate)
                 rows.append([algo, mode, size, env_rate, upd_rate])
     ratios = []
