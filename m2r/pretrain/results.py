@@ -35,11 +35,19 @@ def _fmt(value: float | None, digits: int = 3) -> str:
     return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
 
 
+def variants(task: Path) -> list[str]:
+    """The task's run folders: the known variants first, then any other (e.g. a longer run), and random."""
+    runs = {p.name for p in task.iterdir() if (p / "summary.json").is_file()}
+    known = [v for v in VARIANTS if v in runs]
+    return [*known, *sorted(runs - set(known)), "random"]
+
+
 def tables(results: Path) -> str:
     """Markdown: per task, final validation metrics and probe R² of each variant."""
     lines = []
     for task in sorted(p for p in results.iterdir() if p.is_dir()):
-        probes = {v: _json(task / v / "probe.json") for v in VARIANTS if v != "random"}
+        names = variants(task)
+        probes = {v: _json(task / v / "probe.json") for v in names if v != "random"}
         probes["random"] = _json(task / "random.probe.json")
         lines += [f"### {task.name}", ""]
         lines += [
@@ -47,7 +55,8 @@ def tables(results: Path) -> str:
             "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
         chance = None
-        for variant, label in VARIANTS.items():
+        for variant in names:
+            label = VARIANTS.get(variant, variant)
             final = _json(task / variant / "summary.json").get("final", {})
             if variant == "random":  # the step-0 validation of the M2CURL run is the random encoder
                 final = _json(task / "m2curl" / "summary.json").get("initial", {})
@@ -59,7 +68,7 @@ def tables(results: Path) -> str:
         lines += ["", f"Retrieval chance: {_fmt(chance)} (1 / held-out batch size).", ""]
         fields = next((list(p["r2"]) for p in probes.values() if p.get("r2")), [])
         if fields:
-            lines += ["| state field | " + " | ".join(VARIANTS[v] for v in probes) + " |"]
+            lines += ["| state field | " + " | ".join(VARIANTS.get(v, v) for v in probes) + " |"]
             lines += ["|---|" + "---:|" * len(probes)]
             for f in fields:
                 lines.append(f"| {f} | " + " | ".join(_fmt(p.get("r2", {}).get(f)) for p in probes.values()) + " |")
@@ -79,13 +88,17 @@ def plot(results: Path, out: Path) -> None:
     titles = [*(f"L_{t.upper()} (val)" for t in TERMS), "retrieval top-1 (val)"]
     fig, axes = plt.subplots(len(tasks), len(keys), figsize=(3.2 * len(keys), 2.6 * len(tasks)), squeeze=False)
     colors = {"m2curl": "tab:blue", "intra": "tab:orange", "inter": "tab:green"}
+    extra = iter(["tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"])
+    for task in tasks:
+        for v in variants(task)[:-1]:
+            colors.setdefault(v, next(extra, "black"))
     for row, task in zip(axes, tasks):
         for variant, color in colors.items():
             rows = [r for r in read_metrics(task / variant) if "val/loss" in r]
             for ax, key in zip(row, keys):
                 pts = [(r["step"], r[key]) for r in rows if key in r]
                 if pts:
-                    ax.plot(*zip(*pts), marker=".", color=color, label=VARIANTS[variant])
+                    ax.plot(*zip(*pts), marker=".", color=color)
             chance = next((r["val/retrieval_chance"] for r in rows if "val/retrieval_chance" in r), None)
             if chance is not None:
                 row[-1].axhline(chance, color="grey", lw=0.8, ls="--")
@@ -94,7 +107,7 @@ def plot(results: Path, out: Path) -> None:
             ax.set_title(title, fontsize=9)
             ax.set_xlabel("step", fontsize=8)
             ax.tick_params(labelsize=7)
-    handles = [plt.Line2D([], [], color=c, marker=".", label=VARIANTS[v]) for v, c in colors.items()]
+    handles = [plt.Line2D([], [], color=c, marker=".", label=VARIANTS.get(v, v)) for v, c in colors.items()]
     handles.append(plt.Line2D([], [], color="grey", lw=0.8, ls="--", label="chance"))
     fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
