@@ -98,7 +98,8 @@ def plot(results: Path, out: Path) -> None:
             for ax, key in zip(row, keys):
                 pts = [(r["step"], r[key]) for r in rows if key in r]
                 if pts:
-                    ax.plot(*zip(*pts), marker=".", color=color)
+                    known = variant in VARIANTS  # other runs dashed, underneath (a resumed run repeats its start)
+                    ax.plot(*zip(*pts), marker=".", color=color, ls="-" if known else "--", zorder=3 if known else 2)
             chance = next((r["val/retrieval_chance"] for r in rows if "val/retrieval_chance" in r), None)
             if chance is not None:
                 row[-1].axhline(chance, color="grey", lw=0.8, ls="--")
@@ -107,7 +108,10 @@ def plot(results: Path, out: Path) -> None:
             ax.set_title(title, fontsize=9)
             ax.set_xlabel("step", fontsize=8)
             ax.tick_params(labelsize=7)
-    handles = [plt.Line2D([], [], color=c, marker=".", label=VARIANTS.get(v, v)) for v, c in colors.items()]
+    handles = [
+        plt.Line2D([], [], color=c, marker=".", ls="-" if v in VARIANTS else "--", label=VARIANTS.get(v, v))
+        for v, c in colors.items()
+    ]
     handles.append(plt.Line2D([], [], color="grey", lw=0.8, ls="--", label="chance"))
     fig.legend(handles=handles, loc="upper center", ncol=len(handles), fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
