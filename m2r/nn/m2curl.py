@@ -129,10 +129,8 @@ class M2CURL(nn.Module):
         """
         out = {}
         for term, name in (("vt", "v2t"), ("tv", "t2v")):
-            if term in self.heads and key_head(term) in self.momentum_heads:
+            if term in self.heads and key_head(term) in self.momentum_heads:  # both modalities present
                 q_mod, k_mod = TERMS[term]
-                if q_mod not in self.encoder.encoders or k_mod not in self.encoder.encoders:
-                    continue
                 q = self.heads[term](self.encoder.encode(q_mod, view1[q_mod]))
                 k = self.momentum_heads[key_head(term)](self.momentum_encoder.encode(k_mod, view2[k_mod]))
                 out[name] = retrieval_accuracy(q, k)
