@@ -8,7 +8,8 @@
 3. Reading: random-frame batches/s through a DataLoader from HDF5 vs from RAM (``cache=True``),
    for each DataLoader worker count.
 
-Episodes are played once per arm, interleaved, and each arm keeps its best of ``--repeats``.
+Each episode is played bare and then collected, back to back; each arm keeps, per episode, its best of
+``--repeats``.
 """
 
 from __future__ import annotations
@@ -60,50 +61,52 @@ class _Discard:
         return None
 
 
-def _play(env: Any, policy: Any, meta: Any, episodes: int, writer: Any | None) -> tuple[int, float, list]:
-    """Play episodes 0..n-1 the way the collector does; with a writer, keep and write them."""
+def _play(env: Any, policy: Any, recorder: Any, index: int) -> tuple[Any, int]:
+    """Play global episode ``index`` the way the collector does; its Episode (or None) and step count."""
     from m2r.data.collector import run_episode
-    from m2r.data.writer import EpisodeRecorder
 
-    steps, kept = [0], []
+    steps = [0]
 
     def count() -> None:
         steps[0] += 1
 
-    t0 = time.perf_counter()
-    for index in range(episodes):
-        rec = EpisodeRecorder(meta.observation_space, meta.action_space) if writer is not None else _Discard()
-        ep = run_episode(env, policy, rec, index, 0, count)
-        if writer is not None:
-            writer.write(ep)
-            kept.append(ep)
-    return steps[0], time.perf_counter() - t0, kept
+    return run_episode(env, policy, recorder, index, 0, count), steps[0]
 
 
 def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tuple[list[list], list, Any, Path]:
-    """Rows of the collection table, the recorded episodes, the meta, and the written file."""
+    """Rows of the collection table, the recorded episodes, the meta, and the written file.
+
+    Each episode is played bare and then recorded + written, back to back, ``--repeats`` times;
+    each arm's time is the sum over episodes of its best repeat (robust to a noisy machine).
+    """
     from m2r.data.collector import env_spec, make_env, make_policy, stored_spaces
-    from m2r.data.writer import DatasetMeta, ShardWriter, create_shard
+    from m2r.data.writer import DatasetMeta, EpisodeRecorder, ShardWriter, create_shard
 
     env = make_env(env_spec(args.env), env_kwargs, args.max_episode_steps)
     obs, info = env.reset(seed=0)
     obs_space, _ = stored_spaces(env, obs, info)
     meta = DatasetMeta(args.env, env_kwargs, obs_space, env.action_space, list(env.observation_space.spaces))
     policy = make_policy(args.policy, env)
-    bare, written, episodes, path = [], [], [], folder / "collect.h5"
+    bare = np.full((args.repeats, args.episodes), np.inf)
+    written = np.full((args.repeats, args.episodes), np.inf)
+    episodes, path, steps = [], folder / "collect.h5", 0
     for r in range(args.repeats):
-        steps, secs, _ = _play(env, policy, meta, args.episodes, None)
-        bare.append((steps, secs))
         path.unlink(missing_ok=True)
         create_shard(path, meta)
         with ShardWriter(path, DEFAULT_COMPRESSION) as w:
-            steps, secs, eps = _play(env, policy, meta, args.episodes, w)
-        written.append((steps, secs))
-        episodes = eps if r == 0 else episodes
+            for index in range(args.episodes):
+                t0 = time.perf_counter()
+                _, n = _play(env, policy, _Discard(), index)
+                t1 = time.perf_counter()
+                ep, _ = _play(env, policy, EpisodeRecorder(meta.observation_space, meta.action_space), index)
+                w.write(ep)
+                t2 = time.perf_counter()
+                bare[r, index], written[r, index] = t1 - t0, t2 - t1
+                if r == 0:
+                    episodes.append(ep)
+                    steps += n
     env.close()
-    steps = bare[0][0]
-    t_bare = min(s for _, s in bare)
-    t_write = min(s for _, s in written)
+    t_bare, t_write = bare.min(axis=0).sum(), written.min(axis=0).sum()
     rows = [
         ["bare env stepping", steps, steps / t_bare, 1000 * t_bare / steps, "-"],
         [f"collect + write ({DEFAULT_COMPRESSION})", steps, steps / t_write, 1000 * t_write / steps,

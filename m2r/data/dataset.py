@@ -7,7 +7,7 @@ Files are opened lazily in each process that reads (DataLoader workers, fork or 
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +16,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from m2r.data.chunks import frame_reader
 from m2r.data.format import fail, is_image
 from m2r.data.reader import DatasetInfo, EpisodeRef, Spec, open_h5
 
@@ -32,7 +33,8 @@ class FrameDataset(Dataset):
     ``episodes`` (e.g. one side of :func:`~m2r.data.split_episodes`) defaults to every complete
     episode. Low-dimensional keys are always read into RAM here (they are tiny); ``cache=True``
     reads the images too (forked DataLoader workers share those pages, spawned ones get a copy).
-    Otherwise images are read per frame from HDF5, with no chunk cache, so memory stays flat.
+    Otherwise images are read per frame from HDF5 (one direct chunk read and an inflate, see
+    :mod:`.chunks`), with no chunk cache, so memory stays flat.
     """
 
     def __init__(
@@ -75,6 +77,7 @@ class FrameDataset(Dataset):
         self._pid: int | None = None
         self._files: dict[Path, h5py.File] = {}
         self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
+        self._readers: dict[tuple[int, str], Callable[[int], np.ndarray]] = {}
         # low-dimensional keys (state, ...) are tiny: always in RAM; images only with cache=True
         self._cache = self._load_cache([k for k in self.keys if cache or k not in self.image_keys])
 
@@ -103,13 +106,13 @@ class FrameDataset(Dataset):
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        state["_files"], state["_dsets"], state["_pid"] = {}, {}, None
+        state["_files"], state["_dsets"], state["_readers"], state["_pid"] = {}, {}, {}, None
         return state
 
     # --- reading ------------------------------------------------------------------------------
     def _dataset(self, e: int, key: str) -> h5py.Dataset:
         if self._pid != os.getpid():  # first use in this process (or inherited across fork)
-            self._files, self._dsets, self._pid = {}, {}, os.getpid()
+            self._files, self._dsets, self._readers, self._pid = {}, {}, {}, os.getpid()
         ds = self._dsets.get((e, key))
         if ds is None:
             ref = self.episodes[e]
@@ -129,15 +132,19 @@ class FrameDataset(Dataset):
             lo, hi = int(self._starts[e]), int(self._starts[e + 1])
             for k in keys:
                 self._dataset(e, k).read_direct(cache[k], dest_sel=np.s_[lo:hi])
-        self._files, self._dsets, self._pid = {}, {}, None  # close: workers open their own
+        self._files, self._dsets, self._readers, self._pid = {}, {}, {}, None  # close: workers open their own
         return cache
 
-    def _rows(self, e: int, key: str, lo: int, hi: int) -> np.ndarray:
-        """Frames ``lo..hi-1`` of episode ``e``."""
+    def _frame(self, e: int, key: str, t: int) -> np.ndarray:
+        """Frame ``t`` of episode ``e`` (a view when cached, else a fresh array)."""
         if key in self._cache:
-            base = int(self._starts[e])
-            return self._cache[key][base + lo : base + hi]
-        return self._dataset(e, key)[lo:hi]
+            return self._cache[key][int(self._starts[e]) + t]
+        if key not in self.image_keys:
+            return self._dataset(e, key)[t]
+        read = self._readers.get((e, key)) if self._pid == os.getpid() else None
+        if read is None:
+            read = self._readers[(e, key)] = frame_reader(self._dataset(e, key))
+        return read(t)
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
         e, t = self.locate(int(i))
@@ -145,13 +152,11 @@ class FrameDataset(Dataset):
         out: dict[str, torch.Tensor] = {}
         for key in self.keys:
             if key in self.image_keys and k > 1:
-                lo = max(0, t - k + 1)
-                frames = self._rows(e, key, lo, t + 1)
-                if len(frames) < k:  # repeat the episode's first frame
-                    frames = np.concatenate([np.repeat(frames[:1], k - len(frames), axis=0), frames])
+                # the k most recent frames, the episode's first one repeated before its start
+                frames = np.stack([self._frame(e, key, max(0, s)) for s in range(t - k + 1, t + 1)])
                 h, w, c = frames.shape[1:]
                 arr = np.ascontiguousarray(frames.transpose(1, 2, 0, 3)).reshape(h, w, k * c)
             else:
-                arr = np.array(self._rows(e, key, t, t + 1)[0])  # a copy: never a view of the cache
+                arr = np.array(self._frame(e, key, t))  # a copy: never a view of the cache
             out[key] = torch.from_numpy(arr)
         return out

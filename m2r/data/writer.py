@@ -14,6 +14,7 @@ import h5py
 import numpy as np
 from gymnasium import spaces
 
+from m2r.data.chunks import deflate_level, write_deflated
 from m2r.data.format import (
     DEFAULT_COMPRESSION,
     EPISODE_RE,
@@ -172,10 +173,13 @@ class EpisodeRecorder:
 def write_episode_group(f: h5py.File, ep: Episode, compression: str) -> None:
     """Write ``ep`` as ``/episode_<index>`` with the ``complete`` attr last."""
     comp = compression_kwargs(compression)
+    level = deflate_level(compression)
     g = f.create_group(episode_name(ep.index))
     obs = g.create_group("observations")
     for key, arr in ep.observations.items():
-        if is_image(arr.shape[1:], arr.dtype):
+        if level is not None and is_image(arr.shape[1:], arr.dtype):
+            write_deflated(obs, key, arr, level)
+        elif is_image(arr.shape[1:], arr.dtype):
             obs.create_dataset(key, data=arr, chunks=(1, *arr.shape[1:]), **comp)
         else:
             obs.create_dataset(key, data=arr)

@@ -1,0 +1,75 @@
+"""Image chunks deflated/inflated by m2r: standard HDF5 deflate on disk, exact frames back."""
+
+from __future__ import annotations
+
+import zlib
+
+import h5py
+import numpy as np
+import pytest
+
+from m2r.data.chunks import deflate, deflate_level, frame_reader, write_deflated
+
+
+@pytest.fixture(scope="module")
+def frames():
+    rng = np.random.default_rng(0)
+    f = np.zeros((7, 12, 10, 3), np.uint8)
+    f[:, 3:9, 2:8] = rng.integers(0, 256, (7, 6, 6, 3))  # mostly zeros, like a tactile image
+    return f
+
+
+@pytest.mark.parametrize("level", [1, 4, 9])
+def test_deflate_is_a_zlib_stream(frames, level):
+    chunk = deflate(frames[0], level)
+    assert zlib.decompress(chunk) == frames[0].tobytes()
+    assert len(chunk) < frames[0].nbytes
+
+
+@pytest.mark.parametrize("level", [1, 4, 9])
+def test_write_deflated_reads_back_through_hdf5s_own_filter(tmp_path, frames, level):
+    with h5py.File(tmp_path / "a.h5", "w") as f:
+        write_deflated(f, "img", frames, level)
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        ds = f["img"]
+        assert ds.compression == "gzip" and ds.compression_opts == level
+        assert ds.chunks == (1, 12, 10, 3) and ds.dtype == np.uint8
+        np.testing.assert_array_equal(ds[()], frames)  # decoded by HDF5, not by m2r
+        assert ds.id.get_storage_size() < frames.nbytes
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {},  # no filter: raw chunk bytes
+        {"compression": "gzip", "compression_opts": 1},  # HDF5's own deflate
+        {"compression": "lzf"},  # h5py path
+        {"compression": "gzip", "shuffle": True},  # two filters: h5py path
+    ],
+    ids=["none", "gzip", "lzf", "gzip+shuffle"],
+)
+def test_frame_reader_equals_h5py(tmp_path, frames, kwargs):
+    with h5py.File(tmp_path / "a.h5", "w") as f:
+        f.create_dataset("img", data=frames, chunks=(1, *frames.shape[1:]), **kwargs)
+        f.create_dataset("whole", data=frames, chunks=frames.shape, **kwargs)  # not one frame per chunk
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        for name in ("img", "whole"):
+            read = frame_reader(f[name])
+            for t in range(len(frames)):
+                out = read(t)
+                assert out.dtype == np.uint8 and out.shape == frames.shape[1:]
+                np.testing.assert_array_equal(out, frames[t])
+
+
+def test_frame_reader_reads_m2r_written_chunks(tmp_path, frames):
+    with h5py.File(tmp_path / "a.h5", "w") as f:
+        write_deflated(f, "img", frames, 1)
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        read = frame_reader(f["img"])
+        np.testing.assert_array_equal(np.stack([read(t) for t in range(len(frames))]), frames)
+        with pytest.raises(Exception):  # noqa: B017 - h5py raises its own error type for a missing chunk
+            read(len(frames))
+
+
+def test_deflate_level():
+    assert [deflate_level(c) for c in ("gzip-1", "gzip-4", "gzip-9", "lzf", "none")] == [1, 4, 9, None, None]
