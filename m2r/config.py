@@ -83,10 +83,16 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
         )
     for action in sub._actions:
         value = values.get(action.dest)
-        if action.dest in values and action.choices is not None and value is not None and value not in action.choices:
-            raise ConfigError(
-                f"preset {preset}: {action.dest}={values[action.dest]!r} is not one of {list(action.choices)}"
-            )
+        if action.dest in values and action.choices is not None and value is not None:
+            # options taking several values (nargs="+", "*") check each one
+            several = action.nargs in ("+", "*") or isinstance(action.nargs, int)
+            items = value if several and isinstance(value, list) else [value]
+            bad = [v for v in items if v not in action.choices]
+            if bad:
+                raise ConfigError(
+                    f"preset {preset}: {action.dest}={values[action.dest]!r}: {bad[0]!r} is not one of "
+                    f"{list(action.choices)}"
+                )
         if action.dest in values:  # satisfied by the preset: no longer demanded on the command line
             action.required = False
     sub.set_defaults(**values)

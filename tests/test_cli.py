@@ -21,24 +21,27 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--env", required=True)
     p.add_argument("--steps", type=int, default=10)
     p.add_argument("--mode", choices=["a", "b"], default="a")
+    p.add_argument("--keys", nargs="+", choices=["x", "y"], default=["x"])
     return parser
 
 
 def test_preset_sets_defaults_and_flags_override(tmp_path) -> None:
     preset = tmp_path / "p.yaml"
-    preset.write_text("env: m2r/EdgeFollow-v0\nsteps: 50\nmode: b\n")
+    preset.write_text("env: m2r/EdgeFollow-v0\nsteps: 50\nmode: b\nkeys: [x, y]\n")
     args = apply_preset(_parser(), ["demo", "--config", str(preset), "--steps", "7"])
-    assert (args.env, args.steps, args.mode) == ("m2r/EdgeFollow-v0", 7, "b")
+    assert (args.env, args.steps, args.mode, args.keys) == ("m2r/EdgeFollow-v0", 7, "b", ["x", "y"])
     path = save_effective_config(args, tmp_path / "run")
-    assert yaml.safe_load(path.read_text()) == {"env": "m2r/EdgeFollow-v0", "steps": 7, "mode": "b"}
+    saved = {"env": "m2r/EdgeFollow-v0", "steps": 7, "mode": "b", "keys": ["x", "y"]}
+    assert yaml.safe_load(path.read_text()) == saved
     # the saved config reruns the same thing
     again = apply_preset(_parser(), ["demo", "--config", str(path)])
-    assert (again.env, again.steps, again.mode) == ("m2r/EdgeFollow-v0", 7, "b")
+    assert (again.env, again.steps, again.mode, again.keys) == ("m2r/EdgeFollow-v0", 7, "b", ["x", "y"])
 
 
 @pytest.mark.parametrize(
     "text, match",
-    [("stepz: 3\n", "unknown option\\(s\\) stepz"), ("- 1\n- 2\n", "must be a mapping"), ("mode: c\n", "not one of")],
+    [("stepz: 3\n", "unknown option\\(s\\) stepz"), ("- 1\n- 2\n", "must be a mapping"), ("mode: c\n", "not one of"),
+     ("keys: [x, z]\n", "'z' is not one of")],
 )
 def test_bad_preset_is_a_clear_error(tmp_path, text, match) -> None:
     preset = tmp_path / "bad.yaml"

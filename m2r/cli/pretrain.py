@@ -40,6 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     d.add_argument(
         "--modalities",
         nargs="+",
+        choices=MODALITIES,
         default=list(MODALITIES),
         help="image modalities to encode (visual, tactile); one alone is single-modality CURL",
     )
@@ -162,9 +163,8 @@ def run(args: argparse.Namespace) -> int:
     from m2r.pretrain import LastCheckpoint, M2CURLModule, RolloutDataModule
     from m2r.runtime import configure_torch
 
-    bad = sorted(set(args.modalities) - set(MODALITIES))
-    if bad or not args.modalities:
-        raise SystemExit(f"m2r pretrain: --modalities must be among {MODALITIES}, got {args.modalities}")
+    if not args.modalities:  # argparse and presets check each value; only an empty list is left
+        raise SystemExit(f"m2r pretrain: --modalities needs one or more of {MODALITIES}")
     configure_torch(args.threads)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
