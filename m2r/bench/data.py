@@ -138,13 +138,7 @@ def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> 
             for ep in episodes:
                 for k in image_keys:
                     per_key[k] += f[f"episode_{ep.index}/observations/{k}"].id.get_storage_size()
-        ds = FrameDataset(path, keys=image_keys)
-        idx = np.random.default_rng(0).integers(0, len(ds), min(2000, 20 * len(ds)))
-        ds[0]
-        t0 = time.perf_counter()
-        for i in idx:
-            ds[int(i)]
-        read_us = 1e6 * (time.perf_counter() - t0) / len(idx)
+        read_us = _read_us(FrameDataset(path, keys=image_keys))
         raw = sum(int(np.prod(meta.observation_space[k].shape)) for k in image_keys)
         stored = sum(per_key.values()) / frames
         assert len(read_info(path).episodes) == len(episodes)
@@ -152,7 +146,19 @@ def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> 
             [choice, *(f"{per_key[k] / frames:.0f}" for k in image_keys), f"{stored:.0f}", f"{raw / stored:.2f}x",
              path.stat().st_size / frames, f"{write_ms:.3f}", f"{read_us:.0f}"]
         )  # fmt: skip
+    ram_us = _read_us(FrameDataset(path, keys=image_keys, cache=True))
+    rows.append(["RAM (cache=True)", *(["-"] * (len(image_keys) + 5)), f"{ram_us:.0f}"])
     return rows
+
+
+def _read_us(ds: Any, n: int = 2000) -> float:
+    """Microseconds per random frame through ``ds[i]``."""
+    idx = np.random.default_rng(0).integers(0, len(ds), n)
+    ds[0]
+    t0 = time.perf_counter()
+    for i in idx:
+        ds[int(i)]
+    return 1e6 * (time.perf_counter() - t0) / n
 
 
 def reading(path: Path, args: argparse.Namespace) -> list[list]:
