@@ -282,6 +282,7 @@ def test_bench_data_runs_at_tiny_size(tmp_path, capsys):
             "--out", str(md)]  # fmt: skip
     assert main(args) == 0
     text = md.read_text()
-    for needle in ("bare env stepping", "collect + write (gzip-1)", "| lzf |", "RAM (cache=True)", "HDF5/RAM", "Machine:"):
+    needles = ("bare env stepping", "collect + write (gzip-1)", "| lzf |", "RAM (cache=True)", "HDF5/RAM", "Machine:")
+    for needle in needles:
         assert needle in text, needle
     assert text.strip() in capsys.readouterr().out

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pytest
@@ -133,11 +134,20 @@ def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
     (task / "m2curl").symlink_to(out, target_is_directory=True)
     assert main(["probe", "--encoder", str(out / "encoder.pt"), "--data", str(edge_rollouts),
                  "--val-fraction", "0.25", "--out", str(tmp_path / "probe.json")]) == 0  # fmt: skip
-    (task / "random.probe.json").write_text((tmp_path / "probe.json").read_text())
+    probe = json.loads((tmp_path / "probe.json").read_text())
+    (task / "random.probe.json").write_text(json.dumps(probe))
+    # a second init seed: the random row becomes the mean over seeds, with their spread
+    other = probe | {"mean_r2": probe["mean_r2"] - 0.2, "mean_r2_clipped": probe["mean_r2_clipped"]}
+    (task / "random-s1.probe.json").write_text(json.dumps(other))
+    shutil.copytree(out, task / "probed")  # a further run, probed: its R² equal the best seed's, not above
+    (task / "probed" / "probe.json").write_text(json.dumps(probe))
     assert results.main([str(tmp_path / "results"), str(tmp_path / "docs")]) == 0
     table = (tmp_path / "docs" / "pretrain_results.md").read_text()
     row = next(line for line in table.splitlines() if line.startswith("| M2CURL"))
     assert f"{summary['final']['val/loss_vv']:.3f}" in row
     random_row = next(line for line in table.splitlines() if line.startswith("| random init"))
     assert f"{summary['initial']['val/loss_vv']:.3f}" in random_row  # step 0 = the random encoder
+    assert "mean of 2 init seeds" in random_row
+    assert f"{probe['mean_r2'] - 0.1:.3f} ± {math.sqrt(0.02):.3f}" in random_row  # mean, sample std
+    assert "- probed: above the best random init seed on 0 of" in table
     assert (tmp_path / "docs" / "pretrain_curves.png").stat().st_size > 10_000

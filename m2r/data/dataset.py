@@ -136,7 +136,7 @@ class FrameDataset(Dataset):
         return cache
 
     def _frame(self, e: int, key: str, t: int) -> np.ndarray:
-        """Frame ``t`` of episode ``e`` (a view when cached, else a fresh array)."""
+        """Frame ``t`` of episode ``e``: possibly a read-only view (of the cache or a decoded chunk)."""
         if key in self._cache:
             return self._cache[key][int(self._starts[e]) + t]
         if key not in self.image_keys:

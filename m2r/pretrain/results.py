@@ -2,7 +2,8 @@
 
 ``RESULTS_DIR`` holds ``<task>/<variant>/`` run folders of ``m2r pretrain`` (each with its
 ``csv/version_*/metrics.csv``, ``summary.json`` and, if probed, ``probe.json``) and optionally
-``<task>/random.probe.json``. Writes ``pretrain_results.md`` (Markdown tables) and
+``<task>/random*.probe.json`` (``m2r probe --random-init``, one file per ``--init-seed``: the
+random-init row is their mean, with the spread over seeds). Writes ``pretrain_results.md`` and
 ``pretrain_curves.png`` (validation loss terms and retrieval accuracy against steps).
 """
 
@@ -12,7 +13,10 @@ import csv
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
+
+import numpy as np
 
 VARIANTS = {"m2curl": "M2CURL (all four terms)", "intra": "intra only", "inter": "inter only", "random": "random init"}
 TERMS = ("vv", "tt", "vt", "tv")
@@ -42,13 +46,34 @@ def variants(task: Path) -> list[str]:
     return [*known, *sorted(runs - set(known)), "random"]
 
 
+def random_probes(task: Path) -> dict:
+    """The task's random-init probes (one per init seed) as one: per-field mean, mean R² mean and spread."""
+    runs = [_json(p) for p in sorted(task.glob("random*.probe.json"))]
+    runs = [r for r in runs if r.get("r2")]
+    if not runs:
+        return {}
+    means = np.array([r["mean_r2"] for r in runs], dtype=float)
+    fields = list(runs[0]["r2"])
+    per_field = np.array([[r["r2"].get(f, math.nan) for f in fields] for r in runs], dtype=float)
+    with warnings.catch_warnings():  # fields that are constant in the data have NaN R² for every seed
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return {
+            "mean_r2": float(means.mean()),
+            "mean_r2_clipped": float(np.mean([r["mean_r2_clipped"] for r in runs])),
+            "mean_r2_std": float(means.std(ddof=1)) if len(runs) > 1 else math.nan,
+            "seeds": len(runs),
+            "r2": dict(zip(fields, np.nanmean(per_field, axis=0).tolist())) if per_field.size else {},
+            "r2_max": dict(zip(fields, np.nanmax(per_field, axis=0).tolist())),
+        }
+
+
 def tables(results: Path) -> str:
     """Markdown: per task, final validation metrics and probe R² of each variant."""
     lines = []
     for task in sorted(p for p in results.iterdir() if p.is_dir()):
         names = variants(task)
         probes = {v: _json(task / v / "probe.json") for v in names if v != "random"}
-        probes["random"] = _json(task / "random.probe.json")
+        probes["random"] = rand = random_probes(task)
         lines += [f"### {task.name}", ""]
         lines += [
             "| encoder | L_VV | L_TT | L_VT | L_TV | retrieval v→t | retrieval t→v | probe mean R² | (R² < 0 as 0) |",
@@ -64,14 +89,28 @@ def tables(results: Path) -> str:
             cells = [_fmt(final.get(f"val/loss_{t}")) for t in TERMS]
             cells += [_fmt(final.get("val/retrieval_v2t")), _fmt(final.get("val/retrieval_t2v"))]
             cells += [_fmt(probes[variant].get("mean_r2")), _fmt(probes[variant].get("mean_r2_clipped"))]
+            if variant == "random" and rand.get("seeds", 0) > 1:
+                label = f"random init (mean of {rand['seeds']} init seeds)"
+                cells[-2] += f" ± {_fmt(rand['mean_r2_std'])}"
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         lines += ["", f"Retrieval chance: {_fmt(chance)} (1 / held-out batch size).", ""]
         fields = next((list(p["r2"]) for p in probes.values() if p.get("r2")), [])
         if fields:
-            lines += ["| state field | " + " | ".join(VARIANTS.get(v, v) for v in probes) + " |"]
-            lines += ["|---|" + "---:|" * len(probes)]
+            header = [VARIANTS.get(v, v) for v in probes if v != "random"] + ["random init (seed mean)", "best seed"]
+            lines += ["| state field | " + " | ".join(header) + " |"]
+            lines += ["|---|" + "---:|" * (len(probes) + 1)]
             for f in fields:
-                lines.append(f"| {f} | " + " | ".join(_fmt(p.get("r2", {}).get(f)) for p in probes.values()) + " |")
+                cells = [_fmt(p.get("r2", {}).get(f)) for p in probes.values()] + [_fmt(rand.get("r2_max", {}).get(f))]
+                lines.append(f"| {f} | " + " | ".join(cells) + " |")
+            lines.append("")
+            best = rand.get("r2_max", {})
+            scored = [f for f in fields if not math.isnan(best.get(f, math.nan))]
+            for v in probes:
+                if v == "random" or not probes[v].get("r2"):
+                    continue
+                above = [f for f in scored if probes[v]["r2"].get(f, -math.inf) > best[f]]
+                label = VARIANTS.get(v, v)
+                lines.append(f"- {label}: above the best random init seed on {len(above)} of {len(scored)} fields")
             lines.append("")
     return "\n".join(lines)
 
