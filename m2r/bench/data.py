@@ -147,7 +147,7 @@ def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> 
              path.stat().st_size / frames, f"{write_ms:.3f}", f"{read_us:.0f}"]
         )  # fmt: skip
     ram_us = _read_us(FrameDataset(path, keys=image_keys, cache=True))
-    rows.append(["RAM (cache=True)", *(["-"] * (len(image_keys) + 5)), f"{ram_us:.0f}"])
+    rows.append(["RAM (cache=True)", *(["-"] * (len(image_keys) + 4)), f"{ram_us:.0f}"])
     return rows
 
 
