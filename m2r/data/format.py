@@ -49,8 +49,9 @@ STATE_KEY = "state"
 LIBVER = ("v110", "v110")
 
 # --compression choices (lossless; images only). gzip is readable by every HDF5 tool; lzf by
-# h5py (it ships the filter) but not by h5dump & co. gzip-1 writes about as fast as lzf and
-# compresses ~25% better, and costs ~2x less than gzip-4 for ~8% larger files (docs/benchmarks.md).
+# h5py (it ships the filter) but not by h5dump & co. gzip-1 (ISA-L's deflate, see .chunks) writes
+# as fast as lzf with ~18% smaller files, and ~2x faster than gzip-4 for ~13% larger files
+# (64x64 visuotactile, docs/benchmarks.md).
 COMPRESSIONS = ("gzip-1", "gzip-4", "gzip-9", "lzf", "none")
 DEFAULT_COMPRESSION = "gzip-1"
 
