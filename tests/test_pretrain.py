@@ -151,3 +151,13 @@ def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
     assert f"{probe['mean_r2'] - 0.1:.3f} ± {math.sqrt(0.02):.3f}" in random_row  # mean, sample std
     assert "- probed: above the best random init seed on 0 of" in table
     assert (tmp_path / "docs" / "pretrain_curves.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("preset", sorted((ROOT / "pretrain").glob("*.yaml")), ids=lambda p: p.name)
+def test_pretrain_presets_parse(preset: Path) -> None:
+    from m2r.cli import build_parser
+    from m2r.config import apply_preset, load_yaml
+
+    args = apply_preset(build_parser(), ["pretrain", "--config", str(preset), "--data", "d.h5", "--out", "o"])
+    for key, value in load_yaml(preset).items():
+        assert getattr(args, key) == value, key
