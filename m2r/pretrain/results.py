@@ -62,7 +62,7 @@ def random_probes(task: Path) -> dict:
             "mean_r2_clipped": float(np.mean([r["mean_r2_clipped"] for r in runs])),
             "mean_r2_std": float(means.std(ddof=1)) if len(runs) > 1 else math.nan,
             "seeds": len(runs),
-            "r2": dict(zip(fields, np.nanmean(per_field, axis=0).tolist())) if per_field.size else {},
+            "r2": dict(zip(fields, np.nanmean(per_field, axis=0).tolist())),
             "r2_max": dict(zip(fields, np.nanmax(per_field, axis=0).tolist())),
         }
 
