@@ -83,6 +83,8 @@ def test_never_overwrites_silently_resume_extends_overwrite_replaces(tmp_path):
         toy(out, episodes=6, seed=2, resume=True)
     with pytest.raises(CollectError, match=r"cannot resume .*env_kwargs"):
         toy(out, episodes=6, seed=1, resume=True, env_kwargs={"image_size": 8})
+    with pytest.raises(CollectError, match=r"cannot resume .*compression='gzip-1'.*compression='lzf'"):
+        toy(out, episodes=6, seed=1, resume=True, compression="lzf")
     r = toy(out, episodes=6, seed=1, resume=True)
     assert (r.skipped, r.episodes) == (4, 2)
     fresh = tmp_path / "fresh.h5"

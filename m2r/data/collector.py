@@ -409,6 +409,7 @@ def _check_resumable(path: Path, meta: DatasetMeta) -> None:
         "expert_noise",
         "deterministic",
         "max_episode_steps",
+        "compression",  # one dataset, one compression (m2r info, sizes and read speed stay uniform)
     ):
         if old.collector.get(key) != meta.collector.get(key):
             raise CollectError(
