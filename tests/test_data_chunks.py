@@ -8,7 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
-from m2r.data.chunks import deflate, deflate_level, frame_reader, write_deflated
+from m2r.data.chunks import deflate, frame_reader, write_deflated
+from m2r.data.format import deflate_level
 
 
 @pytest.fixture(scope="module")

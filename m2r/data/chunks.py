@@ -29,11 +29,6 @@ except ImportError:  # pragma: no cover - isal is a declared dependency; zlib st
 _inflate = zlib.decompress if isal_zlib is None else isal_zlib.decompress
 
 
-def deflate_level(compression: str) -> int | None:
-    """The deflate level of a ``gzip-N`` compression choice, else ``None``."""
-    return int(compression.split("-")[1]) if compression.startswith("gzip-") else None
-
-
 def deflate(frame: np.ndarray, level: int) -> bytes:
     """One frame as a zlib stream (what HDF5's deflate filter stores for a chunk)."""
     if level == 1 and isal_zlib is not None:

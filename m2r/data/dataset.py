@@ -74,10 +74,7 @@ class FrameDataset(Dataset):
         self.frame_stack = frame_stack
         counts = np.array([e.num_frames for e in self.episodes], dtype=np.int64)
         self._starts = np.concatenate([[0], np.cumsum(counts)])
-        self._pid: int | None = None
-        self._files: dict[Path, h5py.File] = {}
-        self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
-        self._readers: dict[tuple[int, str], Callable[[int], np.ndarray]] = {}
+        self._drop_handles()
         # low-dimensional keys (state, ...) are tiny: always in RAM; images only with cache=True
         self._cache = self._load_cache([k for k in self.keys if cache or k not in self.image_keys])
 
@@ -110,9 +107,16 @@ class FrameDataset(Dataset):
         return state
 
     # --- reading ------------------------------------------------------------------------------
+    def _drop_handles(self, pid: int | None = None) -> None:
+        """Forget open files, datasets and frame readers; they belong to process ``pid`` from now on."""
+        self._files: dict[Path, h5py.File] = {}
+        self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
+        self._readers: dict[tuple[int, str], Callable[[int], np.ndarray]] = {}
+        self._pid = pid
+
     def _dataset(self, e: int, key: str) -> h5py.Dataset:
         if self._pid != os.getpid():  # first use in this process (or inherited across fork)
-            self._files, self._dsets, self._readers, self._pid = {}, {}, {}, os.getpid()
+            self._drop_handles(os.getpid())
         ds = self._dsets.get((e, key))
         if ds is None:
             ref = self.episodes[e]
@@ -132,7 +136,7 @@ class FrameDataset(Dataset):
             lo, hi = int(self._starts[e]), int(self._starts[e + 1])
             for k in keys:
                 self._dataset(e, k).read_direct(cache[k], dest_sel=np.s_[lo:hi])
-        self._files, self._dsets, self._readers, self._pid = {}, {}, {}, None  # close: workers open their own
+        self._drop_handles()  # close: workers open their own
         return cache
 
     def _frame(self, e: int, key: str, t: int) -> np.ndarray:

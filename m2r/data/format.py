@@ -78,6 +78,11 @@ def is_image(shape: tuple[int, ...], dtype: Any) -> bool:
     return len(shape) == 3 and np.dtype(dtype) == np.uint8
 
 
+def deflate_level(choice: str) -> int | None:
+    """The deflate level of a ``gzip-N`` compression choice, else ``None``."""
+    return int(choice.split("-")[1]) if choice.startswith("gzip-") else None
+
+
 def compression_kwargs(choice: str) -> dict[str, Any]:
     """h5py ``create_dataset`` keywords for one of :data:`COMPRESSIONS`."""
     if choice not in COMPRESSIONS:
@@ -86,8 +91,7 @@ def compression_kwargs(choice: str) -> dict[str, Any]:
         return {}
     if choice == "lzf":
         return {"compression": "lzf"}
-    level = int(choice.split("-")[1])
-    return {"compression": "gzip", "compression_opts": level}
+    return {"compression": "gzip", "compression_opts": deflate_level(choice)}
 
 
 # ---------------------------------------------------------------------------------------------

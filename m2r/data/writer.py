@@ -14,7 +14,7 @@ import h5py
 import numpy as np
 from gymnasium import spaces
 
-from m2r.data.chunks import deflate_level, write_deflated
+from m2r.data.chunks import write_deflated
 from m2r.data.format import (
     DEFAULT_COMPRESSION,
     EPISODE_RE,
@@ -23,6 +23,7 @@ from m2r.data.format import (
     LIBVER,
     STATE_KEY,
     compression_kwargs,
+    deflate_level,
     dumps,
     episode_name,
     fail,
@@ -177,12 +178,12 @@ def write_episode_group(f: h5py.File, ep: Episode, compression: str) -> None:
     g = f.create_group(episode_name(ep.index))
     obs = g.create_group("observations")
     for key, arr in ep.observations.items():
-        if level is not None and is_image(arr.shape[1:], arr.dtype):
-            write_deflated(obs, key, arr, level)
-        elif is_image(arr.shape[1:], arr.dtype):
-            obs.create_dataset(key, data=arr, chunks=(1, *arr.shape[1:]), **comp)
-        else:
+        if not is_image(arr.shape[1:], arr.dtype):
             obs.create_dataset(key, data=arr)
+        elif level is not None:  # gzip: m2r deflates the frames itself (see .chunks)
+            write_deflated(obs, key, arr, level)
+        else:
+            obs.create_dataset(key, data=arr, chunks=(1, *arr.shape[1:]), **comp)
     g.create_dataset("actions", data=ep.actions)
     g.create_dataset("rewards", data=ep.rewards.astype(np.float32))
     g.create_dataset("terminations", data=ep.terminations.astype(bool))
