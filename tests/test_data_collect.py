@@ -280,11 +280,15 @@ def test_bench_data_runs_at_tiny_size(tmp_path, capsys):
 
     md = tmp_path / "bench.md"
     args = ["bench", "data", "--env", TOY, "--image-size", "16", "--episodes", "2", "--repeats", "1",
-            "--compressions", "gzip-1", "lzf", "--batch-size", "8", "--batches", "2", "--workers", "0",
+            "--compressions", "gzip-1", "lzf", "--read-compressions", "gzip-1", "lzf",
+            "--batch-size", "8", "--batches", "2", "--workers", "0",
             "--out", str(md)]  # fmt: skip
     assert main(args) == 0
     text = md.read_text()
     needles = ("bare env stepping", "collect + write (gzip-1)", "| lzf |", "RAM (cache=True)", "HDF5/RAM", "Machine:")
     for needle in needles:
         assert needle in text, needle
+    assert "| 0 | gzip-1 |" in text and "| 0 | lzf |" in text  # one reading row per read compression
     assert text.strip() in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="--read-compressions none: not among"):
+        main([*args[:-2], "--read-compressions", "none"])

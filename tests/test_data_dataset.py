@@ -11,6 +11,7 @@ from data_helpers import TOY
 from torch.utils.data import DataLoader
 
 from m2r.data import DatasetError, FrameDataset, collect, load_episode, read_info, split_episodes
+from m2r.data.format import COMPRESSIONS
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +43,20 @@ def test_every_frame_of_every_episode_in_order(two_shards):
     np.testing.assert_array_equal(ds[-1]["state"].numpy(), ds[len(ds) - 1]["state"].numpy())
     with pytest.raises(IndexError):
         ds[len(ds)]
+
+
+@pytest.mark.parametrize("compression", COMPRESSIONS)
+def test_every_compression_reads_back_the_stored_frames(tmp_path, compression):
+    out = tmp_path / "ds.h5"
+    collect(TOY, {}, "random", 2, out, seed=1, compression=compression, progress=False)
+    ds = FrameDataset(out)
+    for i in range(len(ds)):
+        ref, t = ds.episode_index(i)
+        stored = load_episode(ref)["observations"]  # read by h5py through HDF5's filters
+        for k, v in ds[i].items():
+            np.testing.assert_array_equal(v.numpy(), stored[k][t])
+    mapped = {name: read.__name__ == "read_mapped" for name, read in ds._readers.items()}
+    assert all(mapped.values()) == (compression != "lzf"), mapped  # lzf goes through h5py
 
 
 def test_frame_stack_concatenates_oldest_first_and_repeats_the_first_frame(two_shards):

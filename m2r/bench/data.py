@@ -6,7 +6,7 @@
    (record + compress + write + commit per episode); the difference is the writing overhead.
 2. Compression: bytes per frame of each image key, write and random-read time, per choice.
 3. Reading: random-frame batches/s through a DataLoader from HDF5 vs from RAM (``cache=True``),
-   for each DataLoader worker count.
+   for each DataLoader worker count and each of ``--read-compressions``.
 
 Each episode is played bare and then collected, back to back; each arm keeps, per episode, its best of
 ``--repeats``.
@@ -41,6 +41,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-episode-steps", type=int, default=None)
     parser.add_argument("--repeats", type=int, default=2, help="interleaved repetitions of each collection arm")
     parser.add_argument("--compressions", nargs="+", default=list(COMPRESSIONS), choices=COMPRESSIONS)
+    parser.add_argument(
+        "--read-compressions", nargs="+", default=[DEFAULT_COMPRESSION, "none"], choices=COMPRESSIONS,
+        help="compressions of the files the reading table reads (each must be in --compressions)",
+    )  # fmt: skip
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--batches", type=int, default=20, help="timed batches per reading row")
     parser.add_argument("--workers", type=_ints, default=[0, 2], help="DataLoader worker counts, e.g. 0,2")
@@ -73,8 +77,8 @@ def _play(env: Any, policy: Any, recorder: Any, index: int) -> tuple[Any, int]:
     return run_episode(env, policy, recorder, index, 0, count), steps[0]
 
 
-def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tuple[list[list], list, Any, Path]:
-    """Rows of the collection table, the recorded episodes, the meta, and the written file.
+def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tuple[list[list], list, Any]:
+    """Rows of the collection table, the recorded episodes and the meta.
 
     Each episode is played bare and then recorded + written, back to back, ``--repeats`` times;
     each arm's time is the sum over episodes of its best repeat (robust to a noisy machine).
@@ -112,7 +116,7 @@ def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tupl
         [f"collect + write ({DEFAULT_COMPRESSION})", steps, steps / t_write, 1000 * t_write / steps,
          f"{100 * (t_write - t_bare) / t_bare:+.1f}%"],
     ]  # fmt: skip
-    return rows, episodes, meta, path
+    return rows, episodes, meta
 
 
 def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> list[list]:
@@ -152,28 +156,28 @@ def compression(episodes: list, meta: Any, choices: list[str], folder: Path) -> 
 
 
 def _read_us(ds: Any, n: int = 2000) -> float:
-    """Microseconds per random frame through ``ds[i]``."""
-    idx = np.random.default_rng(0).integers(0, len(ds), n)
-    ds[0]
+    """Microseconds per random frame through ``ds[i]``, warm (the same ``n`` frames read once before)."""
+    idx = np.random.default_rng(0).integers(0, len(ds), n).tolist()
+    for i in idx:  # opens every file and reader, and faults the mapped pages in
+        ds[i]
     t0 = time.perf_counter()
     for i in idx:
-        ds[int(i)]
+        ds[i]
     return 1e6 * (time.perf_counter() - t0) / n
 
 
-def reading(path: Path, args: argparse.Namespace) -> list[list]:
-    """Random-frame batches/s from HDF5 and from RAM, per DataLoader worker count."""
+def reading(paths: dict[str, Path], args: argparse.Namespace) -> list[list]:
+    """Random-frame batches/s from HDF5 files (one per compression) and from RAM, per DataLoader worker count."""
     import torch
     from torch.utils.data import DataLoader, RandomSampler
 
     from m2r.data.dataset import FrameDataset
     from m2r.data.reader import read_info
 
-    keys = tuple(read_info(path).observation_space.spaces)
-    sources = {
-        "HDF5": FrameDataset(path, keys=keys, frame_stack=args.frame_stack),
-        "RAM": FrameDataset(path, keys=keys, frame_stack=args.frame_stack, cache=True),
-    }
+    first = next(iter(paths.values()))
+    keys = tuple(read_info(first).observation_space.spaces)
+    sources = {f"HDF5 {c}": FrameDataset(p, keys=keys, frame_stack=args.frame_stack) for c, p in paths.items()}
+    sources["RAM"] = FrameDataset(first, keys=keys, frame_stack=args.frame_stack, cache=True)
     rows = []
     for workers in args.workers:
         rates = {}
@@ -189,8 +193,9 @@ def reading(path: Path, args: argparse.Namespace) -> list[list]:
                 next(it)
             rates[name] = args.batches / (time.perf_counter() - t0)
             del it
-        rows.append([workers, rates["HDF5"], rates["RAM"], f"{rates['HDF5'] / rates['RAM']:.2f}x",
-                     rates["HDF5"] * args.batch_size])  # fmt: skip
+        for c in paths:
+            hdf5 = rates[f"HDF5 {c}"]
+            rows.append([workers, c, hdf5, rates["RAM"], f"{hdf5 / rates['RAM']:.2f}x", hdf5 * args.batch_size])
     return rows
 
 
@@ -198,12 +203,16 @@ def run(args: argparse.Namespace) -> int:
     from m2r.cli.collect import env_kwargs_of
 
     env_kwargs = env_kwargs_of(args)
+    unwritten = [c for c in args.read_compressions if c not in args.compressions]
+    if unwritten:
+        written = " ".join(args.compressions)
+        raise SystemExit(f"--read-compressions {' '.join(unwritten)}: not among --compressions {written}")
     with tempfile.TemporaryDirectory(prefix="m2r-bench-data-") as tmp:
         folder = Path(args.dir or tmp)
         folder.mkdir(parents=True, exist_ok=True)
-        coll, episodes, meta, path = collection(args, env_kwargs, folder)
+        coll, episodes, meta = collection(args, env_kwargs, folder)
         comp = compression(episodes, meta, args.compressions, folder)
-        read = reading(path, args)
+        read = reading({c: folder / f"comp-{c}.h5" for c in args.read_compressions}, args)
     image_keys = [k for k, s in meta.observation_space.spaces.items() if is_image(s.shape, s.dtype)]
     kwargs = ", ".join(f"{k}={v}" for k, v in env_kwargs.items())
     text = "\n\n".join(
@@ -219,7 +228,8 @@ def run(args: argparse.Namespace) -> int:
             ),
             "Reading random-frame batches (target: HDF5 >= 0.9x RAM with DataLoader workers):",
             markdown_table(
-                ["DataLoader workers", "HDF5 batches/s", "RAM batches/s", "HDF5/RAM", "HDF5 frames/s"], read
+                ["DataLoader workers", "HDF5 compression", "HDF5 batches/s", "RAM batches/s", "HDF5/RAM",
+                 "HDF5 frames/s"], read,
             ),
         ]
     )  # fmt: skip

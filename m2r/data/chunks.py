@@ -6,7 +6,9 @@ whole chunks with ``write_direct_chunk`` / ``read_direct_chunk``:
 
 - writing ``gzip-1`` uses ISA-L's level-1 deflate (``isal``), about 4x faster than zlib's level 1
   for files ~3% larger (docs/benchmarks.md); higher levels use zlib at that level;
-- reading inflates with ISA-L (about 2x zlib) and skips HDF5's per-selection machinery.
+- reading looks each frame's chunk up once (its file offset and size), then takes the bytes from a
+  read-only memory map of the file and inflates them with ISA-L (about 2x zlib): no HDF5 call per
+  frame. Without a map, one ``read_direct_chunk`` per frame.
 
 Datasets with other filters (lzf, shuffle, ...) are read and written through h5py as usual.
 Without ``isal`` (it is a declared dependency) zlib does everything, more slowly.
@@ -14,8 +16,10 @@ Without ``isal`` (it is a declared dependency) zlib does everything, more slowly
 
 from __future__ import annotations
 
+import mmap
 import zlib
 from collections.abc import Callable
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -48,15 +52,66 @@ def write_deflated(group: h5py.Group, key: str, frames: np.ndarray, level: int) 
         ds.id.write_direct_chunk((t, *zeros), deflate(frame, level))
 
 
-def frame_reader(ds: h5py.Dataset) -> Callable[[int], np.ndarray]:
-    """A function ``t -> ds[t]`` (possibly a read-only array), by direct chunk reads where the layout allows."""
+def map_file(path: str | Path) -> np.ndarray:
+    """The whole file as a read-only uint8 array backed by a memory map (pages come from the OS cache)."""
+    with open(path, "rb") as f:
+        return np.frombuffer(mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ), np.uint8)
+
+
+def chunk_table(ds: h5py.Dataset) -> np.ndarray | None:
+    """``(N, 3)`` int64 file offset (user block included), size and filter mask of each frame's chunk.
+
+    None if a frame has no chunk yet.
+    """
+    n = ds.shape[0]
+    table = np.full((n, 3), -1, np.int64)
+
+    def note(info: h5py.h5d.StoreInfo) -> None:
+        table[info.chunk_offset[0]] = (info.byte_offset, info.size, info.filter_mask)
+
+    if n and hasattr(ds.id, "chunk_iter"):
+        ds.id.chunk_iter(note)
+    elif n:  # h5py built against HDF5 < 1.12.3: one call per chunk
+        for i in range(ds.id.get_num_chunks()):
+            note(ds.id.get_chunk_info(i))
+    return None if (table[:, 0] < 0).any() else table
+
+
+def _mapped_spans(table: np.ndarray, file_map: np.ndarray, raw_size: int | None) -> list[list[int]] | None:
+    """``[offset, size]`` per frame if every chunk lies in ``file_map``, filtered (and ``raw_size`` long)."""
+    start, size, mask = table.T
+    inside = (start + size <= len(file_map)).all()
+    if not inside or mask.any() or (raw_size is not None and (size != raw_size).any()):
+        return None
+    return table[:, :2].tolist()  # Python ints: faster to index per frame than numpy scalars
+
+
+def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callable[[int], np.ndarray]:
+    """A function ``t -> ds[t]`` (possibly a read-only array), by direct chunk reads where the layout allows.
+
+    ``file_map`` (:func:`map_file` of ``ds``'s file) lets frames be sliced from the map instead of
+    read through HDF5, unless a chunk lies outside it (the file changed since it was mapped) or
+    HDF5 stored one unfiltered. Datasets with other filters or chunking, or with frames never
+    written, are read by h5py.
+    """
     shape = ds.shape[1:]
     per_frame = ds.chunks == (1, *shape) and ds.dtype == np.uint8
     plist = ds.id.get_create_plist()
     filters = [plist.get_filter(i)[0] for i in range(plist.get_nfilters())]
-    if not per_frame or filters not in ([], [h5z.FILTER_DEFLATE]):
+    table = chunk_table(ds) if per_frame and filters in ([], [h5z.FILTER_DEFLATE]) else None
+    if table is None:
         return ds.__getitem__
     inflate = bool(filters)
+    spans = None if file_map is None else _mapped_spans(table, file_map, None if inflate else int(np.prod(shape)))
+    if spans is not None:
+
+        def read_mapped(t: int) -> np.ndarray:
+            start, size = spans[t]
+            data = file_map[start : start + size]
+            raw = _inflate(data) if inflate else data
+            return np.frombuffer(raw, np.uint8).reshape(shape)
+
+        return read_mapped
     zeros = (0,) * len(shape)
     read_chunk = ds.id.read_direct_chunk
 

@@ -16,7 +16,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from m2r.data.chunks import frame_reader
+from m2r.data.chunks import frame_reader, map_file
 from m2r.data.format import fail, is_image
 from m2r.data.reader import DatasetInfo, EpisodeRef, Spec, open_h5
 
@@ -33,8 +33,9 @@ class FrameDataset(Dataset):
     ``episodes`` (e.g. one side of :func:`~m2r.data.split_episodes`) defaults to every complete
     episode. Low-dimensional keys are always read into RAM here (they are tiny); ``cache=True``
     reads the images too (forked DataLoader workers share those pages, spawned ones get a copy).
-    Otherwise images are read per frame from HDF5 (one direct chunk read and an inflate, see
-    :mod:`.chunks`), with no chunk cache, so memory stays flat.
+    Otherwise image frames are sliced per frame from a read-only memory map of the file and inflated
+    if compressed (each chunk located once through HDF5, see :mod:`.chunks`); HDF5's chunk cache is
+    off, so a process holds only the OS's (shared, reclaimable) file pages.
     """
 
     def __init__(
@@ -101,15 +102,20 @@ class FrameDataset(Dataset):
         """Bytes held in RAM (all keys with ``cache=True``, else the low-dimensional ones)."""
         return sum(a.nbytes for a in self._cache.values())
 
+    _HANDLES = ("_files", "_maps", "_dsets", "_readers", "_pid")
+
     def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        state["_files"], state["_dsets"], state["_readers"], state["_pid"] = {}, {}, {}, None
-        return state
+        return {k: v for k, v in self.__dict__.items() if k not in self._HANDLES}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._drop_handles()
 
     # --- reading ------------------------------------------------------------------------------
     def _drop_handles(self, pid: int | None = None) -> None:
-        """Forget open files, datasets and frame readers; they belong to process ``pid`` from now on."""
+        """Forget open files, maps, datasets and frame readers; they belong to process ``pid`` from now on."""
         self._files: dict[Path, h5py.File] = {}
+        self._maps: dict[Path, np.ndarray] = {}
         self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
         self._readers: dict[tuple[int, str], Callable[[int], np.ndarray]] = {}
         self._pid = pid
@@ -147,7 +153,12 @@ class FrameDataset(Dataset):
             return self._dataset(e, key)[t]
         read = self._readers.get((e, key)) if self._pid == os.getpid() else None
         if read is None:
-            read = self._readers[(e, key)] = frame_reader(self._dataset(e, key))
+            ds = self._dataset(e, key)
+            path = self.episodes[e].path
+            file_map = self._maps.get(path)
+            if file_map is None:
+                file_map = self._maps[path] = map_file(path)
+            read = self._readers[(e, key)] = frame_reader(ds, file_map)
         return read(t)
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
