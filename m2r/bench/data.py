@@ -9,7 +9,8 @@
    for each DataLoader worker count and each of ``--read-compressions``.
 
 Each episode is played bare and then collected, back to back; each arm keeps, per episode, its best of
-``--repeats``.
+``--repeats``. The reading sources are timed in turn ``--repeats`` times, after a warm-up of about
+one epoch per worker, and each keeps its best rate.
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", default="random", help="expert | random | PATH.zip")
     parser.add_argument("--episodes", type=int, default=10, help="episodes per collection arm")
     parser.add_argument("--max-episode-steps", type=int, default=None)
-    parser.add_argument("--repeats", type=int, default=2, help="interleaved repetitions of each collection arm")
+    parser.add_argument(
+        "--repeats", type=int, default=2, help="interleaved repetitions of each collection arm and reading source"
+    )
     parser.add_argument("--compressions", nargs="+", default=list(COMPRESSIONS), choices=COMPRESSIONS)
     parser.add_argument(
         "--read-compressions", nargs="+", default=[DEFAULT_COMPRESSION, "none"], choices=COMPRESSIONS,
@@ -178,21 +181,30 @@ def reading(paths: dict[str, Path], args: argparse.Namespace) -> list[list]:
     keys = tuple(read_info(first).observation_space.spaces)
     sources = {f"HDF5 {c}": FrameDataset(p, keys=keys, frame_stack=args.frame_stack) for c, p in paths.items()}
     sources["RAM"] = FrameDataset(first, keys=keys, frame_stack=args.frame_stack, cache=True)
+    epoch = -(-len(sources["RAM"]) // args.batch_size)  # batches per epoch
     rows = []
     for workers in args.workers:
-        rates = {}
+        # warm-up: workers started, and each worker has read about one epoch (steady state: files
+        # open, readers built, mapped pages faulted in, as after the first epoch of a training run)
+        warmup = 1 + 2 * workers + epoch * max(1, workers)
+        refill = 2 * workers  # batches the workers prefetched while another source was being timed
+        n = (warmup + args.repeats * (refill + args.batches)) * args.batch_size
+        loaders = {}
         for name, ds in sources.items():
-            n = (args.batches + 1 + 2 * workers) * args.batch_size
             sampler = RandomSampler(ds, replacement=True, num_samples=n, generator=torch.Generator().manual_seed(0))
-            loader = DataLoader(ds, batch_size=args.batch_size, sampler=sampler, num_workers=workers)
-            it = iter(loader)
-            for _ in range(1 + 2 * workers):  # warm-up: workers started, first prefetches done
-                next(it)
-            t0 = time.perf_counter()
-            for _ in range(args.batches):
-                next(it)
-            rates[name] = args.batches / (time.perf_counter() - t0)
-            del it
+            loaders[name] = iter(DataLoader(ds, batch_size=args.batch_size, sampler=sampler, num_workers=workers))
+            for _ in range(warmup):
+                next(loaders[name])
+        rates = dict.fromkeys(sources, 0.0)
+        for _ in range(args.repeats):  # sources interleaved, best of repeats each: robust to a noisy machine
+            for name, it in loaders.items():
+                for _ in range(refill):
+                    next(it)
+                t0 = time.perf_counter()
+                for _ in range(args.batches):
+                    next(it)
+                rates[name] = max(rates[name], args.batches / (time.perf_counter() - t0))
+        del loaders
         for c in paths:
             hdf5 = rates[f"HDF5 {c}"]
             rows.append([workers, c, hdf5, rates["RAM"], f"{hdf5 / rates['RAM']:.2f}x", hdf5 * args.batch_size])
