@@ -85,6 +85,7 @@ class ProbeResult:
     n_test: int
     features_dim: int
     selection: dict[str, float] = field(default_factory=dict)
+    std: list[float] = field(default_factory=list)  # of each field over the held-out frames
 
     @property
     def mean_r2(self) -> float:
@@ -99,6 +100,7 @@ class ProbeResult:
             "mean_r2": self.mean_r2,
             "mean_r2_clipped": self.mean_r2_clipped,
             "r2": dict(zip(self.fields, self.r2)),
+            "std": dict(zip(self.fields, self.std)),
             "alpha": self.alpha,
             "n_train_frames": self.n_train,
             "n_test_frames": self.n_test,
@@ -131,6 +133,7 @@ def fit_probe(
         n_test=len(test[0]),
         features_dim=int(x.shape[1]),
         selection={str(a): s for a, s in scores.items()},
+        std=[float(v) for v in test[1].std(0)],
     )
 
 

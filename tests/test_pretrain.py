@@ -121,6 +121,8 @@ def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tm
         assert list(result["r2"])[:3] == ["tcp_x", "tcp_y", "tcp_z"]  # the dataset's state names
         assert result["n_test_frames"] == 4 * 31 and result["features_dim"] == 64
         assert all(math.isnan(v) or v <= 1.0 for v in result["r2"].values())
+        assert list(result["std"]) == list(result["r2"]) and all(v >= 0 for v in result["std"].values())
+    assert results["pretrained"]["std"] == results["random"]["std"]  # the same held-out frames
     # even 60 tiny steps carry more of the state than random conv features (0.35 vs -0.10 here)
     assert results["pretrained"]["mean_r2"] > results["random"]["mean_r2"] + 0.1
 
@@ -150,6 +152,8 @@ def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
     assert "mean of 2 init seeds" in random_row
     assert f"{probe['mean_r2'] - 0.1:.3f} ± {math.sqrt(0.02):.3f}" in random_row  # mean, sample std
     assert "- probed: above the best random init seed on 0 of" in table
+    assert "| state field | held-out std |" in table
+    assert f"| tcp_x | {probe['std']['tcp_x']:.3g} |" in table
     assert (tmp_path / "docs" / "pretrain_curves.png").stat().st_size > 10_000
 
 

@@ -35,8 +35,11 @@ def test_ridge_recovers_a_linear_map_and_shrinks_with_alpha():
 
 
 def test_probe_scores_held_out_data_and_picks_a_small_alpha_for_clean_data():
-    result = fit_probe(_linear(100, 1, 0.1), _linear(50, 2, 0.1), _linear(80, 3, 0.1), fields=["a", "b"])
+    test = _linear(80, 3, 0.1)
+    result = fit_probe(_linear(100, 1, 0.1), _linear(50, 2, 0.1), test, fields=["a", "b"])
     assert result.fields == ["a", "b"] and result.n_train == 150 and result.n_test == 80
+    np.testing.assert_allclose(result.std, test[1].std(0))  # how much each field varies where it is scored
+    assert result.as_dict()["std"] == dict(zip(["a", "b"], result.std))
     assert min(result.r2) > 0.98 and result.alpha <= 10.0
     noise = fit_probe(_linear(100, 1), _linear(50, 2), (np.random.default_rng(4).normal(size=(80, 6)),
                       np.random.default_rng(5).normal(size=(80, 2))))  # fmt: skip

@@ -67,8 +67,8 @@ def run(args: argparse.Namespace) -> int:
         f"α={result.alpha:g}"
     )
     width = max(len(f) for f in result.fields)
-    for name, r2 in zip(result.fields, result.r2):
-        print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}")
+    for name, r2, std in zip(result.fields, result.r2, result.std):
+        print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}   held-out std {std:.3g}")
     print(f"  {'mean':<{width}}  R² {result.mean_r2:.3f} (negatives as 0: {result.mean_r2_clipped:.3f})")
     if args.out:
         payload = {

@@ -96,11 +96,15 @@ def tables(results: Path) -> str:
         lines += ["", f"Retrieval chance: {_fmt(chance)} (1 / held-out batch size).", ""]
         fields = next((list(p["r2"]) for p in probes.values() if p.get("r2")), [])
         if fields:
+            # every probe of a task scores the same held-out frames: any one's std serves
+            std = next((p["std"] for p in probes.values() if p.get("std")), None)
             header = [VARIANTS.get(v, v) for v in probes if v != "random"] + ["random init (seed mean)", "best seed"]
+            header = ["held-out std"] * (std is not None) + header
             lines += ["| state field | " + " | ".join(header) + " |"]
-            lines += ["|---|" + "---:|" * (len(probes) + 1)]
+            lines += ["|---|" + "---:|" * len(header)]
             for f in fields:
                 cells = [_fmt(p.get("r2", {}).get(f)) for p in probes.values()] + [_fmt(rand.get("r2_max", {}).get(f))]
+                cells = [f"{std.get(f, math.nan):.3g}"] * (std is not None) + cells
                 lines.append(f"| {f} | " + " | ".join(cells) + " |")
             lines.append("")
             best = rand.get("r2_max", {})
