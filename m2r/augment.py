@@ -59,9 +59,7 @@ def center_crop(x: torch.Tensor, size: int | None = None, channels_last: bool = 
     return _gather(x, top, left, size, channels_last)
 
 
-def _gather(
-    x: torch.Tensor, top: torch.Tensor, left: torch.Tensor, size: int, channels_last: bool
-) -> torch.Tensor:
+def _gather(x: torch.Tensor, top: torch.Tensor, left: torch.Tensor, size: int, channels_last: bool) -> torch.Tensor:
     h, w = (x.shape[1], x.shape[2]) if channels_last else (x.shape[2], x.shape[3])
     ar = torch.arange(size)
     rows = (top[:, None] + ar).clamp_(0, h - 1).to(x.device)  # (B, size)

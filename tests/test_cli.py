@@ -40,8 +40,12 @@ def test_preset_sets_defaults_and_flags_override(tmp_path) -> None:
 
 @pytest.mark.parametrize(
     "text, match",
-    [("stepz: 3\n", "unknown option\\(s\\) stepz"), ("- 1\n- 2\n", "must be a mapping"), ("mode: c\n", "not one of"),
-     ("keys: [x, z]\n", "'z' is not one of")],
+    [
+        ("stepz: 3\n", "unknown option\\(s\\) stepz"),
+        ("- 1\n- 2\n", "must be a mapping"),
+        ("mode: c\n", "not one of"),
+        ("keys: [x, z]\n", "'z' is not one of"),
+    ],
 )
 def test_bad_preset_is_a_clear_error(tmp_path, text, match) -> None:
     preset = tmp_path / "bad.yaml"

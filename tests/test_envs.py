@@ -56,7 +56,7 @@ def test_same_seed_same_episode(env_id: str) -> None:
         policy = expert_policy(env, noise=0.3, seed=seed)
         frames = [np.concatenate([o.ravel().astype(np.float64) for o in obs.values()])]
         for _ in range(15):
-            obs, reward, *_ , info = env.step(policy(obs, info))
+            obs, reward, *_, info = env.step(policy(obs, info))
             frames.append(np.concatenate([*(o.ravel().astype(np.float64) for o in obs.values()), [reward]]))
         return frames
 

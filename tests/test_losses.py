@@ -45,9 +45,7 @@ def test_retrieval_accuracy_by_hand():
 
 def _pairs(seed=0, b=6, d=5):
     g = torch.Generator().manual_seed(seed)
-    return {
-        t: (torch.randn(b, d, generator=g), torch.randn(b, d, generator=g)) for t in ("vv", "tt", "vt", "tv")
-    }
+    return {t: (torch.randn(b, d, generator=g), torch.randn(b, d, generator=g)) for t in ("vv", "tt", "vt", "tv")}
 
 
 def test_total_is_the_lambda_weighted_sum_of_terms():

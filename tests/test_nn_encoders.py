@@ -19,8 +19,7 @@ def _obs(b=4, size=64, channels=(3, 1), seed=0):
     g = torch.Generator().manual_seed(seed)
     names = ("visual", "tactile")
     return {
-        n: torch.randint(0, 256, (b, size, size, c), generator=g, dtype=torch.uint8)
-        for n, c in zip(names, channels)
+        n: torch.randint(0, 256, (b, size, size, c), generator=g, dtype=torch.uint8) for n, c in zip(names, channels)
     }
 
 

@@ -29,9 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="probe a fresh encoder of the same config instead (baseline)",
     )
     parser.add_argument("--init-seed", type=int, default=0, help="torch seed of --random-init")
-    parser.add_argument(
-        "--alphas", type=float, nargs="+", default=None, help="ridge strengths to choose from"
-    )
+    parser.add_argument("--alphas", type=float, nargs="+", default=None, help="ridge strengths to choose from")
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--threads", type=int, default=None, help="torch CPU threads")
@@ -62,10 +60,7 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
     )
     label = "random init" if args.random_init else args.encoder
-    print(
-        f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames, "
-        f"α={result.alpha:g}"
-    )
+    print(f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames, α={result.alpha:g}")
     width = max(len(f) for f in result.fields)
     for name, r2, std in zip(result.fields, result.r2, result.std):
         print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}   held-out std {std:.3g}")

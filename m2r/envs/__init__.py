@@ -1,7 +1,7 @@
 """m2r's visuotactile pybullet tasks (Tactile Gym 2 semantics), registered with Gymnasium.
 
-    import gymnasium, m2r.envs
-    env = gymnasium.make("m2r/EdgeFollow-v0", obs_mode="visuotactile", image_size=64)
+import gymnasium, m2r.envs
+env = gymnasium.make("m2r/EdgeFollow-v0", obs_mode="visuotactile", image_size=64)
 """
 
 from __future__ import annotations

@@ -62,9 +62,7 @@ def _box(half, xyz: str, rgba: str, rpy: str = "0 0 0", collision: bool = False)
 
 def _joint(name: str, parent: str, child: str, xyz: str, rpy: str = "0 0 0", axis: str | None = None) -> str:
     kind = "revolute" if axis else "fixed"
-    extra = (
-        f'<axis xyz="{axis}"/><limit lower="-6.2832" upper="6.2832" effort="150" velocity="3.15"/>' if axis else ""
-    )
+    extra = f'<axis xyz="{axis}"/><limit lower="-6.2832" upper="6.2832" effort="150" velocity="3.15"/>' if axis else ""
     return (
         f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
         f'<origin xyz="{xyz}" rpy="{rpy}"/>{extra}</joint>'
@@ -178,7 +176,10 @@ class Arm:
     def tcp_velocity(self) -> tuple[np.ndarray, np.ndarray]:
         """World linear and angular velocity of the TCP."""
         s = p.getLinkState(
-            self.body, self.tcp_link, computeLinkVelocity=True, computeForwardKinematics=True,
+            self.body,
+            self.tcp_link,
+            computeLinkVelocity=True,
+            computeForwardKinematics=True,
             physicsClientId=self.client,
         )
         return np.asarray(s[6]), np.asarray(s[7])
@@ -207,9 +208,7 @@ class Arm:
         for _ in range(iterations):
             self.set_joints(q)
             cur_pos, cur_quat = self.tcp_pose()
-            err = np.concatenate(
-                [np.asarray(pos) - cur_pos, rotation_vector(target_rot @ rot_from_quat(cur_quat).T)]
-            )
+            err = np.concatenate([np.asarray(pos) - cur_pos, rotation_vector(target_rot @ rot_from_quat(cur_quat).T)])
             err_norm = float(np.linalg.norm(err))
             if err_norm < tol:
                 break
@@ -225,12 +224,20 @@ class Arm:
         jac = self.jacobian(self.joint_positions())
         qdot = np.linalg.pinv(jac, rcond=1e-4) @ np.concatenate([lin_world, ang_world])
         p.setJointMotorControlArray(
-            self.body, self.joints, p.VELOCITY_CONTROL, targetVelocities=list(qdot),
-            forces=[1000.0] * 6, physicsClientId=self.client,
+            self.body,
+            self.joints,
+            p.VELOCITY_CONTROL,
+            targetVelocities=list(qdot),
+            forces=[1000.0] * 6,
+            physicsClientId=self.client,
         )
 
     def stop(self) -> None:
         p.setJointMotorControlArray(
-            self.body, self.joints, p.VELOCITY_CONTROL, targetVelocities=[0.0] * 6,
-            forces=[1000.0] * 6, physicsClientId=self.client,
+            self.body,
+            self.joints,
+            p.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * 6,
+            forces=[1000.0] * 6,
+            physicsClientId=self.client,
         )

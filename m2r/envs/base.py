@@ -246,4 +246,3 @@ class TactileEnv(gym.Env):
         if getattr(self, "client", None) is not None and p.isConnected(self.client):
             p.disconnect(self.client)
         self.client = None
-

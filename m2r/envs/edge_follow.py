@@ -64,14 +64,17 @@ class EdgeFollowEnv(TactileEnv):
         # Left normal in the workframe; the box lies on the other side of the edge line.
         normal = np.array([-self.direction[1], self.direction[0], 0.0])
         centre_wf = (
-            self.direction * (EDGE_AFTER - EDGE_BEFORE) / 2 - normal * EDGE_WIDTH / 2
+            self.direction * (EDGE_AFTER - EDGE_BEFORE) / 2
+            - normal * EDGE_WIDTH / 2
             + np.array([0.0, 0.0, EDGE_HEIGHT / 2])  # workframe z points down
         )
         pos, quat = self.workframe.pose_to_world(centre_wf, (0.0, 0.0, self.heading))
         p.resetBasePositionAndOrientation(self.edge, pos.tolist(), quat.tolist(), physicsClientId=self.client)
         self.goal = self.direction * GOAL_DISTANCE
         p.resetBasePositionAndOrientation(
-            self.goal_marker, self.workframe.point_to_world(self.goal).tolist(), [0, 0, 0, 1],
+            self.goal_marker,
+            self.workframe.point_to_world(self.goal).tolist(),
+            [0, 0, 0, 1],
             physicsClientId=self.client,
         )
 

@@ -40,9 +40,7 @@ class ObjectPushEnv(TactileEnv):
     tip_collision = True
     # Workframe on the table at cube height; x is the pushing direction, z points down.
     workframe = Frame((0.55, -0.20, CUBE_HALF), (math.pi, 0.0, math.pi / 2))
-    tcp_limits = np.array(
-        [[0.0, 0.30], [-0.10, 0.10], [0, 0], [0, 0], [0, 0], [-math.pi / 4, math.pi / 4]]
-    )
+    tcp_limits = np.array([[0.0, 0.30], [-0.10, 0.10], [0, 0], [0, 0], [0, 0], [-math.pi / 4, math.pi / 4]])
     driven_axes = (True, True, False, False, False, True)
     camera_spec = CameraSpec(target=(0.6, -0.05, 0.0), distance=0.55, yaw=60.0, pitch=-45.0, fov=50.0)
     state_names = (
@@ -56,13 +54,23 @@ class ObjectPushEnv(TactileEnv):
     def _build_task(self) -> None:
         self.cube = box_body(self.client, (CUBE_HALF,) * 3, rgba=CUBE_RGBA, mass=CUBE_MASS)
         p.changeDynamics(
-            self.cube, -1, lateralFriction=CUBE_FRICTION, spinningFriction=0.0, rollingFriction=0.0,
-            restitution=0.0, frictionAnchor=1, physicsClientId=self.client,
+            self.cube,
+            -1,
+            lateralFriction=CUBE_FRICTION,
+            spinningFriction=0.0,
+            rollingFriction=0.0,
+            restitution=0.0,
+            frictionAnchor=1,
+            physicsClientId=self.client,
         )
         self.sensor.add_stimulus(self.client, self.cube, lambda c: box_body(c, (CUBE_HALF,) * 3, rgba=CUBE_RGBA))
         p.changeDynamics(
-            self.arm.body, self.arm.tip_link, contactStiffness=TIP_STIFFNESS, contactDamping=TIP_DAMPING,
-            lateralFriction=TIP_FRICTION, physicsClientId=self.client,
+            self.arm.body,
+            self.arm.tip_link,
+            contactStiffness=TIP_STIFFNESS,
+            contactDamping=TIP_DAMPING,
+            lateralFriction=TIP_FRICTION,
+            physicsClientId=self.client,
         )
         self.markers = [marker_body(self.client, (0, 0, -1), FUTURE) for _ in range(N_GOALS)]
         self.goals = np.zeros((N_GOALS, 3))

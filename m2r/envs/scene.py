@@ -27,8 +27,12 @@ def box_body(
     if collision:
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=client)
     return p.createMultiBody(
-        baseMass=mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-        basePosition=list(pos), baseOrientation=list(quat), physicsClientId=client,
+        baseMass=mass,
+        baseCollisionShapeIndex=col,
+        baseVisualShapeIndex=vis,
+        basePosition=list(pos),
+        baseOrientation=list(quat),
+        physicsClientId=client,
     )
 
 
@@ -81,17 +85,21 @@ class VisualCamera:
 
     def __init__(self, client: int, spec: CameraSpec, size: int) -> None:
         self.client, self.size = client, int(size)
-        self._view = p.computeViewMatrixFromYawPitchRoll(
-            list(spec.target), spec.distance, spec.yaw, spec.pitch, 0.0, 2
-        )
+        self._view = p.computeViewMatrixFromYawPitchRoll(list(spec.target), spec.distance, spec.yaw, spec.pitch, 0.0, 2)
         self._proj = p.computeProjectionMatrixFOV(spec.fov, 1.0, 0.05, 4.0)
 
     def image(self, size: int | None = None) -> np.ndarray:
         """(H, W, 3) uint8."""
         n = self.size if size is None else int(size)
         _, _, rgba, _, _ = p.getCameraImage(
-            n, n, self._view, self._proj, renderer=p.ER_TINY_RENDERER,
-            flags=p.ER_NO_SEGMENTATION_MASK, shadow=0, lightDirection=[0.4, -0.6, 1.0],
+            n,
+            n,
+            self._view,
+            self._proj,
+            renderer=p.ER_TINY_RENDERER,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            shadow=0,
+            lightDirection=[0.4, -0.6, 1.0],
             physicsClientId=self.client,
         )
         return np.asarray(rgba, dtype=np.uint8).reshape(n, n, 4)[:, :, :3].copy()

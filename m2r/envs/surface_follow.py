@@ -51,9 +51,7 @@ class SurfaceFollowVertEnv(TactileEnv):
     mount = "side"
     # Workframe at the wall's centre: x into the wall, y = -world y, z = -world z.
     workframe = Frame((WALL_X, 0.0, WALL_Z), (math.pi, 0.0, 0.0))
-    tcp_limits = np.array(
-        [[-0.025, 0.025], [-0.15, 0.15], [0, 0], [0, 0], [0, 0], [-math.pi / 4, math.pi / 4]]
-    )
+    tcp_limits = np.array([[-0.025, 0.025], [-0.15, 0.15], [0, 0], [0, 0], [0, 0], [-math.pi / 4, math.pi / 4]])
     driven_axes = (True, True, False, False, False, True)
     camera_spec = CameraSpec(target=(0.62, 0.0, 0.17), distance=0.55, yaw=-60.0, pitch=-25.0, fov=50.0)
     state_names = (
@@ -90,7 +88,9 @@ class SurfaceFollowVertEnv(TactileEnv):
         side = 1.0 if self.np_random.random() < 0.5 else -1.0
         self.goal = np.array([float(self.surface_x(side * GOAL_OFFSET)), side * GOAL_OFFSET, 0.0])
         p.resetBasePositionAndOrientation(
-            self.goal_marker, self.workframe.point_to_world(self.goal).tolist(), [0, 0, 0, 1],
+            self.goal_marker,
+            self.workframe.point_to_world(self.goal).tolist(),
+            [0, 0, 0, 1],
             physicsClientId=self.client,
         )
 

@@ -83,8 +83,13 @@ class TactileSensor:
 
     def _depth(self) -> np.ndarray:
         _, _, _, depth, _ = p.getCameraImage(
-            self.size, self.size, self._view, self._proj,
-            renderer=p.ER_TINY_RENDERER, flags=p.ER_NO_SEGMENTATION_MASK, physicsClientId=self.client,
+            self.size,
+            self.size,
+            self._view,
+            self._proj,
+            renderer=p.ER_TINY_RENDERER,
+            flags=p.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self.client,
         )
         d = np.asarray(depth, dtype=np.float64).reshape(self.size, self.size)
         return FAR * NEAR / (FAR - (FAR - NEAR) * d)  # linear depth along the optical axis (m)
@@ -104,8 +109,14 @@ class TactileSensor:
         """Whether any mirrored stimulus' bounding box reaches the gel region (else: no render)."""
         for _, _, body in self._pairs:
             lo, hi = p.getAABB(body, physicsClientId=self.client)
-            if lo[2] < NOISE_FLOOR and hi[2] > -CAMERA_DISTANCE and lo[0] < GEL_HALF and hi[0] > -GEL_HALF \
-                    and lo[1] < GEL_HALF and hi[1] > -GEL_HALF:
+            if (
+                lo[2] < NOISE_FLOOR
+                and hi[2] > -CAMERA_DISTANCE
+                and lo[0] < GEL_HALF
+                and hi[0] > -GEL_HALF
+                and lo[1] < GEL_HALF
+                and hi[1] > -GEL_HALF
+            ):
                 return True
         return False
 

@@ -99,9 +99,7 @@ class ImageEncoder(nn.Module):
         if architecture == "nature":
             self.project = nn.Sequential(nn.Linear(n_flat, features_dim), nn.ReLU())
         else:
-            self.project = nn.Sequential(
-                nn.Linear(n_flat, features_dim), nn.LayerNorm(features_dim), nn.Tanh()
-            )
+            self.project = nn.Sequential(nn.Linear(n_flat, features_dim), nn.LayerNorm(features_dim), nn.Tanh())
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         x = normalize(x, self.mean, self.std)

@@ -64,10 +64,7 @@ class M2CURL(nn.Module):
             )
         needed = sorted(set(active) | {key_head(t) for t in active}, key=list(TERMS).index)
         self.heads = nn.ModuleDict(
-            {
-                h: ProjectionHead(encoder.encoders[TERMS[h][0]].features_dim, hidden_dim, proj_dim)
-                for h in needed
-            }
+            {h: ProjectionHead(encoder.encoders[TERMS[h][0]].features_dim, hidden_dim, proj_dim) for h in needed}
         )
         for h in needed:
             if h not in active:
