@@ -103,13 +103,19 @@ def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callab
         return ds.__getitem__
     inflate = bool(filters)
     spans = None if file_map is None else _mapped_spans(table, file_map, None if inflate else int(np.prod(shape)))
-    if spans is not None:
+    if spans is not None and inflate:
 
         def read_mapped(t: int) -> np.ndarray:
             start, size = spans[t]
-            data = file_map[start : start + size]
-            raw = _inflate(data) if inflate else data
-            return np.frombuffer(raw, np.uint8).reshape(shape)
+            return np.frombuffer(_inflate(file_map[start : start + size]), np.uint8).reshape(shape)
+
+        return read_mapped
+    if spans is not None:  # raw chunks: the frame is a view of the map
+        starts, size = [start for start, _ in spans], int(np.prod(shape))
+
+        def read_mapped(t: int) -> np.ndarray:
+            start = starts[t]
+            return file_map[start : start + size].reshape(shape)
 
         return read_mapped
     zeros = (0,) * len(shape)

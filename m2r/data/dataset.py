@@ -6,6 +6,7 @@ Files are opened lazily in each process that reads (DataLoader workers, fork or 
 
 from __future__ import annotations
 
+import bisect
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -74,14 +75,14 @@ class FrameDataset(Dataset):
                 )
         self.frame_stack = frame_stack
         counts = np.array([e.num_frames for e in self.episodes], dtype=np.int64)
-        self._starts = np.concatenate([[0], np.cumsum(counts)])
+        self._starts: list[int] = np.concatenate([[0], np.cumsum(counts)]).tolist()  # first sample of each episode
         self._drop_handles()
         # low-dimensional keys (state, ...) are tiny: always in RAM; images only with cache=True
         self._cache = self._load_cache([k for k in self.keys if cache or k not in self.image_keys])
 
     # --- bookkeeping --------------------------------------------------------------------------
     def __len__(self) -> int:
-        return int(self._starts[-1])
+        return self._starts[-1]
 
     def locate(self, i: int) -> tuple[int, int]:
         """``(position in self.episodes, frame index within that episode)`` of sample ``i``."""
@@ -89,8 +90,8 @@ class FrameDataset(Dataset):
         if not -n <= i < n:
             raise IndexError(f"frame {i} out of range for {n} frames")
         i %= n
-        e = int(np.searchsorted(self._starts, i, side="right")) - 1
-        return e, i - int(self._starts[e])
+        e = bisect.bisect_right(self._starts, i) - 1
+        return e, i - self._starts[e]
 
     def episode_index(self, i: int) -> tuple[EpisodeRef, int]:
         """``(episode, frame index within it)`` of sample ``i``."""
@@ -102,7 +103,7 @@ class FrameDataset(Dataset):
         """Bytes held in RAM (all keys with ``cache=True``, else the low-dimensional ones)."""
         return sum(a.nbytes for a in self._cache.values())
 
-    _HANDLES = ("_files", "_maps", "_dsets", "_readers", "_pid")
+    _HANDLES = ("_files", "_maps", "_readers", "_pid")
 
     def __getstate__(self) -> dict[str, Any]:
         return {k: v for k, v in self.__dict__.items() if k not in self._HANDLES}
@@ -113,45 +114,42 @@ class FrameDataset(Dataset):
 
     # --- reading ------------------------------------------------------------------------------
     def _drop_handles(self, pid: int | None = None) -> None:
-        """Forget open files, maps, datasets and frame readers; they belong to process ``pid`` from now on."""
+        """Forget open files, maps and frame readers; they belong to process ``pid`` from now on."""
         self._files: dict[Path, h5py.File] = {}
         self._maps: dict[Path, np.ndarray] = {}
-        self._dsets: dict[tuple[int, str], h5py.Dataset] = {}
         self._readers: dict[tuple[int, str], Callable[[int], np.ndarray]] = {}
         self._pid = pid
 
     def _dataset(self, e: int, key: str) -> h5py.Dataset:
         if self._pid != os.getpid():  # first use in this process (or inherited across fork)
             self._drop_handles(os.getpid())
-        ds = self._dsets.get((e, key))
-        if ds is None:
-            ref = self.episodes[e]
-            f = self._files.get(ref.path)
-            if f is None:
-                # No chunk cache: it is 1 MiB per open dataset, and holding every episode's datasets
-                # open would quietly cache the whole (decompressed) dataset in each worker.
-                f = self._files[ref.path] = open_h5(ref.path, rdcc_nbytes=0)
-            ds = self._dsets[(e, key)] = f[f"{ref.name}/observations/{key}"]
-        return ds
+        ref = self.episodes[e]
+        f = self._files.get(ref.path)
+        if f is None:
+            # No chunk cache: it is 1 MiB per open dataset, and the frame readers keep every
+            # episode's datasets open: a cache would quietly hold the decompressed dataset per worker.
+            f = self._files[ref.path] = open_h5(ref.path, rdcc_nbytes=0)
+        return f[f"{ref.name}/observations/{key}"]
 
     def _load_cache(self, keys: Sequence[str]) -> dict[str, np.ndarray]:
         space = self.info.observation_space
         total = len(self)
         cache = {k: np.empty((total, *space[k].shape), dtype=space[k].dtype) for k in keys}
         for e in range(len(self.episodes)):
-            lo, hi = int(self._starts[e]), int(self._starts[e + 1])
+            lo, hi = self._starts[e], self._starts[e + 1]
             for k in keys:
                 self._dataset(e, k).read_direct(cache[k], dest_sel=np.s_[lo:hi])
         self._drop_handles()  # close: workers open their own
         return cache
 
     def _frame(self, e: int, key: str, t: int) -> np.ndarray:
-        """Frame ``t`` of episode ``e``: possibly a read-only view (of the cache or a decoded chunk)."""
+        """Frame ``t`` of episode ``e``: possibly a read-only view (of the cache or a decoded chunk).
+
+        Only for this process's handles (``__getitem__`` checks); low-dimensional keys are always cached.
+        """
         if key in self._cache:
-            return self._cache[key][int(self._starts[e]) + t]
-        if key not in self.image_keys:
-            return self._dataset(e, key)[t]
-        read = self._readers.get((e, key)) if self._pid == os.getpid() else None
+            return self._cache[key][self._starts[e] + t]
+        read = self._readers.get((e, key))
         if read is None:
             ds = self._dataset(e, key)
             path = self.episodes[e].path
@@ -162,6 +160,8 @@ class FrameDataset(Dataset):
         return read(t)
 
     def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        if self._pid != os.getpid():  # first use in this process (or handles inherited across fork)
+            self._drop_handles(os.getpid())
         e, t = self.locate(int(i))
         k = self.frame_stack
         out: dict[str, torch.Tensor] = {}
