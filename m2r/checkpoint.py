@@ -175,3 +175,27 @@ def _load_torch_file(path: Path, map_location: str | torch.device) -> Multimodal
         return _from_lightning(obj, source)
     found = f"a dict with keys {sorted(map(str, obj))[:8]}" if isinstance(obj, dict) else type(obj).__name__
     raise CheckpointError(f"{path}: not an encoder checkpoint (found {found}); expected {EXPECTED}")
+
+
+def pretraining_split(path: str | os.PathLike) -> dict[str, Any] | None:
+    """``{"val_fraction", "seed"}`` of the episode split ``m2r pretrain`` trained ``path`` with, if it says.
+
+    Read from an export's metadata or a Lightning checkpoint's datamodule hyperparameters; None for
+    other files (an SB3 zip, an export made elsewhere), which carry no pretraining split.
+    """
+    path = Path(path)
+    if _is_sb3_zip(path):
+        return None
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception:  # not a torch file: load_encoder reports that properly
+        return None
+    if not isinstance(obj, dict):
+        return None
+    if obj.get("format") == FORMAT:
+        split = obj.get("metadata", {}).get("split")
+    else:
+        split = obj.get("datamodule_hyper_parameters")
+    if not isinstance(split, Mapping) or not {"val_fraction", "seed"} <= set(split):
+        return None
+    return {"val_fraction": float(split["val_fraction"]), "seed": int(split["seed"])}

@@ -127,6 +127,26 @@ def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tm
     assert results["pretrained"]["mean_r2"] > results["random"]["mean_r2"] + 0.1
 
 
+def test_probe_defaults_to_the_encoders_pretraining_split(run, edge_rollouts, tmp_path):
+    from m2r.checkpoint import pretraining_split, save_encoder
+
+    out, _ = run
+    for path in (out / "encoder.pt", out / "checkpoints" / "last.ckpt"):  # the run used --val-fraction 0.25
+        assert pretraining_split(path) == {"val_fraction": 0.25, "seed": 0}
+    bare = save_encoder(tmp_path / "bare.pt", m2r.load_encoder(out / "encoder.pt"))  # no metadata
+    assert pretraining_split(bare) is None
+    assert pretraining_split(tmp_path / "bare.pt") is None
+    other = save_encoder(tmp_path / "s3.pt", m2r.load_encoder(bare), {"split": {"val_fraction": 0.5, "seed": 3}})
+    assert pretraining_split(other) == {"val_fraction": 0.5, "seed": 3}
+    (tmp_path / "not-torch.pt").write_text("hello")
+    assert pretraining_split(tmp_path / "not-torch.pt") is None
+    result = tmp_path / "probe.json"
+    argv = ["probe", "--encoder", str(out / "encoder.pt"), "--data", str(edge_rollouts), "--out", str(result)]
+    assert main(argv) == 0  # no --val-fraction: the run's own split
+    probe = json.loads(result.read_text())
+    assert probe["split"] == {"val_fraction": 0.25, "seed": 0} and probe["n_test_frames"] == 4 * 31
+
+
 def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
     from m2r.pretrain import results
 

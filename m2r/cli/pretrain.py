@@ -223,7 +223,13 @@ def run(args: argparse.Namespace) -> int:
     trainer.fit(module, datamodule=datamodule, ckpt_path=resume, weights_only=True)
     final = _validate(trainer, module, datamodule)
     if trainer.is_global_zero:
-        summary = {"global_step": trainer.global_step, "data": str(args.data), "initial": initial, "final": final}
+        summary = {
+            "global_step": trainer.global_step,
+            "data": str(args.data),
+            "split": {"val_fraction": args.val_fraction, "seed": args.seed},  # m2r probe scores the same held-out
+            "initial": initial,
+            "final": final,
+        }
         save_encoder(out / "encoder.pt", module.model.encoder, metadata=summary)
         atomic_write_text(summary_path, json.dumps(summary, indent=2) + "\n")
         print(f"m2r pretrain: {trainer.global_step} steps; encoder -> {out / 'encoder.pt'}")

@@ -19,10 +19,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--val-fraction",
         type=float,
-        default=0.1,
-        help="held-out episodes (the default matches m2r pretrain's split)",
+        default=None,
+        help="held-out episodes (default: the encoder's pretraining split, else 0.1)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="episode split seed (as in m2r pretrain)")
+    parser.add_argument(
+        "--seed", type=int, default=None, help="episode split seed (default: the encoder's pretraining split, else 0)"
+    )
     parser.add_argument(
         "--random-init",
         action="store_true",
@@ -39,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from m2r.checkpoint import load_encoder
+    from m2r.checkpoint import load_encoder, pretraining_split
     from m2r.config import atomic_write_text
     from m2r.nn import MultimodalEncoder
     from m2r.probe import DEFAULT_ALPHAS, probe_encoder
@@ -47,6 +49,12 @@ def run(args: argparse.Namespace) -> int:
 
     configure_torch(args.threads)
     encoder = load_encoder(args.encoder, freeze=True)
+    # score on the episodes the encoder was never trained on: its own pretraining split by default
+    split = pretraining_split(args.encoder) or {"val_fraction": 0.1, "seed": 0}
+    if args.val_fraction is None:
+        args.val_fraction = split["val_fraction"]
+    if args.seed is None:
+        args.seed = split["seed"]
     if args.random_init:
         torch.manual_seed(args.init_seed)
         encoder = MultimodalEncoder.from_config(encoder.config()).eval().requires_grad_(False)
@@ -60,7 +68,10 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
     )
     label = "random init" if args.random_init else args.encoder
-    print(f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames, α={result.alpha:g}")
+    print(
+        f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames "
+        f"(split val_fraction={args.val_fraction:g}, seed={args.seed}), α={result.alpha:g}"
+    )
     width = max(len(f) for f in result.fields)
     for name, r2, std in zip(result.fields, result.r2, result.std):
         print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}   held-out std {std:.3g}")
@@ -70,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
             "encoder": args.encoder,
             "data": args.data,
             "random_init": args.random_init,
+            "split": {"val_fraction": args.val_fraction, "seed": args.seed},
             **result.as_dict(),
         }
         atomic_write_text(args.out, json.dumps(payload, indent=2, allow_nan=True) + "\n")
