@@ -6,6 +6,8 @@ import csv
 import json
 import math
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -102,6 +104,20 @@ def test_resume_continues_exactly_where_it_stopped(edge_rollouts, tmp_path):
     for i in opt_a:
         assert torch.equal(opt_a[i]["exp_avg_sq"], opt_b[i]["exp_avg_sq"])
     assert len(list((tmp_path / "resumed" / "csv").iterdir())) == 2  # version_0, version_1
+
+
+def test_ddp_through_lightnings_own_strategy(edge_rollouts, tmp_path):
+    """`--strategy ddp --devices 2` on CPU (gloo): Lightning launches the second rank by rerunning the command."""
+    out = tmp_path / "ddp"
+    argv = [sys.executable, "-m", "m2r", "pretrain", "--config", str(ROOT / "pretrain/default.yaml")]
+    argv += ["--data", str(edge_rollouts), "--out", str(out), *TINY, "--max-steps", "10", "--val-every", "10"]
+    argv += ["--accelerator", "cpu", "--devices", "2", "--strategy", "ddp"]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "GLOBAL_RANK: 1, MEMBER: 2/2" in proc.stdout + proc.stderr  # two processes trained
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["global_step"] == 10 and summary["final"]["val/loss"] < summary["initial"]["val/loss"]
+    assert m2r.load_encoder(out / "encoder.pt").features_dim == 64
 
 
 def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path):
