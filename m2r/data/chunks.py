@@ -77,13 +77,11 @@ def chunk_table(ds: h5py.Dataset) -> np.ndarray | None:
     return None if (table[:, 0] < 0).any() else table
 
 
-def _mapped_spans(table: np.ndarray, file_map: np.ndarray, raw_size: int | None) -> list[list[int]] | None:
-    """``[offset, size]`` per frame if every chunk lies in ``file_map``, filtered (and ``raw_size`` long)."""
+def _fits_map(table: np.ndarray, file_map: np.ndarray, raw_size: int | None) -> bool:
+    """Whether every chunk of ``table`` lies inside ``file_map``, filtered (and ``raw_size`` long if given)."""
     start, size, mask = table.T
     inside = (start + size <= len(file_map)).all()
-    if not inside or mask.any() or (raw_size is not None and (size != raw_size).any()):
-        return None
-    return table[:, :2].tolist()  # Python ints: faster to index per frame than numpy scalars
+    return bool(inside and not mask.any() and (raw_size is None or (size == raw_size).all()))
 
 
 def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callable[[int], np.ndarray]:
@@ -102,20 +100,22 @@ def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callab
     if table is None:
         return ds.__getitem__
     inflate = bool(filters)
-    spans = None if file_map is None else _mapped_spans(table, file_map, None if inflate else int(np.prod(shape)))
-    if spans is not None and inflate:
+    raw_size = None if inflate else int(np.prod(shape))
+    mapped = file_map is not None and _fits_map(table, file_map, raw_size)
+    if mapped and inflate:
+        spans = table[:, :2].tolist()  # Python ints: faster to index per frame than numpy scalars
 
         def read_mapped(t: int) -> np.ndarray:
             start, size = spans[t]
             return np.frombuffer(_inflate(file_map[start : start + size]), np.uint8).reshape(shape)
 
         return read_mapped
-    if spans is not None:  # raw chunks: the frame is a view of the map
-        starts, size = [start for start, _ in spans], int(np.prod(shape))
+    if mapped:  # raw chunks: the frame is a view of the map
+        starts = table[:, 0].tolist()
 
         def read_mapped(t: int) -> np.ndarray:
             start = starts[t]
-            return file_map[start : start + size].reshape(shape)
+            return file_map[start : start + raw_size].reshape(shape)
 
         return read_mapped
     zeros = (0,) * len(shape)

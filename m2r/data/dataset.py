@@ -121,8 +121,6 @@ class FrameDataset(Dataset):
         self._pid = pid
 
     def _dataset(self, e: int, key: str) -> h5py.Dataset:
-        if self._pid != os.getpid():  # first use in this process (or inherited across fork)
-            self._drop_handles(os.getpid())
         ref = self.episodes[e]
         f = self._files.get(ref.path)
         if f is None:
