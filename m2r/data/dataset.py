@@ -141,7 +141,7 @@ class FrameDataset(Dataset):
         return cache
 
     def _frame(self, e: int, key: str, t: int) -> np.ndarray:
-        """Frame ``t`` of episode ``e``: possibly a read-only view (of the cache or a decoded chunk).
+        """Frame ``t`` of episode ``e``: possibly a read-only view (of the cache, the file map or a decoded chunk).
 
         Only for this process's handles (``__getitem__`` checks); low-dimensional keys are always cached.
         """
