@@ -5,12 +5,16 @@ features, closed form). The ridge strength is picked on a held-out part of the *
 episodes, the probe is refitted on all training episodes and scored — R² per state field — on
 episodes it never saw. With the default split (``val_fraction=0.1, seed=0``, as ``m2r pretrain``
 uses) the scored episodes are also ones the encoder was not pretrained on.
+
+The mean R² leaves out the fields the env declares ``unscored_state`` (held fixed by the task, so
+only solver jitter moves them, or angles that wrap at ±π); they are fitted alike (one ridge
+strength for all fields) and reported, and ``mean_r2_all`` averages over every field.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -86,19 +90,31 @@ class ProbeResult:
     features_dim: int
     selection: dict[str, float] = field(default_factory=dict)
     std: list[float] = field(default_factory=list)  # of each field over the held-out frames
+    unscored: dict[str, str] = field(default_factory=dict)  # fields left out of the mean, and why
+
+    def _scored(self) -> np.ndarray:
+        return np.array([r for f, r in zip(self.fields, self.r2) if f not in self.unscored], dtype=float)
 
     @property
     def mean_r2(self) -> float:
-        return mean_r2(np.asarray(self.r2, dtype=float))
+        """Mean R² over the scored fields (all but ``unscored``) where it is defined."""
+        return mean_r2(self._scored())
 
     @property
     def mean_r2_clipped(self) -> float:
-        return mean_r2(np.asarray(self.r2, dtype=float), clip=True)
+        return mean_r2(self._scored(), clip=True)
+
+    @property
+    def mean_r2_all(self) -> float:
+        """Mean R² over every field where it is defined, the unscored ones included."""
+        return mean_r2(np.asarray(self.r2, dtype=float))
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "mean_r2": self.mean_r2,
             "mean_r2_clipped": self.mean_r2_clipped,
+            "mean_r2_all": self.mean_r2_all,
+            "unscored": self.unscored,
             "r2": dict(zip(self.fields, self.r2)),
             "std": dict(zip(self.fields, self.std)),
             "alpha": self.alpha,
@@ -115,8 +131,11 @@ def fit_probe(
     test: tuple[np.ndarray, np.ndarray],
     alphas: Sequence[float] = DEFAULT_ALPHAS,
     fields: Sequence[str] | None = None,
+    unscored: Mapping[str, str] | None = None,
 ) -> ProbeResult:
-    """Pick α on ``select`` (fitting on ``train``), refit on both, score on ``test``."""
+    """Pick α on ``select`` (fitting on ``train``) by the mean R² over every field, refit on both,
+    score on ``test``; ``unscored`` fields are fitted alike and left out of ``mean_r2`` only."""
+    names = list(fields) if fields else [f"state[{i}]" for i in range(train[1].shape[1])]
     scores = {}
     for alpha in alphas:
         scores[alpha] = mean_r2(r2_scores(select[1], Ridge.fit(*train, alpha).predict(select[0])))
@@ -124,7 +143,6 @@ def fit_probe(
     x = np.concatenate([train[0], select[0]])
     y = np.concatenate([train[1], select[1]])
     r2 = r2_scores(test[1], Ridge.fit(x, y, best).predict(test[0]))
-    names = list(fields) if fields else [f"state[{i}]" for i in range(r2.shape[0])]
     return ProbeResult(
         fields=names,
         r2=[float(v) for v in r2],
@@ -134,6 +152,7 @@ def fit_probe(
         features_dim=int(x.shape[1]),
         selection={str(a): s for a, s in scores.items()},
         std=[float(v) for v in test[1].std(0)],
+        unscored={f: why for f, why in (unscored or {}).items() if f in names},
     )
 
 
@@ -154,9 +173,12 @@ def probe_encoder(
     alphas: Sequence[float] = DEFAULT_ALPHAS,
     batch_size: int = 256,
     device: str | torch.device = "cpu",
+    all_fields: bool = False,
 ) -> ProbeResult:
-    """Fit and score a ridge probe of ``encoder`` on an m2r dataset (see the module docstring)."""
+    """Fit and score a ridge probe of ``encoder`` on an m2r dataset (see the module docstring);
+    ``all_fields`` scores every state field, ignoring the env's ``unscored_state``."""
     from m2r.data import FrameDataset, read_info, split_episodes
+    from m2r.envs import unscored_state
 
     info = read_info(data)
     modalities = list(encoder.modalities)
@@ -176,4 +198,6 @@ def probe_encoder(
         ds = FrameDataset(data, keys=(*modalities, "state"), episodes=refs, frame_stack=stack)
         return extract_features(encoder, ds, batch_size, device)
 
-    return fit_probe(features(fit_refs), features(sel_refs), features(test_refs), alphas, info.state_names)
+    unscored = {} if all_fields else unscored_state(info.env_id)
+    splits = features(fit_refs), features(sel_refs), features(test_refs)
+    return fit_probe(*splits, alphas, info.state_names, unscored)

@@ -159,6 +159,34 @@ def test_no_contact_gives_exactly_zero(env_id: str) -> None:
     assert obs["tactile"].max() > 0
 
 
+@pytest.mark.parametrize("env_id", TASK_IDS)
+def test_unscored_state_is_jitter_or_a_wrapped_angle(env_id: str) -> None:
+    """The fields a probe leaves out of its mean (``unscored_state``) hardly move under the expert
+    (held axes: solver jitter and contact rocking, < 2e-3 m, rad, m/s or rad/s) or wrap at ±π with sin/cos fields beside them;
+    the fields the task drives move far more."""
+    env = make(env_id, obs_mode="state")
+    unscored = m2r.envs.unscored_state(env_id)
+    assert unscored == env.unwrapped.unscored_state and unscored
+    names = list(env.unwrapped.state_names)
+    assert set(unscored) <= set(names)
+    states = []
+    for seed in (0, 1):
+        obs, info = env.reset(seed=seed)
+        policy = expert_policy(env, noise=0.1, seed=seed)
+        for _ in range(40):
+            obs, *_, info = env.step(policy(obs, info))
+            states.append(info["state"].astype(np.float64))
+    std = dict(zip(names, np.std(states, axis=0)))
+    for name, why in unscored.items():
+        if name.startswith(("tcp_", "cube_")) and "held" in why:
+            assert std[name] < 2e-3, (name, std[name])
+        else:
+            assert "wraps" in why and {f"{name}_sin", f"{name}_cos"} <= set(names), name
+    assert max(std["tcp_x"], std["tcp_y"]) > 5e-3  # the sensor did move: 0.01-0.02 m here
+    env.close()
+
+
+# --- experts ---------------------------------------------------------------------------------------
 # --- experts ---------------------------------------------------------------------------------------
 
 

@@ -14,6 +14,7 @@ import pytest
 import torch
 
 import m2r
+import m2r.envs
 from m2r.cli import main
 from m2r.pretrain import M2CURLModule
 
@@ -139,6 +140,12 @@ def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tm
         assert all(math.isnan(v) or v <= 1.0 for v in result["r2"].values())
         assert list(result["std"]) == list(result["r2"]) and all(v >= 0 for v in result["std"].values())
     assert results["pretrained"]["std"] == results["random"]["std"]  # the same held-out frames
+    for result in results.values():  # the mean leaves out EdgeFollow's tcp_vz and edge_heading
+        assert result["unscored"] == m2r.envs.unscored_state("m2r/EdgeFollow-v0")
+        scored = [v for f, v in result["r2"].items() if f not in result["unscored"] and not math.isnan(v)]
+        assert result["mean_r2"] == pytest.approx(sum(scored) / len(scored))
+        every = [v for v in result["r2"].values() if not math.isnan(v)]
+        assert result["mean_r2_all"] == pytest.approx(sum(every) / len(every))
     # even 60 tiny steps carry more of the state than random conv features (0.35 vs -0.10 here)
     assert results["pretrained"]["mean_r2"] > results["random"]["mean_r2"] + 0.1
 
@@ -161,6 +168,9 @@ def test_probe_defaults_to_the_encoders_pretraining_split(run, edge_rollouts, tm
     assert main(argv) == 0  # no --val-fraction: the run's own split
     probe = json.loads(result.read_text())
     assert probe["split"] == {"val_fraction": 0.25, "seed": 0} and probe["n_test_frames"] == 4 * 31
+    assert main([*argv, "--all-fields"]) == 0  # every field in the mean
+    every = json.loads(result.read_text())
+    assert every["unscored"] == {} and every["mean_r2"] == every["mean_r2_all"]
 
 
 def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
@@ -190,7 +200,25 @@ def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
     assert "- probed: above the best random init seed on 0 of" in table
     assert "| state field | held-out std |" in table
     assert f"| tcp_x | {probe['std']['tcp_x']:.3g} |" in table
+    probed = next(line for line in table.splitlines() if line.startswith("| probed"))
+    assert probed.endswith(f"| {probe['mean_r2']:.3f} | {probe['mean_r2_all']:.3f} |")  # scored, all fields
+    assert "| tcp_vz (not in the mean) |" in table and "- not in the mean: tcp_vz: held by" in table
+    assert "- not in the mean: edge_heading: wraps" in table
     assert (tmp_path / "docs" / "pretrain_curves.png").stat().st_size > 10_000
+    # --seeds: each pretraining seed against the random encoders of its split
+    seeds = tmp_path / "seeds" / "edge"
+    seeds.mkdir(parents=True)
+    for seed, shift in ((0, 0.05), (3, -0.05)):
+        (seeds / f"seed{seed}.probe.json").write_text(json.dumps(probe | {"mean_r2": 0.9 + shift}))
+        for i, r in enumerate((0.88, 0.9)):
+            (seeds / f"seed{seed}.random{i}.probe.json").write_text(json.dumps(probe | {"mean_r2": r}))
+    assert results.main(["--seeds", str(tmp_path / "seeds"), str(tmp_path / "docs")]) == 0
+    table = (tmp_path / "docs" / "seed_results.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith(("| 0 ", "| 3 "))]
+    assert rows[0].startswith("| 0 | 0.950 | 0.890 ± 0.014 (0.880–0.900) | +0.060 | +0.050 |")
+    assert rows[1].startswith("| 3 | 0.850 | 0.890 ± 0.014 (0.880–0.900) | -0.040 | -0.050 |")
+    assert "over 2 pretraining seeds: +0.010 ± 0.071; above every random encoder of its split in 1 of 2" in table
+    assert (tmp_path / "docs" / "seed_results.png").stat().st_size > 10_000
 
 
 @pytest.mark.parametrize("preset", sorted((ROOT / "pretrain").glob("*.yaml")), ids=lambda p: p.name)

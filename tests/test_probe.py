@@ -44,3 +44,22 @@ def test_probe_scores_held_out_data_and_picks_a_small_alpha_for_clean_data():
     noise = fit_probe(_linear(100, 1), _linear(50, 2), (np.random.default_rng(4).normal(size=(80, 6)),
                       np.random.default_rng(5).normal(size=(80, 2))))  # fmt: skip
     assert noise.mean_r2 < 0.1  # features unrelated to the target: no skill on held-out data
+
+
+def test_unscored_fields_are_reported_but_left_out_of_the_mean():
+    rng = np.random.default_rng(6)
+
+    def split(n):  # field a follows the features; field b is noise the features cannot predict
+        x, y = _linear(n, int(rng.integers(1 << 30)), 0.1)
+        return x, np.column_stack([y[:, 0], rng.normal(size=n)])
+
+    train, select, test = split(100), split(50), split(80)
+    result = fit_probe(train, select, test, fields=["a", "b"], unscored={"b": "noise", "not-a-field": "?"})
+    assert result.unscored == {"b": "noise"}  # only the probe's own fields
+    assert result.mean_r2 == pytest.approx(result.r2[0]) and result.mean_r2 > 0.98 and result.r2[1] < 0.1
+    assert result.mean_r2_all == pytest.approx((result.r2[0] + result.r2[1]) / 2)
+    every = fit_probe(train, select, test, fields=["a", "b"])  # the same fit: only the mean differs
+    assert every.r2 == result.r2 and every.alpha == result.alpha and every.unscored == {}
+    assert every.mean_r2 == pytest.approx(result.mean_r2_all)
+    out = result.as_dict()
+    assert out["unscored"] == {"b": "noise"} and out["mean_r2_all"] == result.mean_r2_all

@@ -3,7 +3,9 @@
     m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5
     m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5 --random-init   # baseline
 
-Prints R² per state field on held-out episodes; ``--out FILE.json`` also writes them.
+Prints R² per state field on held-out episodes and their mean, which leaves out the fields the
+env marks as held fixed by the task or wrapped angles (``--all-fields`` keeps them);
+``--out FILE.json`` also writes them.
 """
 
 from __future__ import annotations
@@ -31,6 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="probe a fresh encoder of the same config instead (baseline)",
     )
     parser.add_argument("--init-seed", type=int, default=0, help="torch seed of --random-init")
+    parser.add_argument(
+        "--all-fields",
+        action="store_true",
+        help="average R² over every state field (default: leave out the env's unscored_state)",
+    )
     parser.add_argument("--alphas", type=float, nargs="+", default=None, help="ridge strengths to choose from")
     parser.add_argument("--batch-size", type=int, default=256)
     parser.add_argument("--device", default="cpu")
@@ -66,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
         alphas=tuple(args.alphas or DEFAULT_ALPHAS),
         batch_size=args.batch_size,
         device=args.device,
+        all_fields=args.all_fields,
     )
     label = "random init" if args.random_init else args.encoder
     print(
@@ -74,8 +82,12 @@ def run(args: argparse.Namespace) -> int:
     )
     width = max(len(f) for f in result.fields)
     for name, r2, std in zip(result.fields, result.r2, result.std):
-        print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}   held-out std {std:.3g}")
+        why = result.unscored.get(name)
+        note = f"   not in the mean: {why}" if why else ""
+        print(f"  {name:<{width}}  R² {'n/a' if math.isnan(r2) else f'{r2:.3f}'}   held-out std {std:.3g}{note}")
     print(f"  {'mean':<{width}}  R² {result.mean_r2:.3f} (negatives as 0: {result.mean_r2_clipped:.3f})")
+    if result.unscored:
+        print(f"  {'all fields':<{width}}  R² {result.mean_r2_all:.3f}")
     if args.out:
         payload = {
             "encoder": args.encoder,

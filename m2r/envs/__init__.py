@@ -21,4 +21,18 @@ for _env_id, (_entry, _steps) in TASKS.items():
     if _env_id not in registry:
         register(id=_env_id, entry_point=_entry, max_episode_steps=_steps)
 
-__all__ = ["OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "expert_policy", "modalities"]
+
+def unscored_state(env_id: str) -> dict[str, str]:
+    """The state fields a probe leaves out of its mean for ``env_id``, with why (``{}`` for an env
+    that is not registered or declares none); reads the env class without building it."""
+    from gymnasium.envs.registration import load_env_creator
+
+    spec = registry.get(env_id)
+    if spec is None:
+        return {}
+    entry = spec.entry_point
+    env_class = load_env_creator(entry) if isinstance(entry, str) else entry
+    return dict(getattr(env_class, "unscored_state", {}))
+
+
+__all__ = ["OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "expert_policy", "modalities", "unscored_state"]

@@ -29,6 +29,7 @@ SUBSTEPS = PHYSICS_HZ // CONTROL_HZ  # 24 physics steps per agent step
 MAX_LIN_SPEED = 0.01  # m/s at |action| = 1
 MAX_ANG_SPEED = math.radians(5.0)  # rad/s at |action| = 1
 HOLD_GAIN = 5.0  # 1/s: proportional correction that keeps uncommanded axes at their start value
+HELD_AXIS = "held by the controller: an axis the task does not drive"  # reasons for unscored_state
 
 
 def _wrap(angle: np.ndarray | float) -> np.ndarray | float:
@@ -59,6 +60,10 @@ class TactileEnv(gym.Env):
     driven_axes: ClassVar[tuple[bool, ...]]
     camera_spec: ClassVar[CameraSpec]
     state_names: ClassVar[tuple[str, ...]]
+    # State fields a linear probe reports but leaves out of its mean R², with the reason: ones the
+    # task holds fixed (only solver jitter, 1e-6..1e-4 in SI units, moves them) and angles that
+    # wrap at ±π (a linear read-out cannot follow the jump; their sin/cos fields are scored).
+    unscored_state: ClassVar[dict[str, str]] = {}
 
     def __init__(
         self,

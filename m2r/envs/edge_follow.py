@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pybullet as p
 
-from m2r.envs.base import MAX_LIN_SPEED, TactileEnv
+from m2r.envs.base import HELD_AXIS, MAX_LIN_SPEED, TactileEnv
 from m2r.envs.geometry import Frame
 from m2r.envs.scene import CameraSpec, box_body, marker_body
 
@@ -39,6 +39,10 @@ class EdgeFollowEnv(TactileEnv):
         "tcp_x", "tcp_y", "tcp_z", "tcp_vx", "tcp_vy", "tcp_vz", "goal_x", "goal_y", "goal_z",
         "edge_heading", "edge_heading_sin", "edge_heading_cos", "edge_offset", "press_depth",
     )  # fmt: skip
+    unscored_state = {
+        "tcp_vz": HELD_AXIS + " (the press depth is set once per episode)",
+        "edge_heading": "wraps at ±π (uniform over the circle); scored through edge_heading_sin/cos",
+    }
 
     def _build_task(self) -> None:
         half = ((EDGE_BEFORE + EDGE_AFTER) / 2, EDGE_WIDTH / 2, EDGE_HEIGHT / 2)

@@ -17,7 +17,7 @@ import numpy as np
 import pybullet as p
 from opensimplex import OpenSimplex
 
-from m2r.envs.base import MAX_ANG_SPEED, MAX_LIN_SPEED, TactileEnv
+from m2r.envs.base import HELD_AXIS, MAX_ANG_SPEED, MAX_LIN_SPEED, TactileEnv
 from m2r.envs.geometry import Frame, quat_angle, quat_from_rot, rot_from_quat, rpy_from_quat
 from m2r.envs.scene import CameraSpec, box_body, marker_body
 
@@ -50,6 +50,13 @@ class ObjectPushEnv(TactileEnv):
         "cube_vx", "cube_vy", "cube_vz", "cube_wx", "cube_wy", "cube_wz",
         "goal_x", "goal_y", "goal_z", "goal_roll", "goal_pitch", "goal_yaw",
     )  # fmt: skip
+    unscored_state = {
+        **dict.fromkeys(("tcp_z", "tcp_roll", "tcp_pitch", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS),
+        **dict.fromkeys(
+            ("cube_z", "cube_roll", "cube_pitch", "cube_vz", "cube_wx", "cube_wy"),
+            "held by the table: the cube slides flat",
+        ),
+    }
 
     def _build_task(self) -> None:
         self.cube = box_body(self.client, (CUBE_HALF,) * 3, rgba=CUBE_RGBA, mass=CUBE_MASS)

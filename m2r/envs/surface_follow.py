@@ -18,7 +18,7 @@ import numpy as np
 import pybullet as p
 from opensimplex import OpenSimplex
 
-from m2r.envs.base import MAX_ANG_SPEED, MAX_LIN_SPEED, TactileEnv
+from m2r.envs.base import HELD_AXIS, MAX_ANG_SPEED, MAX_LIN_SPEED, TactileEnv
 from m2r.envs.geometry import Frame, quat_from_rot
 from m2r.envs.scene import CameraSpec, marker_body, mesh_body
 
@@ -59,6 +59,7 @@ class SurfaceFollowVertEnv(TactileEnv):
         "tcp_vx", "tcp_vy", "tcp_vz", "tcp_wx", "tcp_wy", "tcp_wz", "goal_x", "goal_y", "goal_z",
         "surface_x", "surface_normal_x", "surface_normal_y", "surface_normal_z", "press_depth",
     )  # fmt: skip
+    unscored_state = dict.fromkeys(("tcp_z", "tcp_qx", "tcp_qy", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS)
 
     def _build_task(self) -> None:
         self.wall = -1

@@ -3,8 +3,15 @@
 ``RESULTS_DIR`` holds ``<task>/<variant>/`` run folders of ``m2r pretrain`` (each with its
 ``csv/version_*/metrics.csv``, ``summary.json`` and, if probed, ``probe.json``) and optionally
 ``<task>/random*.probe.json`` (``m2r probe --random-init``, one file per ``--init-seed``: the
-random-init row is their mean, with the spread over seeds). Writes ``pretrain_results.md`` and
+random-init row is their mean, with the spread over seeds). The probe's mean R² is over its scored
+fields (the env's ``unscored_state`` left out, marked in the per-field table); the table gives the
+mean over every field beside it. Writes ``pretrain_results.md`` and
 ``pretrain_curves.png`` (validation loss terms and retrieval accuracy against steps).
+
+``python -m m2r.pretrain.results --seeds SEEDS_DIR OUT_DIR`` compares pretraining seeds instead:
+``SEEDS_DIR`` holds ``<task>/seed<S>.probe.json`` (the run pretrained with ``--seed S``, probed on
+its own split) and ``<task>/seed<S>.random<I>.probe.json`` (``--random-init --init-seed I`` on
+that split); writes ``seed_results.md`` and ``seed_results.png``.
 """
 
 from __future__ import annotations
@@ -53,14 +60,17 @@ def random_probes(task: Path) -> dict:
     if not runs:
         return {}
     means = np.array([r["mean_r2"] for r in runs], dtype=float)
+    means_all = np.array([r.get("mean_r2_all", r["mean_r2"]) for r in runs], dtype=float)
     fields = list(runs[0]["r2"])
     per_field = np.array([[r["r2"].get(f, math.nan) for f in fields] for r in runs], dtype=float)
     with warnings.catch_warnings():  # fields that are constant in the data have NaN R² for every seed
         warnings.simplefilter("ignore", RuntimeWarning)
         return {
             "mean_r2": float(means.mean()),
-            "mean_r2_clipped": float(np.mean([r["mean_r2_clipped"] for r in runs])),
+            "mean_r2_all": float(means_all.mean()),
             "mean_r2_std": float(means.std(ddof=1)) if len(runs) > 1 else math.nan,
+            "mean_r2_all_std": float(means_all.std(ddof=1)) if len(runs) > 1 else math.nan,
+            "unscored": runs[0].get("unscored", {}),
             "seeds": len(runs),
             "r2": dict(zip(fields, np.nanmean(per_field, axis=0).tolist())),
             "r2_max": dict(zip(fields, np.nanmax(per_field, axis=0).tolist())),
@@ -76,7 +86,7 @@ def tables(results: Path) -> str:
         probes["random"] = rand = random_probes(task)
         lines += [f"### {task.name}", ""]
         lines += [
-            "| encoder | L_VV | L_TT | L_VT | L_TV | retrieval v→t | retrieval t→v | probe mean R² | (R² < 0 as 0) |",
+            "| encoder | L_VV | L_TT | L_VT | L_TV | retrieval v→t | retrieval t→v | probe mean R² | all fields |",
             "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
         ]
         chance = None
@@ -88,13 +98,16 @@ def tables(results: Path) -> str:
             chance = final.get("val/retrieval_chance", chance)
             cells = [_fmt(final.get(f"val/loss_{t}")) for t in TERMS]
             cells += [_fmt(final.get("val/retrieval_v2t")), _fmt(final.get("val/retrieval_t2v"))]
-            cells += [_fmt(probes[variant].get("mean_r2")), _fmt(probes[variant].get("mean_r2_clipped"))]
+            probe = probes[variant]
+            cells += [_fmt(probe.get("mean_r2")), _fmt(probe.get("mean_r2_all", probe.get("mean_r2")))]
             if variant == "random" and rand.get("seeds", 0) > 1:
                 label = f"random init (mean of {rand['seeds']} init seeds)"
                 cells[-2] += f" ± {_fmt(rand['mean_r2_std'])}"
+                cells[-1] += f" ± {_fmt(rand['mean_r2_all_std'])}"
             lines.append(f"| {label} | " + " | ".join(cells) + " |")
         lines += ["", f"Retrieval chance: {_fmt(chance)} (1 / held-out batch size).", ""]
         fields = next((list(p["r2"]) for p in probes.values() if p.get("r2")), [])
+        unscored = next((p["unscored"] for p in probes.values() if p.get("unscored")), {})
         if fields:
             # every probe of a task scores the same held-out frames: any one's std serves
             std = next((p["std"] for p in probes.values() if p.get("std")), None)
@@ -104,17 +117,24 @@ def tables(results: Path) -> str:
             lines += ["|---|" + "---:|" * len(header)]
             for f in fields:
                 cells = [_fmt(p.get("r2", {}).get(f)) for p in probes.values()] + [_fmt(rand.get("r2_max", {}).get(f))]
-                cells = [f"{std.get(f, math.nan):.3g}"] * (std is not None) + cells
-                lines.append(f"| {f} | " + " | ".join(cells) + " |")
+                if std is not None:
+                    cells.insert(0, f"{std.get(f, math.nan):.3g}")
+                mark = " (not in the mean)" if f in unscored else ""
+                lines.append(f"| {f}{mark} | " + " | ".join(cells) + " |")
             lines.append("")
+            for reason in dict.fromkeys(unscored.values()):
+                names = ", ".join(f for f, why in unscored.items() if why == reason)
+                lines.append(f"- not in the mean: {names}: {reason}")
             best = rand.get("r2_max", {})
-            scored = [f for f in fields if not math.isnan(best.get(f, math.nan))]
+            scored = [f for f in fields if f not in unscored and not math.isnan(best.get(f, math.nan))]
             for v in probes:
                 if v == "random" or not probes[v].get("r2"):
                     continue
                 above = [f for f in scored if probes[v]["r2"].get(f, -math.inf) > best[f]]
                 label = VARIANTS.get(v, v)
-                lines.append(f"- {label}: above the best random init seed on {len(above)} of {len(scored)} fields")
+                lines.append(
+                    f"- {label}: above the best random init seed on {len(above)} of {len(scored)} scored fields"
+                )
             lines.append("")
     return "\n".join(lines)
 
@@ -163,16 +183,94 @@ def plot(results: Path, out: Path) -> None:
     plt.close(fig)
 
 
+def seed_runs(task: Path) -> dict[int, tuple[dict, list[dict]]]:
+    """``{pretraining seed: (its probe, the random-init probes on its split)}`` from a task folder of
+    ``seed<S>.probe.json`` and ``seed<S>.random<I>.probe.json`` files."""
+    runs = {}
+    for path in task.glob("seed*.probe.json"):
+        name = path.name.removesuffix(".probe.json")[4:]
+        if name.isdigit():
+            randoms = [_json(p) for p in sorted(task.glob(f"seed{name}.random*.probe.json"))]
+            runs[int(name)] = (_json(path), [r for r in randoms if r.get("r2")])
+    return dict(sorted(runs.items()))
+
+
+def seed_tables(results: Path) -> str:
+    """Markdown: per task and pretraining seed, the probe's mean R² against the random encoders'."""
+    lines = []
+    for task in sorted(p for p in results.iterdir() if p.is_dir()):
+        runs = {s: r for s, r in seed_runs(task).items() if r[1]}
+        if not runs:
+            continue
+        lines += [f"### {task.name}", ""]
+        lines += [
+            "| pretraining seed (= split seed) | M2CURL mean R² | random init: mean ± std (min–max) | "
+            "M2CURL − random mean | M2CURL − best random | all fields: M2CURL / random mean |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
+        diffs, wins = [], 0
+        for seed, (probe, randoms) in runs.items():
+            rand = np.array([r["mean_r2"] for r in randoms])
+            rand_all = np.mean([r.get("mean_r2_all", r["mean_r2"]) for r in randoms])
+            diffs.append(probe["mean_r2"] - rand.mean())
+            wins += bool(probe["mean_r2"] > rand.max())
+            spread = f"{rand.mean():.3f} ± {rand.std(ddof=1) if len(rand) > 1 else math.nan:.3f} ({rand.min():.3f}–{rand.max():.3f})"
+            cells = [
+                str(seed),
+                _fmt(probe["mean_r2"]),
+                spread,
+                f"{diffs[-1]:+.3f}",
+                f"{probe['mean_r2'] - rand.max():+.3f}",
+            ]
+            cells.append(f"{_fmt(probe.get('mean_r2_all', probe['mean_r2']))} / {_fmt(rand_all)}")
+            lines.append("| " + " | ".join(cells) + " |")
+        spread = f" ± {np.std(diffs, ddof=1):.3f}" if len(diffs) > 1 else ""
+        lines += ["", f"- M2CURL − random mean over {len(diffs)} pretraining seeds: {np.mean(diffs):+.3f}{spread}; "
+                      f"above every random encoder of its split in {wins} of {len(diffs)}", ""]  # fmt: skip
+    return "\n".join(lines)
+
+
+def plot_seeds(results: Path, out: Path) -> None:
+    """Per task: each pretraining seed's probe mean R² (dot) over its random encoders' (grey)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = [(t, seed_runs(t)) for t in sorted(p for p in results.iterdir() if p.is_dir())]
+    tasks = [(t, runs) for t, runs in tasks if runs]
+    fig, axes = plt.subplots(1, len(tasks), figsize=(3.6 * len(tasks), 3.0), squeeze=False)
+    for ax, (task, runs) in zip(axes[0], tasks):
+        for seed, (probe, randoms) in runs.items():
+            rand = [r["mean_r2"] for r in randoms]
+            ax.scatter([seed] * len(rand), rand, color="grey", s=14, label="random init" if seed == min(runs) else None)
+            ax.scatter([seed], [probe["mean_r2"]], color="tab:blue", marker="D", s=30,
+                       label="M2CURL" if seed == min(runs) else None)  # fmt: skip
+        ax.set_title(task.name, fontsize=9)
+        ax.set_xlabel("pretraining seed", fontsize=8)
+        ax.set_xticks(list(runs))
+        ax.tick_params(labelsize=7)
+    axes[0][0].set_ylabel("probe mean R² (held out)", fontsize=8)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    seeds = bool(argv) and argv[0] == "--seeds"
+    argv = argv[seeds:]
     if len(argv) != 2:
         print(__doc__)
         return 2
     results, out = Path(argv[0]), Path(argv[1])
     out.mkdir(parents=True, exist_ok=True)
-    (out / "pretrain_results.md").write_text(tables(results))
-    plot(results, out / "pretrain_curves.png")
-    print(f"wrote {out / 'pretrain_results.md'} and {out / 'pretrain_curves.png'}")
+    name, image = ("seed_results.md", "seed_results.png") if seeds else ("pretrain_results.md", "pretrain_curves.png")
+    (out / name).write_text(seed_tables(results) if seeds else tables(results))
+    (plot_seeds if seeds else plot)(results, out / image)
+    print(f"wrote {out / name} and {out / image}")
     return 0
 
 
