@@ -162,8 +162,8 @@ def test_no_contact_gives_exactly_zero(env_id: str) -> None:
 @pytest.mark.parametrize("env_id", TASK_IDS)
 def test_unscored_state_is_jitter_or_a_wrapped_angle(env_id: str) -> None:
     """The fields a probe leaves out of its mean (``unscored_state``) hardly move under the expert
-    (held axes: solver jitter and contact rocking, < 2e-3 m, rad, m/s or rad/s) or wrap at ±π with sin/cos fields beside them;
-    the fields the task drives move far more."""
+    (held axes: solver jitter and contact rocking, < 2e-3 m, rad, m/s or rad/s) or wrap at ±π with
+    sin/cos fields beside them."""
     env = make(env_id, obs_mode="state")
     unscored = m2r.envs.unscored_state(env_id)
     assert unscored == env.unwrapped.unscored_state and unscored

@@ -9,6 +9,7 @@ Tactile Gym 2's edge_follow-v0 ("xy" movement, "rand_height"): the edge's headin
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 import pybullet as p
@@ -39,7 +40,7 @@ class EdgeFollowEnv(TactileEnv):
         "tcp_x", "tcp_y", "tcp_z", "tcp_vx", "tcp_vy", "tcp_vz", "goal_x", "goal_y", "goal_z",
         "edge_heading", "edge_heading_sin", "edge_heading_cos", "edge_offset", "press_depth",
     )  # fmt: skip
-    unscored_state = {
+    unscored_state: ClassVar[dict[str, str]] = {
         "tcp_vz": HELD_AXIS + " (the press depth is set once per episode)",
         "edge_heading": "wraps at ±π (uniform over the circle); scored through edge_heading_sin/cos",
     }

@@ -12,6 +12,7 @@ it and the tactile image shows the contact face.
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 import pybullet as p
@@ -20,6 +21,8 @@ from opensimplex import OpenSimplex
 from m2r.envs.base import HELD_AXIS, MAX_ANG_SPEED, MAX_LIN_SPEED, TactileEnv
 from m2r.envs.geometry import Frame, quat_angle, quat_from_rot, rot_from_quat, rpy_from_quat
 from m2r.envs.scene import CameraSpec, box_body, marker_body
+
+HELD_BY_TABLE = "held by the table: the cube slides flat"
 
 CUBE_HALF = 0.04
 CUBE_MASS = 0.491
@@ -50,7 +53,7 @@ class ObjectPushEnv(TactileEnv):
         "cube_vx", "cube_vy", "cube_vz", "cube_wx", "cube_wy", "cube_wz",
         "goal_x", "goal_y", "goal_z", "goal_roll", "goal_pitch", "goal_yaw",
     )  # fmt: skip
-    unscored_state = {
+    unscored_state: ClassVar[dict[str, str]] = {
         **dict.fromkeys(("tcp_z", "tcp_roll", "tcp_pitch", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS),
         **dict.fromkeys(
             ("cube_z", "cube_roll", "cube_pitch", "cube_vz", "cube_wx", "cube_wy"),

@@ -13,6 +13,7 @@ Fixed here: the wall is a double-sided mesh placed exactly where the reward's su
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 import numpy as np
 import pybullet as p
@@ -59,7 +60,9 @@ class SurfaceFollowVertEnv(TactileEnv):
         "tcp_vx", "tcp_vy", "tcp_vz", "tcp_wx", "tcp_wy", "tcp_wz", "goal_x", "goal_y", "goal_z",
         "surface_x", "surface_normal_x", "surface_normal_y", "surface_normal_z", "press_depth",
     )  # fmt: skip
-    unscored_state = dict.fromkeys(("tcp_z", "tcp_qx", "tcp_qy", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS)
+    unscored_state: ClassVar[dict[str, str]] = dict.fromkeys(
+        ("tcp_z", "tcp_qx", "tcp_qy", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS
+    )
 
     def _build_task(self) -> None:
         self.wall = -1

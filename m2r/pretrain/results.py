@@ -214,16 +214,11 @@ def seed_tables(results: Path) -> str:
             rand_all = np.mean([r.get("mean_r2_all", r["mean_r2"]) for r in randoms])
             diffs.append(probe["mean_r2"] - rand.mean())
             wins += bool(probe["mean_r2"] > rand.max())
-            spread = f"{rand.mean():.3f} ± {rand.std(ddof=1) if len(rand) > 1 else math.nan:.3f} ({rand.min():.3f}–{rand.max():.3f})"
-            cells = [
-                str(seed),
-                _fmt(probe["mean_r2"]),
-                spread,
-                f"{diffs[-1]:+.3f}",
-                f"{probe['mean_r2'] - rand.max():+.3f}",
-            ]
-            cells.append(f"{_fmt(probe.get('mean_r2_all', probe['mean_r2']))} / {_fmt(rand_all)}")
-            lines.append("| " + " | ".join(cells) + " |")
+            std = rand.std(ddof=1) if len(rand) > 1 else math.nan
+            spread = f"{rand.mean():.3f} ± {std:.3f} ({rand.min():.3f}–{rand.max():.3f})"
+            scored = [_fmt(probe["mean_r2"]), spread, f"{diffs[-1]:+.3f}", f"{probe['mean_r2'] - rand.max():+.3f}"]
+            every = f"{_fmt(probe.get('mean_r2_all', probe['mean_r2']))} / {_fmt(rand_all)}"
+            lines.append("| " + " | ".join([str(seed), *scored, every]) + " |")
         spread = f" ± {np.std(diffs, ddof=1):.3f}" if len(diffs) > 1 else ""
         lines += ["", f"- M2CURL − random mean over {len(diffs)} pretraining seeds: {np.mean(diffs):+.3f}{spread}; "
                       f"above every random encoder of its split in {wins} of {len(diffs)}", ""]  # fmt: skip
