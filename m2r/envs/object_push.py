@@ -55,10 +55,7 @@ class ObjectPushEnv(TactileEnv):
     )  # fmt: skip
     unscored_state: ClassVar[dict[str, str]] = {
         **dict.fromkeys(("tcp_z", "tcp_roll", "tcp_pitch", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS),
-        **dict.fromkeys(
-            ("cube_z", "cube_roll", "cube_pitch", "cube_vz", "cube_wx", "cube_wy"),
-            "held by the table: the cube slides flat",
-        ),
+        **dict.fromkeys(("cube_z", "cube_roll", "cube_pitch", "cube_vz", "cube_wx", "cube_wy"), HELD_BY_TABLE),
     }
 
     def _build_task(self) -> None:
