@@ -84,22 +84,24 @@ class RandomCrop:
     its own input, so augmented and raw observations meet the same statistics.
     """
 
-    def __init__(self, keys: tuple[str, ...], padding: int = 4, size: int | None = None) -> None:
-        self.keys, self.padding, self.size = tuple(keys), int(padding), size
+    def __init__(self, keys: tuple[str, ...], padding: int | Mapping[str, int] = 4, size: int | None = None) -> None:
+        """``padding``: one shift for every key, or one per key (keys it does not name get 0)."""
+        self.keys, self.size = tuple(keys), size
+        self.padding = {k: int(padding.get(k, 0) if isinstance(padding, Mapping) else padding) for k in self.keys}
 
     def __call__(
         self, batch: Mapping[str, torch.Tensor], generator: torch.Generator | None = None
     ) -> dict[str, torch.Tensor]:
-        return {k: self._view(batch[k], generator, random=True) for k in self.keys}
+        return {k: self._view(batch[k], generator, self.padding[k]) for k in self.keys}
 
     def center(self, batch: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
         """The unaugmented view (centre crop) in the same output convention."""
-        return {k: self._view(batch[k], None, random=False) for k in self.keys}
+        return {k: self._view(batch[k], None, None) for k in self.keys}
 
-    def _view(self, x: torch.Tensor, generator: torch.Generator | None, random: bool) -> torch.Tensor:
+    def _view(self, x: torch.Tensor, generator: torch.Generator | None, padding: int | None) -> torch.Tensor:
         last = x.dtype == torch.uint8  # uint8 comes channel-last (env / dataset layout)
-        if random:
-            x = random_crop(x, self.size, self.padding, generator, channels_last=last)
+        if padding is not None:  # a random view
+            x = random_crop(x, self.size, padding, generator, channels_last=last)
         else:
             x = center_crop(x, self.size, channels_last=last)
         return x.permute(0, 3, 1, 2).float().div_(255.0) if last else x

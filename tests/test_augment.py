@@ -86,3 +86,19 @@ def test_random_crop_transform_on_observation_dicts():
     # float CHW input (as SB3 gives it) is cropped in place of layout and stays float
     f = aug({"visual": center["visual"], "tactile": center["tactile"]}, torch.Generator().manual_seed(5))
     assert torch.allclose(f["visual"], v1["visual"]) and torch.allclose(f["tactile"], v1["tactile"])
+
+
+def test_random_crop_padding_per_modality():
+    g = torch.Generator().manual_seed(1)
+    batch = {
+        "visual": torch.randint(0, 256, (8, 16, 16, 3), generator=g, dtype=torch.uint8),
+        "tactile": torch.randint(0, 256, (8, 16, 16, 1), generator=g, dtype=torch.uint8),
+    }
+    aug = RandomCrop(("visual", "tactile"), padding={"visual": 3})  # tactile not named: no shift
+    assert aug.padding == {"visual": 3, "tactile": 0}
+    out = aug(batch, torch.Generator().manual_seed(2))
+    assert torch.equal(out["tactile"], aug.center(batch)["tactile"])
+    assert not torch.equal(out["visual"], aug.center(batch)["visual"])
+    # the visual draw is the same one a uniform padding of 3 makes: per-key streams in key order
+    same = RandomCrop(("visual", "tactile"), padding=3)(batch, torch.Generator().manual_seed(2))
+    assert torch.equal(out["visual"], same["visual"])

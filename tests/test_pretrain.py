@@ -58,7 +58,7 @@ def test_run_folder_has_logs_config_checkpoint_and_export(run):
     assert {"train/loss", "lr-AdamW", "val/retrieval_v2t", "val/retrieval_t2v"} <= columns
     assert list((out / "tensorboard" / "version_0").glob("events.out.tfevents.*"))
     config = (out / "config.yaml").read_text()
-    assert "lambda_vt: 1.0" in config and "crop_padding: 4" in config
+    assert "lambda_vt: 1.0" in config and "crop_padding: 4" in config and "tactile_crop_padding: null" in config
     ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)  # primitives only
     assert ckpt["global_step"] == 60 and ckpt["hyper_parameters"]["temperature"] == 0.1
 
@@ -67,7 +67,10 @@ def test_export_and_lightning_checkpoint_load_to_the_trained_encoder(run, edge_r
     from m2r.data import FrameDataset
 
     out, _ = run
-    module = M2CURLModule(**torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"])
+    hparams = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"]
+    module = M2CURLModule(**hparams)
+    assert hparams["tactile_crop_padding"] is None and module.augment.padding == {"visual": 4, "tactile": 4}
+    assert M2CURLModule(**hparams | {"tactile_crop_padding": 1}).augment.padding == {"visual": 4, "tactile": 1}
     state = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
     module.load_state_dict(state)
     trained = module.model.encoder.eval()

@@ -76,6 +76,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="random-crop shift in pixels (default: image size / 16)",
     )
+    loss.add_argument(
+        "--tactile-crop-padding",
+        type=int,
+        default=None,
+        help="random-crop shift of the tactile images only (default: --crop-padding)",
+    )
 
     o = parser.add_argument_group("optimisation")
     o.add_argument("--lr", type=float, default=1e-3)
@@ -122,6 +128,7 @@ def module_kwargs(args: argparse.Namespace, encoder_config: dict[str, Any]) -> d
         "lambda_vt": args.lambda_vt,
         "lambda_tv": args.lambda_tv,
         "crop_padding": args.crop_padding,
+        "tactile_crop_padding": args.tactile_crop_padding,
         "lr": args.lr,
         "weight_decay": args.weight_decay,
         "lr_schedule": args.lr_schedule,

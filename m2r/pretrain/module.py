@@ -95,6 +95,7 @@ class M2CURLModule(L.LightningModule):
         lambda_vt: float = 1.0,
         lambda_tv: float = 1.0,
         crop_padding: int = 4,
+        tactile_crop_padding: int | None = None,
         lr: float = 1e-3,
         weight_decay: float = 0.0,
         lr_schedule: str = "constant",
@@ -120,7 +121,10 @@ class M2CURLModule(L.LightningModule):
         )
         if channels_last:
             self.model.to(memory_format=torch.channels_last)
-        self.augment = RandomCrop(encoder.modalities, padding=crop_padding)
+        padding = {m: crop_padding for m in encoder.modalities}
+        if tactile_crop_padding is not None and "tactile" in padding:
+            padding["tactile"] = tactile_crop_padding
+        self.augment = RandomCrop(encoder.modalities, padding=padding)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact
     def _generator(self, *parts: int) -> torch.Generator:
