@@ -24,6 +24,7 @@ from torch import nn
 from torch.utils.data import DataLoader
 
 DEFAULT_ALPHAS = (1e-2, 1e-1, 1.0, 10.0, 1e2, 1e3, 1e4, 1e5)
+DEFAULT_SPLIT = {"val_fraction": 0.1, "seed": 0}  # m2r pretrain's default split
 
 
 @torch.no_grad()
@@ -167,8 +168,8 @@ def frame_stack_of(encoder: nn.Module, base_channels: dict[str, int]) -> int:
 def probe_encoder(
     encoder: nn.Module,
     data: Any,
-    val_fraction: float = 0.1,
-    seed: int = 0,
+    val_fraction: float = DEFAULT_SPLIT["val_fraction"],
+    seed: int = DEFAULT_SPLIT["seed"],
     select_fraction: float = 0.2,
     alphas: Sequence[float] = DEFAULT_ALPHAS,
     batch_size: int = 256,

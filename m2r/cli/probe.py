@@ -51,13 +51,13 @@ def run(args: argparse.Namespace) -> int:
     from m2r.checkpoint import load_encoder, pretraining_split
     from m2r.config import atomic_write_text
     from m2r.nn import MultimodalEncoder
-    from m2r.probe import DEFAULT_ALPHAS, probe_encoder
+    from m2r.probe import DEFAULT_ALPHAS, DEFAULT_SPLIT, probe_encoder
     from m2r.runtime import configure_torch
 
     configure_torch(args.threads)
     encoder = load_encoder(args.encoder, freeze=True)
     # score on the episodes the encoder was never trained on: its own pretraining split by default
-    split = pretraining_split(args.encoder) or {"val_fraction": 0.1, "seed": 0}
+    split = pretraining_split(args.encoder) or DEFAULT_SPLIT
     if args.val_fraction is None:
         args.val_fraction = split["val_fraction"]
     if args.seed is None:
