@@ -51,8 +51,13 @@ class Ridge:
 
     @classmethod
     def fit(cls, x: np.ndarray, y: np.ndarray, alpha: float) -> Ridge:
+        """Features whose training std is below 1% of the median feature's are left out (their
+        standardised value is 0): a unit that fired in one training frame would otherwise be scaled
+        up by 1e6 and blow up every held-out frame it fires in."""
         mean, std = x.mean(0), x.std(0)
-        std = np.where(std > 1e-8, std, 1.0)
+        active = std[std > 0]
+        floor = 1e-2 * float(np.median(active)) if active.size else 1.0
+        std = np.where(std > floor, std, np.inf)
         z = (x - mean) / std
         y_mean = y.mean(0)
         coef = np.linalg.solve(z.T @ z + alpha * np.eye(z.shape[1]), z.T @ (y - y_mean))

@@ -63,3 +63,13 @@ def test_unscored_fields_are_reported_but_left_out_of_the_mean():
     assert every.mean_r2 == pytest.approx(result.mean_r2_all)
     out = result.as_dict()
     assert out["unscored"] == {"b": "noise"} and out["mean_r2_all"] == result.mean_r2_all
+
+
+def test_a_feature_nearly_constant_in_training_cannot_blow_up_held_out_predictions():
+    (x, y), (xt, yt) = _linear(300, 7, 0.1), _linear(100, 8, 0.1)
+    spike = np.zeros((300, 1))
+    spike[0] = 1e-6  # a unit that fired once, faintly, in training ...
+    x, xt = np.hstack([x, spike]), np.hstack([xt, np.full((100, 1), 1e-2)])  # ... and fires at test time
+    fit = Ridge.fit(x, y, alpha=1.0)
+    assert np.isinf(fit.std[-1]) and np.isfinite(fit.std[:-1]).all()  # left out, the others kept
+    assert r2_scores(yt, fit.predict(xt)).min() > 0.98
