@@ -9,6 +9,10 @@ the image is (virtually) padded by ``padding`` pixels with its edge values and a
 ``size`` is cut out. With ``size == H`` and ``padding > 0`` the output keeps the input size (random
 shifts of up to ``padding`` pixels), so the encoder sees the same size in pretraining, RL and
 deployment; ``padding=0`` with ``size < H`` is RAD's plain random crop.
+
+The default shifts differ per modality (:func:`default_shift`): a camera image tolerates a shift of
+1/16 of its size, but a tactile pixel is about the size of what the tactile image must tell apart
+(EdgeFollow's edge offset has a std of one 64-px tactile pixel), so the tactile shift is 1/64.
 """
 
 from __future__ import annotations
@@ -16,6 +20,20 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import torch
+
+SHIFT_FRACTION: dict[str, float] = {"visual": 1 / 16, "tactile": 1 / 64}
+
+
+def default_shift(modality: str, image_size: int) -> int:
+    """The default random shift (pixels, at least 1) of one modality's ``image_size`` images."""
+    if modality not in SHIFT_FRACTION:
+        raise ValueError(f"no default shift for modality {modality!r}; known: {sorted(SHIFT_FRACTION)}")
+    return max(1, round(image_size * SHIFT_FRACTION[modality]))
+
+
+def modality_shifts(image_sizes: Mapping[str, int], **given: int | None) -> dict[str, int]:
+    """The shift of each modality in ``image_sizes``: ``given[modality]`` if set, else :func:`default_shift`."""
+    return {m: default_shift(m, size) if given.get(m) is None else int(given[m]) for m, size in image_sizes.items()}
 
 
 def _offsets(n: int, high: int, generator: torch.Generator | None) -> torch.Tensor:

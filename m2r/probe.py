@@ -24,6 +24,7 @@ from torch import nn
 from torch.utils.data import DataLoader
 
 DEFAULT_ALPHAS = (1e-2, 1e-1, 1.0, 10.0, 1e2, 1e3, 1e4, 1e5)
+SELECT_MIN_SPREAD = 0.1  # on m2r's 100-episode expert sets the lowest select/train std ratio is 0.68
 DEFAULT_SPLIT = {"val_fraction": 0.1, "seed": 0}  # m2r pretrain's default split
 
 
@@ -139,12 +140,17 @@ def fit_probe(
     fields: Sequence[str] | None = None,
     unscored: Mapping[str, str] | None = None,
 ) -> ProbeResult:
-    """Pick α on ``select`` (fitting on ``train``) by the mean R² over every field, refit on both,
-    score on ``test``; ``unscored`` fields are fitted alike and left out of ``mean_r2`` only."""
+    """Pick α on ``select`` (fitting on ``train``) by the mean R² over every field that varies there
+    (std at least ``SELECT_MIN_SPREAD`` of its training std), refit on both, score on ``test``;
+    ``unscored`` fields are fitted alike and left out of ``mean_r2`` only."""
     names = list(fields) if fields else [f"state[{i}]" for i in range(train[1].shape[1])]
+    # A field that barely varies over the selection episodes (a per-episode value two of them
+    # happen to share) divides its error by ~0 there and would pick α alone: it is left out.
+    varied = select[1].std(0) >= SELECT_MIN_SPREAD * train[1].std(0)
     scores = {}
     for alpha in alphas:
-        scores[alpha] = mean_r2(r2_scores(select[1], Ridge.fit(*train, alpha).predict(select[0])))
+        r2 = r2_scores(select[1], Ridge.fit(*train, alpha).predict(select[0]))
+        scores[alpha] = mean_r2(np.where(varied, r2, np.nan))
     best = max(alphas, key=lambda a: -math.inf if math.isnan(scores[a]) else scores[a])
     x = np.concatenate([train[0], select[0]])
     y = np.concatenate([train[1], select[1]])

@@ -23,7 +23,8 @@ ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
 target_kl: 0.1
-aug_padding: 4
+aug_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
+tactile_aug_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
 # M2CURL (m2curl_ppo only): the paper's β and τ for PPO, λ = 1
 beta: 1.0
 temperature: 0.05

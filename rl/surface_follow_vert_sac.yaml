@@ -22,7 +22,8 @@ tau: 0.005
 train_freq: 1
 gradient_steps: 1
 ent_coef: auto
-aug_padding: 4
+aug_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
+tactile_aug_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
 # M2CURL (m2curl_sac only): the paper's β and τ for SAC, λ = 1
 beta: 0.1
 temperature: 0.1

@@ -1,9 +1,10 @@
 """Random crop / normalisation: per sample, per modality, reproducible, layout-preserving."""
 
+import pytest
 import torch
 import torch.nn.functional as F
 
-from m2r.augment import RandomCrop, center_crop, normalize, random_crop
+from m2r.augment import RandomCrop, center_crop, default_shift, modality_shifts, normalize, random_crop
 
 
 def _images(b=8, c=3, h=16, seed=0):
@@ -102,3 +103,13 @@ def test_random_crop_padding_per_modality():
     # the visual draw is the same one a uniform padding of 3 makes: per-key streams in key order
     same = RandomCrop(("visual", "tactile"), padding=3)(batch, torch.Generator().manual_seed(2))
     assert torch.equal(out["visual"], same["visual"])
+
+
+def test_default_shift_per_modality():
+    assert [default_shift("visual", n) for n in (16, 64, 84, 128)] == [1, 4, 5, 8]
+    assert [default_shift("tactile", n) for n in (16, 64, 128, 256)] == [1, 1, 2, 4]
+    assert modality_shifts({"visual": 64, "tactile": 128}) == {"visual": 4, "tactile": 2}
+    assert modality_shifts({"visual": 64, "tactile": 128}, tactile=0) == {"visual": 4, "tactile": 0}
+    assert modality_shifts({"tactile": 64}, visual=7) == {"tactile": 1}
+    with pytest.raises(ValueError, match="'depth'"):
+        default_shift("depth", 64)

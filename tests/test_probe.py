@@ -46,6 +46,17 @@ def test_probe_scores_held_out_data_and_picks_a_small_alpha_for_clean_data():
     assert noise.mean_r2 < 0.1  # features unrelated to the target: no skill on held-out data
 
 
+def test_a_field_nearly_constant_in_the_selection_episodes_does_not_pick_alpha():
+    rng = np.random.default_rng(7)
+
+    def split(n, spread):  # field a follows the features; field c is noise, nearly constant in `select`
+        x, y = _linear(n, int(rng.integers(1 << 30)), 0.1)
+        return x, np.column_stack([y[:, 0], spread * rng.normal(size=n)])
+
+    result = fit_probe(split(100, 1.0), split(50, 1e-4), split(80, 1.0), fields=["a", "c"])
+    assert result.alpha <= 10.0 and result.r2[0] > 0.98  # without the rule: α = 1000
+
+
 def test_unscored_fields_are_reported_but_left_out_of_the_mean():
     rng = np.random.default_rng(6)
 

@@ -84,7 +84,16 @@ def _check_run(run: Path, steps: int = 160) -> None:
 
 @pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
 def test_scratch_baselines_train_save_load_evaluate(runs, algo) -> None:
-    _check_run(finetune(runs, algo))
+    run = finetune(runs, algo)
+    _check_run(run)
+    if algo.startswith("rad"):  # the default shifts at 64 px: visual 4 (the preset), tactile 64 / 64
+        assert _load(run)[0].augmentation.padding == {"visual": 4, "tactile": 1}
+
+
+def test_tactile_shift_is_its_own_option(runs) -> None:
+    run = finetune(runs, "m2curl_ppo", "--aug-padding", "3", "--tactile-aug-padding", "2", seed=3, steps=64)
+    model, cfg = _load(run)
+    assert cfg["tactile_aug_padding"] == 2 and model.augmentation.padding == {"visual": 3, "tactile": 2}
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])

@@ -65,7 +65,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       ("max-grad-norm", float), ("target-kl", float)]:  # fmt: skip
         a.add_argument(f"--{name}", type=typ, default=None)
     a.set_defaults(buffer_size=100_000)
-    a.add_argument("--aug-padding", type=int, default=4, help="random shift of RAD/M2CURL (pixels)")
+    a.add_argument("--aug-padding", type=int, default=4, help="random shift of RAD/M2CURL, visual images (pixels)")
+    a.add_argument("--tactile-aug-padding", type=int, default=None,
+                   help="random shift of the tactile images (default: image size / 64, docs/rl.md)")  # fmt: skip
 
     m = parser.add_argument_group("M2CURL (m2curl_* algos)")
     m.add_argument("--beta", type=float, default=None, help="weight of L_MM (paper: SAC 0.1, PPO 1)")

@@ -74,13 +74,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--crop-padding",
         type=int,
         default=None,
-        help="random-crop shift in pixels (default: image size / 16)",
+        help="random-crop shift of the visual images in pixels (default: image size / 16)",
     )
     loss.add_argument(
         "--tactile-crop-padding",
         type=int,
         default=None,
-        help="random-crop shift of the tactile images only (default: --crop-padding)",
+        help="random-crop shift of the tactile images in pixels (default: image size / 64, docs/pretrain.md)",
     )
 
     o = parser.add_argument_group("optimisation")
@@ -165,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
     from lightning.pytorch.callbacks import LearningRateMonitor
     from lightning.pytorch.loggers import CSVLogger, TensorBoardLogger
 
+    from m2r.augment import modality_shifts
     from m2r.checkpoint import save_encoder
     from m2r.config import atomic_write_text, save_effective_config
     from m2r.pretrain import LastCheckpoint, M2CURLModule, RolloutDataModule
@@ -194,9 +195,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"m2r pretrain: resuming {resume} (model options come from the checkpoint)")
     else:
         encoder_config = encoder_config_for(args, datamodule)
-        if args.crop_padding is None:
-            size = next(iter(encoder_config["modalities"].values()))["image_size"]
-            args.crop_padding = max(1, round(size / 16))
+        sizes = {m: spec["image_size"] for m, spec in encoder_config["modalities"].items()}
+        shifts = modality_shifts(sizes, visual=args.crop_padding, tactile=args.tactile_crop_padding)
+        args.crop_padding, args.tactile_crop_padding = shifts.get("visual"), shifts.get("tactile")
         module = M2CURLModule(**module_kwargs(args, encoder_config))
     save_effective_config(args, out)
 

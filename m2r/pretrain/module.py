@@ -17,7 +17,7 @@ import lightning as L
 import torch
 from lightning.pytorch.callbacks import Checkpoint
 
-from m2r.augment import RandomCrop
+from m2r.augment import RandomCrop, modality_shifts
 from m2r.nn import M2CURL, MultimodalEncoder
 
 LR_SCHEDULES = ("constant", "cosine")
@@ -94,7 +94,7 @@ class M2CURLModule(L.LightningModule):
         lambda_tt: float = 1.0,
         lambda_vt: float = 1.0,
         lambda_tv: float = 1.0,
-        crop_padding: int = 4,
+        crop_padding: int | None = None,
         tactile_crop_padding: int | None = None,
         lr: float = 1e-3,
         weight_decay: float = 0.0,
@@ -121,9 +121,8 @@ class M2CURLModule(L.LightningModule):
         )
         if channels_last:
             self.model.to(memory_format=torch.channels_last)
-        padding = {m: crop_padding for m in encoder.modalities}
-        if tactile_crop_padding is not None and "tactile" in padding:
-            padding["tactile"] = tactile_crop_padding
+        sizes = {m: enc.image_size for m, enc in encoder.encoders.items()}
+        padding = modality_shifts(sizes, visual=crop_padding, tactile=tactile_crop_padding)
         self.augment = RandomCrop(encoder.modalities, padding=padding)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact

@@ -7,7 +7,7 @@ from typing import Any
 
 import torch
 
-from m2r.augment import random_crop
+from m2r.augment import modality_shifts, random_crop
 from m2r.nn.m2curl import M2CURL
 from m2r.rl.extractor import M2RExtractor, image_keys
 
@@ -23,14 +23,18 @@ class ImageShift:
 
     Each sample and each key gets its own draw, from a seeded generator; stacked frames of one sample
     move together (they are channels). Works on uint8 (replay buffer) and float (rollout buffer) CHW.
+    ``padding``: one shift for every key, or one per key.
     """
 
-    def __init__(self, keys: tuple[str, ...], padding: int = 4, seed: int = 0) -> None:
-        self.keys, self.padding = tuple(keys), int(padding)
+    def __init__(self, keys: tuple[str, ...], padding: int | Mapping[str, int] = 4, seed: int = 0) -> None:
+        self.keys = tuple(keys)
+        self.padding = {k: int(padding[k] if isinstance(padding, Mapping) else padding) for k in self.keys}
         self.generator = torch.Generator().manual_seed(int(seed))
 
     def __call__(self, obs: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-        return {k: random_crop(v, None, self.padding, self.generator) if k in self.keys else v for k, v in obs.items()}
+        return {
+            k: random_crop(v, None, self.padding[k], self.generator) if k in self.keys else v for k, v in obs.items()
+        }
 
 
 def contrastive_settings(settings: Mapping[str, Any] | None) -> dict[str, float]:
@@ -78,16 +82,25 @@ class AuxiliaryLosses:
     momentum copies of its own, saved in the model zip next to the policy.
     """
 
-    def _init_auxiliary(self, augment: bool, aug_padding: int, contrastive: Mapping[str, float] | None) -> None:
+    def _init_auxiliary(
+        self,
+        augment: bool,
+        aug_padding: int | None,
+        tactile_aug_padding: int | None,
+        contrastive: Mapping[str, float] | None,
+    ) -> None:
         self.augment = bool(augment or contrastive is not None)
-        self.aug_padding = int(aug_padding)
+        self.aug_padding = None if aug_padding is None else int(aug_padding)
+        self.tactile_aug_padding = None if tactile_aug_padding is None else int(tactile_aug_padding)
         self.contrastive = None if contrastive is None else contrastive_settings(contrastive)
 
     def _setup_auxiliary(self, extractor: M2RExtractor, optimizer: torch.optim.Optimizer) -> None:
         """Build the augmentation and M2CURL (call after SB3's ``_setup_model``)."""
         self.image_keys = tuple(image_keys(self.observation_space))
         seed = 0 if self.seed is None else self.seed
-        self.augmentation = ImageShift(self.image_keys, self.aug_padding, seed) if self.augment else None
+        sizes = {k: self.observation_space[k].shape[-1] for k in self.image_keys}
+        shifts = modality_shifts(sizes, visual=self.aug_padding, tactile=self.tactile_aug_padding)
+        self.augmentation = ImageShift(self.image_keys, shifts, seed) if self.augment else None
         self.m2curl = None
         if self.contrastive is not None:
             if extractor.encoder is None:

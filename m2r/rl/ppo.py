@@ -32,11 +32,12 @@ class M2RPPO(AuxiliaryLosses, PPO):
         policy: Any,
         env: Any,
         augment: bool = False,
-        aug_padding: int = 4,
+        aug_padding: int | None = 4,
+        tactile_aug_padding: int | None = None,
         contrastive: dict[str, float] | None = None,
         **kwargs: Any,
     ) -> None:
-        self._init_auxiliary(augment, aug_padding, contrastive)
+        self._init_auxiliary(augment, aug_padding, tactile_aug_padding, contrastive)
         super().__init__(policy, env, **kwargs)
 
     def _setup_model(self) -> None:

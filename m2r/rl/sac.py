@@ -34,12 +34,13 @@ class M2RSAC(AuxiliaryLosses, SAC):
         policy: Any,
         env: Any,
         augment: bool = False,
-        aug_padding: int = 4,
+        aug_padding: int | None = 4,
+        tactile_aug_padding: int | None = None,
         contrastive: dict[str, float] | None = None,
         critic_encoder_copy_interval: int = 1000,
         **kwargs: Any,
     ) -> None:
-        self._init_auxiliary(augment, aug_padding, contrastive)
+        self._init_auxiliary(augment, aug_padding, tactile_aug_padding, contrastive)
         self.critic_encoder_copy_interval = int(critic_encoder_copy_interval)
         super().__init__(policy, env, **kwargs)
 

@@ -74,6 +74,7 @@ def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
         kwargs["augment"] = True
     if cfg["algo"].startswith(("rad", "m2curl")):
         kwargs["aug_padding"] = cfg["aug_padding"]
+        kwargs["tactile_aug_padding"] = cfg.get("tactile_aug_padding")
     if cfg["algo"].startswith("m2curl"):
         kwargs["contrastive"] = {k: cfg[k] for k in M2CURL_KEYS if cfg.get(k) is not None}
         if family(cfg["algo"]) == "sac":
