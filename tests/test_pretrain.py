@@ -136,7 +136,7 @@ def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path):
 def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tmp_path):
     out, _ = run
     results = {}
-    for name, extra in (("pretrained", []), ("random", ["--random-init"])):
+    for name, extra in (("pretrained", []), ("random", ["--random-init", "--init-seed", "3"])):
         path = tmp_path / f"{name}.json"
         argv = ["probe", "--encoder", str(out / "encoder.pt"), "--data", str(edge_rollouts), "--out", str(path)]
         assert main([*argv, "--val-fraction", "0.25", *extra]) == 0
@@ -147,6 +147,7 @@ def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tm
         assert all(math.isnan(v) or v <= 1.0 for v in result["r2"].values())
         assert list(result["std"]) == list(result["r2"]) and all(v >= 0 for v in result["std"].values())
     assert results["pretrained"]["std"] == results["random"]["std"]  # the same held-out frames
+    assert (results["pretrained"]["init_seed"], results["random"]["init_seed"]) == (None, 3)
     for result in results.values():  # the mean leaves out EdgeFollow's tcp_vz and edge_heading
         assert result["unscored"] == m2r.envs.unscored_state("m2r/EdgeFollow-v0")
         scored = [v for f, v in result["r2"].items() if f not in result["unscored"] and not math.isnan(v)]

@@ -93,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
             "encoder": args.encoder,
             "data": args.data,
             "random_init": args.random_init,
+            "init_seed": args.init_seed if args.random_init else None,
             "split": {"val_fraction": args.val_fraction, "seed": args.seed},
             **result.as_dict(),
         }

@@ -98,9 +98,11 @@ class AuxiliaryLosses:
         """Build the augmentation and M2CURL (call after SB3's ``_setup_model``)."""
         self.image_keys = tuple(image_keys(self.observation_space))
         seed = 0 if self.seed is None else self.seed
-        sizes = {k: self.observation_space[k].shape[-1] for k in self.image_keys}
-        shifts = modality_shifts(sizes, visual=self.aug_padding, tactile=self.tactile_aug_padding)
-        self.augmentation = ImageShift(self.image_keys, shifts, seed) if self.augment else None
+        self.augmentation = None
+        if self.augment:
+            sizes = {k: self.observation_space[k].shape[-1] for k in self.image_keys}
+            shifts = modality_shifts(sizes, visual=self.aug_padding, tactile=self.tactile_aug_padding)
+            self.augmentation = ImageShift(self.image_keys, shifts, seed)
         self.m2curl = None
         if self.contrastive is not None:
             if extractor.encoder is None:
