@@ -246,8 +246,8 @@ def plot_seeds(results: Path, out: Path) -> None:
         ax.set_xticks(list(runs))
         ax.tick_params(labelsize=7)
     axes[0][0].set_ylabel("probe mean R² (held out)", fontsize=8)
-    axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="upper center", ncol=2, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))  # the legend above the panels covers no point
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
     plt.close(fig)
