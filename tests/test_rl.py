@@ -86,7 +86,7 @@ def _check_run(run: Path, steps: int = 160) -> None:
 def test_scratch_baselines_train_save_load_evaluate(runs, algo) -> None:
     run = finetune(runs, algo)
     _check_run(run)
-    if algo.startswith("rad"):  # the default shifts at 64 px: visual 4 (the preset), tactile 64 / 64
+    if algo.startswith("rad"):  # the default shifts at 64 px: visual 4 (--aug-padding), tactile 64 / 64
         assert _load(run)[0].augmentation.padding == {"visual": 4, "tactile": 1}
 
 
