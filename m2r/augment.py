@@ -36,6 +36,11 @@ def modality_shifts(image_sizes: Mapping[str, int], **given: int | None) -> dict
     return {m: default_shift(m, size) if given.get(m) is None else int(given[m]) for m, size in image_sizes.items()}
 
 
+def padding_per_key(padding: int | Mapping[str, int], keys: tuple[str, ...]) -> dict[str, int]:
+    """One shift for every key, or one per key (keys the mapping does not name get 0)."""
+    return {k: int(padding.get(k, 0) if isinstance(padding, Mapping) else padding) for k in keys}
+
+
 def _offsets(n: int, high: int, generator: torch.Generator | None) -> torch.Tensor:
     if high < 0:
         raise ValueError("crop window is larger than the padded image")
@@ -105,7 +110,7 @@ class RandomCrop:
     def __init__(self, keys: tuple[str, ...], padding: int | Mapping[str, int] = 4, size: int | None = None) -> None:
         """``padding``: one shift for every key, or one per key (keys it does not name get 0)."""
         self.keys, self.size = tuple(keys), size
-        self.padding = {k: int(padding.get(k, 0) if isinstance(padding, Mapping) else padding) for k in self.keys}
+        self.padding = padding_per_key(padding, self.keys)
 
     def __call__(
         self, batch: Mapping[str, torch.Tensor], generator: torch.Generator | None = None

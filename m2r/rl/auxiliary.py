@@ -7,7 +7,7 @@ from typing import Any
 
 import torch
 
-from m2r.augment import modality_shifts, random_crop
+from m2r.augment import modality_shifts, padding_per_key, random_crop
 from m2r.nn.m2curl import M2CURL
 from m2r.rl.extractor import M2RExtractor, image_keys
 
@@ -23,12 +23,12 @@ class ImageShift:
 
     Each sample and each key gets its own draw, from a seeded generator; stacked frames of one sample
     move together (they are channels). Works on uint8 (replay buffer) and float (rollout buffer) CHW.
-    ``padding``: one shift for every key, or one per key.
+    ``padding``: one shift for every key, or one per key (see :func:`m2r.augment.padding_per_key`).
     """
 
     def __init__(self, keys: tuple[str, ...], padding: int | Mapping[str, int] = 4, seed: int = 0) -> None:
         self.keys = tuple(keys)
-        self.padding = {k: int(padding[k] if isinstance(padding, Mapping) else padding) for k in self.keys}
+        self.padding = padding_per_key(padding, self.keys)
         self.generator = torch.Generator().manual_seed(int(seed))
 
     def __call__(self, obs: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
