@@ -16,6 +16,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "probe": ("m2r.cli.probe", "linear probe: frozen encoder features -> privileged state"),
     "finetune": ("m2r.cli.finetune", "train SAC/PPO on a task, with pretrained or joint encoders"),
     "eval": ("m2r.cli.evaluate", "evaluate a trained SB3 model"),
+    "baselines": ("m2r.cli.baselines", "reference returns (zero action, expert) behind the expert-normalised score"),
     "report": ("m2r.cli.report", "tables and learning curves from run folders"),
     "quickstart": ("m2r.cli.quickstart", "collect -> pretrain -> finetune -> report, tiny scale"),
     "bench": ("m2r.cli.bench", "benchmarks: env | data | pretrain | rl"),

@@ -1,0 +1,51 @@
+"""``m2r baselines``: measure a task's reference returns (zero action, scripted expert) for the score.
+
+    m2r baselines                          # print the committed table
+    m2r baselines --env m2r/EdgeFollow-v0  # measure one task and store it in the table
+
+The expert-normalised score of a return R is (R - R_zero) / (R_expert - R_zero) (:mod:`m2r.scores`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", action="append", help="task id to measure (repeatable); none: print the table")
+    parser.add_argument("--episodes", type=int, default=None, help="episodes per policy (default 20)")
+    parser.add_argument("--seed", type=int, default=None, help="first episode seed (default 777000)")
+    parser.add_argument("--table", type=Path, default=None, help="table to update (default: the one m2r ships)")
+    parser.add_argument("--dry-run", action="store_true", help="measure and print, but do not store")
+
+
+def run(args: argparse.Namespace) -> int:
+    from m2r import scores
+
+    table_path = args.table or scores.REFERENCE_FILE
+    if args.episodes is not None and args.episodes < 1:
+        print(f"m2r baselines: error: --episodes must be >= 1, got {args.episodes}")
+        return 2
+    measured = {}
+    for env_id in args.env or []:
+        import gymnasium as gym
+
+        import m2r.envs  # noqa: F401  (registers the tasks)
+
+        if env_id not in gym.registry:
+            print(f"m2r baselines: error: unknown env {env_id!r}; m2r's tasks: {', '.join(m2r.envs.TASKS)}")
+            return 2
+        measured[env_id] = scores.measure_reference(
+            env_id, args.episodes or scores.REFERENCE_EPISODES,
+            scores.REFERENCE_SEED if args.seed is None else args.seed,
+        )  # fmt: skip
+    if measured and not args.dry_run:
+        scores.write_reference_table(measured, table_path)
+    table = {**scores.reference_table(table_path), **measured}
+    print(f"{'env':28s} {'R_zero':>10s} {'R_expert':>10s} {'episodes':>8s}  (score = (R - R_zero) / (R_expert - R_zero))")
+    for env_id, e in sorted(table.items()):
+        print(f"{env_id:28s} {e['zero']:10.2f} {e['expert']:10.2f} {e['episodes']:8d}")
+    if measured and not args.dry_run:
+        print(f"stored in {table_path}")
+    return 0
