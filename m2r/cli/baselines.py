@@ -31,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     for env_id in args.env or []:
         import gymnasium as gym
 
-        import m2r.envs  # noqa: F401  (registers the tasks)
+        import m2r.envs
 
         if env_id not in gym.registry:
             print(f"m2r baselines: error: unknown env {env_id!r}; m2r's tasks: {', '.join(m2r.envs.TASKS)}")
@@ -43,9 +43,10 @@ def run(args: argparse.Namespace) -> int:
     if measured and not args.dry_run:
         scores.write_reference_table(measured, table_path)
     table = {**scores.reference_table(table_path), **measured}
-    print(f"{'env':28s} {'R_zero':>10s} {'R_expert':>10s} {'episodes':>8s}  (score = (R - R_zero) / (R_expert - R_zero))")
+    print(f"{'env':28s} {'R_zero':>10s} {'R_expert':>10s} {'episodes':>8s}")
     for env_id, e in sorted(table.items()):
         print(f"{env_id:28s} {e['zero']:10.2f} {e['expert']:10.2f} {e['episodes']:8d}")
     if measured and not args.dry_run:
         print(f"stored in {table_path}")
+    print("score = (R - R_zero) / (R_expert - R_zero)")
     return 0
