@@ -48,7 +48,8 @@ def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.Argume
 
 def option_names(parser: argparse.ArgumentParser) -> set[str]:
     """Destinations of a parser's options (what a preset may set)."""
-    return {a.dest for a in parser._actions if a.dest not in ("help", "config") and not a.dest.startswith("_")}
+    skip = ("help", "config", "debug")
+    return {a.dest for a in parser._actions if a.dest not in skip and not a.dest.startswith("_")}
 
 
 def _preset_path(argv: Sequence[str]) -> str | None:
@@ -67,12 +68,55 @@ def _command(parser: argparse.ArgumentParser, argv: Sequence[str]) -> str | None
     return None
 
 
+def given_options(parser: argparse.ArgumentParser, argv: Sequence[str]) -> set[str]:
+    """Destinations of the options ``argv`` sets explicitly (``--flag``, ``--flag=v``, unique prefixes)."""
+    flags = {opt: a.dest for a in parser._actions for opt in a.option_strings}
+    given = set()
+    for arg in argv:
+        if arg == "--":
+            break
+        name = arg.split("=", 1)[0]
+        if not name.startswith("--"):
+            continue
+        matches = [flags[name]] if name in flags else {d for f, d in flags.items() if f.startswith(name)}
+        if len(matches) == 1:
+            given.add(next(iter(matches)))
+    return given - {"help", "config", "debug"}
+
+
+def _typed(action: argparse.Action, value: Any, preset: str) -> Any:
+    """A preset value converted and checked by its flag's type, as the same text on the command line would be."""
+    from m2r.checks import Number
+
+    if not (isinstance(action.type, Number) or action.type in (int, float)) or value is None:
+        return value
+    several = action.nargs in ("+", "*") or isinstance(action.nargs, int)
+    items = value if several and isinstance(value, list) else [value]
+    out = []
+    for item in items:
+        if isinstance(item, (bool, list, dict)):
+            raise ConfigError(f"preset {preset}: {action.dest}={value!r}: {item!r} is not a number")
+        try:
+            out.append(action.type(str(item)))
+        except (argparse.ArgumentTypeError, ValueError) as err:
+            raise ConfigError(f"preset {preset}: {action.dest}={value!r}: {err}") from None
+    return out if several and isinstance(value, list) else out[0]
+
+
 def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
-    """Parse ``argv``; when ``--config`` is given, its values become defaults and flags win."""
+    """Parse ``argv``; when ``--config`` is given, its values become defaults and flags win.
+
+    The options set by the preset or on the command line are in ``args._given`` (see
+    :func:`given_options`), so that a command can tell a flag from a default.
+    """
     preset, command = _preset_path(argv), _command(parser, argv)
-    if not preset or command is None:
+    if command is None:
         return parser.parse_args(argv)
     sub = _subparser(parser, command)
+    if not preset:
+        args = parser.parse_args(argv)
+        args._given = given_options(sub, argv)
+        return args
     values = load_yaml(preset)
     known = option_names(sub)
     unknown = sorted(set(values) - known)
@@ -82,8 +126,10 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
             f"known: {', '.join(sorted(known))}"
         )
     for action in sub._actions:
-        value = values.get(action.dest)
-        if action.dest in values and action.choices is not None and value is not None:
+        if action.dest not in values:
+            continue
+        values[action.dest] = value = _typed(action, values[action.dest], preset)
+        if action.choices is not None and value is not None:
             # options taking several values (nargs="+", "*") check each one
             several = action.nargs in ("+", "*") or isinstance(action.nargs, int)
             items = value if several and isinstance(value, list) else [value]
@@ -93,17 +139,18 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
                     f"preset {preset}: {action.dest}={values[action.dest]!r}: {bad[0]!r} is not one of "
                     f"{list(action.choices)}"
                 )
-        if action.dest in values:  # satisfied by the preset: no longer demanded on the command line
-            action.required = False
+        action.required = False  # satisfied by the preset: no longer demanded on the command line
     sub.set_defaults(**values)
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    args._given = given_options(sub, argv) | set(values)
+    return args
 
 
 def effective_config(args: argparse.Namespace) -> dict[str, Any]:
     """The options a run used, as plain YAML-able values."""
     out: dict[str, Any] = {}
     for key, value in sorted(vars(args).items()):
-        if key.startswith("_") or key in ("command", "config"):
+        if key.startswith("_") or key in ("command", "config", "debug"):
             continue
         out[key] = str(value) if isinstance(value, os.PathLike) else value
     return out

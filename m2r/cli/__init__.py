@@ -3,9 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
+import shutil
 import sys
-from collections.abc import Sequence
+import traceback
+import warnings
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from types import ModuleType
 
 # name -> (module, one-line help). Each module defines ``add_arguments(parser)`` and ``run(args)``.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
@@ -37,32 +44,123 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(prog="m2r", description="Visuotactile RL with M2CURL.")
     parser.add_argument("--version", action="version", version=f"m2r {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error (as M2R_DEBUG=1 does)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, helptext) in _available().items():
         p = sub.add_parser(name, help=helptext, description=helptext)
         p.set_defaults(_module=module)
         p.add_argument("--config", metavar="YAML", help="preset file of these options; flags override it")
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the traceback of an error")
         importlib.import_module(module).add_arguments(p)
     return parser
 
 
+def _command_name(argv: Sequence[str]) -> str | None:
+    return next((a for a in argv if a in SUBCOMMANDS), None)
+
+
+def _new_outputs(module: ModuleType, args: argparse.Namespace) -> list[Path]:
+    """The outputs a command would create that do not exist yet: the topmost missing folder of each.
+
+    A module may say what it writes with ``outputs(args)``; otherwise its ``--out``.
+    """
+    outputs = getattr(module, "outputs", None)
+    try:
+        paths = outputs(args) if outputs is not None else [getattr(args, "out", None)]
+    except Exception:  # a bad option: the command itself reports it
+        paths = []
+    new = []
+    for p in paths:
+        if p is None or str(p) == "":
+            continue
+        top = Path(p).absolute()
+        if top.exists() or top.is_symlink():
+            continue
+        while top.parent != top and not top.parent.exists():
+            top = top.parent
+        new.append(top)
+    return new
+
+
+def _remove(paths: Sequence[Path]) -> None:
+    """Remove what a failed command created (only paths that did not exist before it started)."""
+    for path in paths:
+        with contextlib.suppress(OSError):
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _one_line_warnings(command: str) -> Iterator[None]:
+    """m2r's own warnings as ``m2r <command>: warning: ...`` lines on stderr; others as Python prints them."""
+    from m2r.errors import M2RWarning
+
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, M2RWarning):
+            print(f"m2r {command}: warning: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = default
+
+
+def _fail(command: str, err: BaseException, created: Sequence[Path]) -> int:
+    """Print an input error on one line (and its traceback when debugging); returns exit code 2."""
+    from m2r.errors import debug_enabled, is_disk_error, one_line
+
+    if debug_enabled():
+        traceback.print_exception(err)
+    message = one_line(err)
+    if is_disk_error(err):  # work done before the disk filled up is kept, to be resumed
+        message += "; what was written is kept: rerun with --resume once there is space"
+    else:
+        _remove(created)
+    print(f"m2r {command}: error: {message}", file=sys.stderr)
+    return 2
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``m2r`` console script."""
+    """Entry point of the ``m2r`` console script.
+
+    Errors caused by input (see :func:`m2r.errors.is_input_error`) end as one line
+    ``m2r <command>: error: ...`` with exit code 2, and what the command had created is removed;
+    ``--debug`` or ``M2R_DEBUG=1`` also prints the traceback.
+    """
     from m2r.config import ConfigError, apply_preset
+    from m2r.errors import DEBUG_ENV, is_input_error
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     if not argv:
         parser.print_help()
         return 0
+    prog = " ".join(filter(None, ("m2r", _command_name(argv))))
     try:
         args = apply_preset(parser, argv)
     except ConfigError as err:
-        parser.exit(2, f"m2r: error: {err}\n")
+        parser.exit(2, f"{prog}: error: {err}\n")
     if getattr(args, "_module", None) is None:
         parser.print_help()
         return 0
-    result = importlib.import_module(args._module).run(args)
+    if args.debug:
+        os.environ[DEBUG_ENV] = "1"  # worker processes see it too
+    module = importlib.import_module(args._module)
+    created = _new_outputs(module, args)
+    with _one_line_warnings(args.command):
+        try:
+            result = module.run(args)
+        except Exception as err:
+            if not is_input_error(err):
+                raise
+            return _fail(args.command, err, created)
     return int(result or 0)
 
 

@@ -1,0 +1,108 @@
+"""Checked numbers: the argparse types of m2r's flags, and the same checks on config values.
+
+``Number(int, 1)`` is a whole number >= 1; as an argparse ``type`` it parses and checks a flag,
+and :meth:`Number.check` checks a value from a preset or a saved config. Errors say the value
+and what was expected.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from m2r.errors import InputError
+
+
+def _fmt(x: float | None) -> str | None:
+    if x is None:
+        return None
+    return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+
+@dataclass(frozen=True)
+class Number:
+    """An int or float within ``[low, high]`` (``low_open``/``high_open`` exclude the bound)."""
+
+    kind: type = int
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+
+    @property
+    def __name__(self) -> str:  # argparse names a type in some of its messages
+        return self.describe()
+
+    def describe(self) -> str:
+        """``a whole number >= 1``, ``a number in [0, 1)``, ``a number > 0`` ..."""
+        noun = "a whole number" if self.kind is int else "a number"
+        lo, hi = _fmt(self.low), _fmt(self.high)
+        if lo is not None and hi is not None:
+            return f"{noun} in {'(' if self.low_open else '['}{lo}, {hi}{')' if self.high_open else ']'}"
+        if lo is not None:
+            return f"{noun} {'>' if self.low_open else '>='} {lo}"
+        if hi is not None:
+            return f"{noun} {'<' if self.high_open else '<='} {hi}"
+        return noun
+
+    def _in_range(self, x: float) -> bool:
+        if not math.isfinite(x):
+            return False
+        if self.low is not None and (x < self.low or (self.low_open and x == self.low)):
+            return False
+        return not (self.high is not None and (x > self.high or (self.high_open and x == self.high)))
+
+    def _ok(self, value: Any) -> bool:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return False
+        if self.kind is int and not (isinstance(value, int) or (math.isfinite(value) and value.is_integer())):
+            return False
+        return self._in_range(float(value))
+
+    def check(self, value: Any, name: str = "value") -> int | float:
+        """``value`` as this kind when it is one and in range, else :class:`InputError` naming ``name``."""
+        if not self._ok(value):
+            raise InputError(f"{name}: expected {self.describe()}, got {value!r}")
+        return self.kind(value)
+
+    def parse(self, text: str) -> int | float:
+        """A flag's text as a checked number (``1e3`` is a whole number; ``1.5`` is not)."""
+        value: int | float | None = None
+        try:
+            value = int(text) if self.kind is int else float(text)
+        except ValueError:
+            try:
+                value = float(text)
+            except ValueError:
+                value = None
+        if value is None or not self._ok(value):
+            raise InputError(f"expected {self.describe()}, got {text!r}")
+        return self.kind(value)
+
+    def __call__(self, text: str) -> int | float:
+        try:
+            return self.parse(str(text))
+        except InputError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+
+POSITIVE_INT = Number(int, 1)
+COUNT = Number(int, 0)  # zero allowed
+SEED = Number(int, 0, 2**32 - 1)  # numpy and Lightning take seeds in this range
+THREADS = Number(int, 1, 1024)
+POSITIVE = Number(float, 0, low_open=True)
+NON_NEGATIVE = Number(float, 0)
+UNIT = Number(float, 0, 1)
+FRACTION = Number(float, 0, 1, high_open=True)  # a held-out fraction: 0 (none) up to, not including, 1
+OPEN_FRACTION = Number(float, 0, 1, low_open=True, high_open=True)
+
+
+def check_values(values: dict[str, Any], spec: dict[str, Number], flag_style: bool = True) -> None:
+    """Check the ``spec`` keys of ``values`` (``None`` means unset and passes); errors name the flag."""
+    for key, number in spec.items():
+        value = values.get(key)
+        if value is not None:
+            name = f"--{key.replace('_', '-')}" if flag_style else key
+            number.check(value, name)

@@ -1,0 +1,60 @@
+"""Input errors: what the ``m2r`` command line reports in one line instead of a traceback.
+
+Every error caused by what a user gave (flags, files, env kwargs, shapes) ends as
+``m2r <command>: error: <what, where, expected, actual>`` with exit code 2; ``M2R_DEBUG=1`` or
+``m2r --debug`` prints the traceback too. :func:`is_input_error` says which exceptions those are:
+m2r's own error types (:class:`InputError`, ``DatasetError``, ``CheckpointError``, ...), missing or
+unreadable paths, and a full or read-only disk.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+
+DEBUG_ENV = "M2R_DEBUG"
+# a full disk, a full quota, a read-only filesystem: the user's to fix, not a bug
+_DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
+_PATH_ERRORS = (FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError, PermissionError)
+
+
+class InputError(ValueError):
+    """Bad input: a flag, a file, env kwargs, a shape. The message says what, where, expected and actual."""
+
+
+def debug_enabled() -> bool:
+    """``M2R_DEBUG`` set to anything but empty or ``0``."""
+    return os.environ.get(DEBUG_ENV, "") not in ("", "0")
+
+
+def is_disk_error(err: BaseException) -> bool:
+    """A write that failed because the disk (or quota) is full or the filesystem is read-only."""
+    if not isinstance(err, OSError):
+        return False
+    if err.errno in _DISK_ERRNOS:
+        return True
+    text = str(err)  # h5py reports the errno of the failed write only in its message
+    return "No space left on device" in text or "Disk quota exceeded" in text
+
+
+def is_input_error(err: BaseException) -> bool:
+    """Whether ``err`` comes from the user's input (and gets one line), not from a bug in m2r."""
+    if isinstance(err, _PATH_ERRORS) or is_disk_error(err):
+        return True
+    own = type(err).__module__.split(".")[0] == "m2r"
+    return own and isinstance(err, (ValueError, RuntimeError, OSError))
+
+
+def one_line(err: BaseException) -> str:
+    """The message of ``err`` on one line (an OSError names its file)."""
+    if isinstance(err, OSError) and type(err).__module__ == "builtins" and err.strerror:
+        text = f"{err.strerror}: {err.filename}" if err.filename else err.strerror
+        if is_disk_error(err):
+            text += " (free some space, or write elsewhere)"
+    else:
+        text = str(err) or type(err).__name__
+    return " ".join(line.strip() for line in text.splitlines() if line.strip())
+
+
+class M2RWarning(UserWarning):
+    """Something the user should know (an option a resume ignores, a value shrunk to fit); one line on the CLI."""
