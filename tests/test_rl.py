@@ -24,6 +24,7 @@ from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
 from m2r.rl.train import extractors, make_run_env
+from m2r.scores import expert_score
 
 ENV = "m2r/EdgeFollow-v0"
 TINY = ["--image-size", "64", "--features-dim", "32", "--net-arch", "32 32", "--hidden-dim", "64", "--proj-dim", "16",
@@ -71,7 +72,7 @@ def _check_run(run: Path, steps: int = 160) -> None:
     done = status["timesteps"]
     assert steps <= done < steps + 64  # PPO finishes its last rollout of n_steps
     rows = (run / "eval.csv").read_text().strip().splitlines()
-    assert rows[0] == "timesteps,mean_return,std_return,mean_length,success_rate"
+    assert rows[0] == "timesteps,mean_return,std_return,mean_length,success_rate,score"
     timesteps = [float(r.split(",")[0]) for r in rows[1:]]
     assert timesteps[0] == 0 and timesteps[-1] == done and timesteps == sorted(set(timesteps))
     model, cfg = _load(run)
@@ -231,6 +232,50 @@ def test_hand_built_sb3_ppo_with_m2r_extractor(encoder_ckpt) -> None:
 def test_bad_combinations_are_clear_errors(tmp_path, capsys, extra, match) -> None:
     assert main(["finetune", "--env", ENV, "--runs-dir", str(tmp_path), *extra]) == 2
     assert match in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("algo", ["sac", "ppo"])
+def test_normalization_round_trip(runs, algo, capsys) -> None:
+    """Train with VecNormalize and a reward scale → save → `m2r eval` replays the run's own last evaluation."""
+    extra = ("--obs-mode", "state", "--normalize-obs", "--normalize-reward", "--reward-scale", "10")
+    run = finetune(runs, algo, *extra, seed=5)
+    stats = json.loads((run / "vecnormalize.json").read_text())
+    assert stats["norm_obs_keys"] == ["state"] and stats["obs_rms"]["state"]["count"] > 100
+    last = (run / "eval.csv").read_text().strip().splitlines()[-1].split(",")
+    capsys.readouterr()
+    assert main(["eval", str(run / "model.zip"), "--episodes", "1", "--seed", "10005"]) == 0
+    printed = capsys.readouterr().out
+    assert f"return {float(last[1]):.2f}" in printed  # eval.csv has raw (unscaled) returns, so does m2r eval
+    score = expert_score(ENV, float(last[1]))
+    assert f"score {score:.2f}" in printed and float(last[5]) == pytest.approx(score)
+
+    # the saved statistics are what the loaded model's observations go through
+    model, cfg = _load(run)
+    env = make_run_env(cfg, run, 1, 0, subproc=False, training=False)
+    raw = env.venv.reset()
+    mean, var = (np.asarray(stats["obs_rms"]["state"][k]) for k in ("mean", "var"))
+    by_hand = np.clip((raw["state"] - mean) / np.sqrt(var + stats["epsilon"]), -stats["clip_obs"], stats["clip_obs"])
+    np.testing.assert_allclose(env.normalize_obs(raw)["state"], by_hand, rtol=1e-5, atol=1e-6)
+    with_stats = model.predict({"state": by_hand.astype(np.float32)}, deterministic=True)[0]
+    assert np.array_equal(with_stats, model.predict(env.normalize_obs(raw), deterministic=True)[0])
+    env.close()
+
+
+def test_vecnormalize_file_errors_name_the_file(tmp_path) -> None:
+    from m2r.rl.envs import make_vec_env
+    from m2r.rl.normalize import NORMALIZE_FILE, load_normalization, wrap_normalization
+
+    venv = wrap_normalization(make_vec_env(ENV, {"obs_mode": "state"}, 1, 0, subproc=False),
+                              {"normalize_obs": True}, training=False)  # fmt: skip
+    bad = tmp_path / NORMALIZE_FILE
+    bad.write_text('{"format": "m2r-vecnormalize", "obs_rms": {"state": {"mean": [0, 1], "var": [1, 1], '
+                   '"count": 3}}, "ret_rms": {"mean": 0, "var": 1, "count": 1}}')  # fmt: skip
+    with pytest.raises(ValueError, match=r"vecnormalize.json: not a valid .*state has shape \(2,\), expected \(14,\)"):
+        load_normalization(venv, bad)
+    bad.write_text("{truncated")
+    with pytest.raises(ValueError, match=r"vecnormalize.json: not a valid"):
+        load_normalization(venv, bad)
+    venv.close()
 
 
 def test_existing_run_is_never_overwritten_silently(runs, capsys) -> None:

@@ -22,6 +22,7 @@ def run(args: argparse.Namespace) -> int:
     from m2r.rl.evaluation import evaluate
     from m2r.rl.options import family
     from m2r.rl.train import make_run_env
+    from m2r.scores import format_score
 
     cfg_path = args.model.parent / CONFIG_FILE
     if not args.model.is_file() or not cfg_path.is_file():
@@ -31,14 +32,15 @@ def run(args: argparse.Namespace) -> int:
     from m2r.rl import M2RPPO, M2RSAC
 
     cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
-    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False)
+    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False, training=False)
     model = cls.load(args.model, env=env, device=args.device)
-    result = evaluate(model, env, args.episodes, args.seed)
+    result = evaluate(model, env, args.episodes, args.seed, cfg["env"])
     r = np.asarray(result["returns"])
     print(
         f"{cfg['env']} {cfg['algo']} ({cfg['mode']}), {args.episodes} episodes: "
         f"return {r.mean():.2f} ± {r.std():.2f} (min {r.min():.2f}, max {r.max():.2f}), "
-        f"length {result['mean_length']:.1f}, success {100 * result['success_rate']:.0f}%"
+        f"score {format_score(result['score'])}, length {result['mean_length']:.1f}, "
+        f"success {100 * result['success_rate']:.0f}%"
     )
     if args.gif:
         _write_gif(model, cfg, args)
@@ -52,7 +54,7 @@ def _write_gif(model, cfg, args) -> None:
     from m2r.envs.viz import write_gif
     from m2r.rl.train import make_run_env
 
-    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False)
+    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False, training=False)
     base = env
     while not hasattr(base, "envs"):
         base = base.venv

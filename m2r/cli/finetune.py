@@ -65,6 +65,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       ("max-grad-norm", float), ("target-kl", float)]:  # fmt: skip
         a.add_argument(f"--{name}", type=typ, default=None)
     a.set_defaults(buffer_size=100_000)
+    a.add_argument(
+        "--normalize-obs",
+        action=argparse.BooleanOptionalAction,
+        default=False,
+        help="VecNormalize the non-image observations (state, cached features); saved with the model",
+    )
+    a.add_argument(
+        "--normalize-reward",
+        action=argparse.BooleanOptionalAction,
+        default=False,
+        help="VecNormalize the rewards by the running std of the discounted return (training only)",
+    )
+    a.add_argument(
+        "--reward-scale",
+        type=float,
+        default=1.0,
+        help="multiply training rewards by this (evaluation and eval.csv keep the task's own)",
+    )
     a.add_argument("--aug-padding", type=int, default=4, help="random shift of RAD/M2CURL, visual images (pixels)")
     a.add_argument("--tactile-aug-padding", type=int, default=None,
                    help="random shift of the tactile images (default: image size / 64, docs/rl.md)")  # fmt: skip

@@ -15,13 +15,16 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
 from m2r.config import atomic_write_text
+from m2r.rl.normalize import NORMALIZE_FILE, save_normalization, sync_normalization
+from m2r.scores import expert_score, format_score
 
-EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate")
+EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate", "score")
 MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.pkl", "status.json", "eval.csv"
 
 
-def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int) -> dict[str, Any]:
-    """Deterministic returns over ``episodes`` episodes of a one-env VecEnv, reseeded identically each call."""
+def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id: str | None = None) -> dict[str, Any]:
+    """Deterministic returns over ``episodes`` episodes of a one-env VecEnv, reseeded identically each call;
+    ``score`` is the mean return's expert-normalised score (NaN without a reference for ``env_id``)."""
     env.seed(seed)
     obs = env.reset()
     returns, lengths, successes = [], [], []
@@ -36,9 +39,11 @@ def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int) -> dic
             lengths.append(length)
             successes.append(float(bool(info[0].get("is_success", False))))
             ret, length = 0.0, 0
+    score = expert_score(env_id, float(np.mean(returns))) if env_id else None
     return {
         "returns": returns, "mean_return": float(np.mean(returns)), "std_return": float(np.std(returns)),
         "mean_length": float(np.mean(lengths)), "success_rate": float(np.mean(successes)),
+        "score": float("nan") if score is None else float(score),
     }  # fmt: skip
 
 
@@ -50,7 +55,7 @@ def read_eval_csv(path: Path) -> list[dict[str, float]]:
 
 
 def write_eval_csv(path: Path, rows: list[dict[str, float]]) -> None:
-    lines = [",".join(EVAL_COLUMNS)] + [",".join(repr(float(r[c])) for c in EVAL_COLUMNS) for r in rows]
+    lines = [",".join(EVAL_COLUMNS)] + [",".join(repr(float(r.get(c, "nan"))) for c in EVAL_COLUMNS) for r in rows]
     atomic_write_text(path, "\n".join(lines) + "\n")
 
 
@@ -66,6 +71,7 @@ def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) ->
     """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint."""
     tmp = run_dir / ".model.tmp.zip"
     model.save(tmp)
+    save_normalization(model.get_env(), run_dir / NORMALIZE_FILE)
     if replay_buffer and getattr(model, "replay_buffer", None) is not None:
         tmp_buf = run_dir / ".replay_buffer.tmp.pkl"
         model.save_replay_buffer(tmp_buf)
@@ -78,22 +84,25 @@ class RunLogger(BaseCallback):
     ``save_freq`` env steps, and keeps ``eval.csv`` and ``status.json`` of the run folder current."""
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, total_steps: int, eval_freq: int, episodes: int,
-                 eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None) -> None:  # fmt: skip
+                 eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None,
+                 env_id: str | None = None) -> None:  # fmt: skip
         super().__init__()
+        self.env_id = env_id
         self.eval_env, self.run_dir, self.total_steps = eval_env, Path(run_dir), int(total_steps)
         self.eval_freq, self.episodes, self.eval_seed = int(eval_freq), int(episodes), int(eval_seed)
         self.save_freq, self.save_replay_buffer, self.progress = int(save_freq), bool(save_replay_buffer), progress
         self.rows = read_eval_csv(self.run_dir / EVAL_FILE)
 
     def _evaluate(self) -> None:
-        result = evaluate(self.model, self.eval_env, self.episodes, self.eval_seed)
+        sync_normalization(self.model.get_env(), self.eval_env)
+        result = evaluate(self.model, self.eval_env, self.episodes, self.eval_seed, self.env_id)
         row = {"timesteps": float(self.num_timesteps), **{c: result[c] for c in EVAL_COLUMNS[1:]}}
         self.rows.append(row)
         write_eval_csv(self.run_dir / EVAL_FILE, self.rows)
         for key in EVAL_COLUMNS[1:]:
             self.logger.record(f"eval/{key}", row[key])
         if self.progress is not None:
-            self.progress.set_postfix(eval_return=f"{row['mean_return']:.1f}")
+            self.progress.set_postfix(eval_return=f"{row['mean_return']:.1f}", score=format_score(row["score"]))
 
     def _checkpoint(self, state: str) -> None:
         save_checkpoint(self.model, self.run_dir, self.save_replay_buffer)
@@ -109,7 +118,8 @@ class RunLogger(BaseCallback):
     def _on_step(self) -> bool:
         if self.progress is not None:
             self.progress.update(min(self.num_timesteps, self.total_steps) - self.progress.n)
-        if self.num_timesteps >= self._next_eval:
+        # the last evaluation waits for finish(): the model still takes its final update after this step
+        if self._next_eval <= self.num_timesteps < self.total_steps:
             self._evaluate()
             self._next_eval += self.eval_freq
         if self.num_timesteps >= self._next_save:

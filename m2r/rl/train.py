@@ -22,9 +22,11 @@ from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import MODEL_FILE, STATUS_FILE, RunLogger, read_eval_csv, write_eval_csv
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import ENCODER_FILE, FrozenFeatures
+from m2r.rl.normalize import NORMALIZE_FILE, load_normalization, uses_normalization, wrap_normalization
 from m2r.rl.options import ALGOS, MODES, family
 from m2r.rl.ppo import M2RPPO
 from m2r.rl.sac import M2RSAC
+from m2r.scores import format_score
 
 SAC_KEYS = ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
             "gradient_steps", "ent_coef", "target_update_interval")  # fmt: skip
@@ -105,12 +107,18 @@ def caches_features(cfg: dict[str, Any]) -> bool:
     return cfg.get("mode") == "frozen" and bool(cfg.get("cache_features", True))
 
 
-def make_run_env(cfg: dict[str, Any], run_dir: Path, n_envs: int, seed: int, subproc: bool) -> Any:
-    """The envs of a run as its model sees them (frame stack, and frozen features when cached)."""
+def make_run_env(
+    cfg: dict[str, Any], run_dir: Path, n_envs: int, seed: int, subproc: bool, training: bool = True
+) -> Any:
+    """The envs of a run as its model sees them: frame stack, frozen features when cached, and the
+    run's normalisation (``training=False``: raw rewards, saved observation statistics, no updates)."""
     env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
     venv = make_vec_env(cfg["env"], env_kwargs, n_envs, seed, cfg["frame_stack"], subproc)
     if caches_features(cfg):
         venv = FrozenFeatures(venv, load_encoder(Path(run_dir) / ENCODER_FILE))
+    venv = wrap_normalization(venv, cfg, training)
+    if (Path(run_dir) / NORMALIZE_FILE).exists() and uses_normalization(cfg):
+        load_normalization(venv, Path(run_dir) / NORMALIZE_FILE)
     return venv
 
 
@@ -201,7 +209,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
     if caches_features(cfg) and not resuming:  # the run keeps its own copy of the frozen encoder
         save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]), {"source": str(cfg["encoder"])})
     venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
-    eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False)
+    eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
     if resuming:
         cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
         model = cls.load(run_dir / MODEL_FILE, env=venv, device=cfg["device"])
@@ -219,7 +227,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
     progress = tqdm(total=cfg["steps"], initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
     logger = RunLogger(
         eval_env, run_dir, cfg["steps"], cfg["eval_freq"], cfg["eval_episodes"], cfg["seed"] + 10_000,
-        cfg["save_freq"] or cfg["eval_freq"], cfg["save_replay_buffer"], progress,
+        cfg["save_freq"] or cfg["eval_freq"], cfg["save_replay_buffer"], progress, env_id=cfg["env"],
     )  # fmt: skip
     try:
         if cfg["steps"] > done:
@@ -232,7 +240,10 @@ def finetune(cfg: dict[str, Any]) -> Path:
         venv.close()
         eval_env.close()
     last = logger.rows[-1]
-    print(f"{run_dir}: {model.num_timesteps} steps, eval return {last['mean_return']:.2f} ± {last['std_return']:.2f}")
+    print(
+        f"{run_dir}: {model.num_timesteps} steps, eval return {last['mean_return']:.2f} ± {last['std_return']:.2f}, "
+        f"score {format_score(last['score'])}"
+    )
     return run_dir
 
 

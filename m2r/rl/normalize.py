@@ -1,0 +1,153 @@
+"""Observation and reward normalisation of a run: SB3's ``VecNormalize`` and a fixed reward scale.
+
+``VecNormalize`` normalises the non-image keys (``state``, cached ``features``) with running
+statistics and divides rewards by the running std of the discounted return; ``ScaleReward``
+multiplies rewards by a constant. Both act on training only: evaluation sees raw rewards, and its
+observations are normalised with the training statistics (copied before every evaluation).
+
+The statistics are saved beside the model as ``vecnormalize.json`` — plain numbers, never a pickle
+(SB3's own ``VecNormalize.save`` pickles the whole wrapper) — and loaded wherever the model is:
+``--resume``, ``m2r eval``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.running_mean_std import RunningMeanStd
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+
+from m2r.config import atomic_write_text
+
+NORMALIZE_FILE = "vecnormalize.json"
+
+
+class ScaleReward(VecEnvWrapper):
+    """Multiply every reward by ``scale`` (inside the monitor's view: episode returns stay raw)."""
+
+    def __init__(self, venv: VecEnv, scale: float) -> None:
+        super().__init__(venv)
+        self.scale = float(scale)
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        return obs, rewards * self.scale, dones, infos
+
+
+def uses_normalization(cfg: dict[str, Any]) -> bool:
+    return bool(cfg.get("normalize_obs")) or bool(cfg.get("normalize_reward"))
+
+
+def vector_keys(venv: VecEnv) -> list[str]:
+    """The Dict keys that are not images: the ones observation normalisation applies to."""
+    from m2r.rl.extractor import image_keys
+
+    space = venv.observation_space
+    images = set(image_keys(space))
+    return [k for k in space.spaces if k not in images]
+
+
+def wrap_normalization(venv: VecEnv, cfg: dict[str, Any], training: bool) -> VecEnv:
+    """``venv`` with the run's reward scale (training only) and ``VecNormalize`` (when configured)."""
+    scale = float(cfg.get("reward_scale") or 1.0)
+    if training and scale != 1.0:
+        venv = ScaleReward(venv, scale)
+    if not uses_normalization(cfg):
+        return venv
+    keys = vector_keys(venv) if cfg.get("normalize_obs") else []
+    return VecNormalize(
+        venv,
+        training=training,
+        norm_obs=bool(keys),
+        norm_reward=bool(cfg.get("normalize_reward")) and training,
+        norm_obs_keys=keys or None,
+        gamma=float(cfg.get("gamma") or 0.99),
+    )
+
+
+def find_normalization(venv: VecEnv) -> VecNormalize | None:
+    """The ``VecNormalize`` in a wrapper stack, if any."""
+    while isinstance(venv, VecEnvWrapper):
+        if isinstance(venv, VecNormalize):
+            return venv
+        venv = venv.venv
+    return None
+
+
+def _rms_to_dict(rms: RunningMeanStd) -> dict[str, Any]:
+    return {"mean": np.asarray(rms.mean).tolist(), "var": np.asarray(rms.var).tolist(), "count": float(rms.count)}
+
+
+def _rms_from_dict(data: dict[str, Any], key: str, shape: tuple[int, ...]) -> RunningMeanStd:
+    rms = RunningMeanStd(shape=shape)
+    mean, var = np.asarray(data["mean"], np.float64), np.asarray(data["var"], np.float64)
+    if mean.shape != shape or var.shape != shape:
+        raise ValueError(f"{key} has shape {mean.shape}, expected {shape} (another env or obs mode?)")
+    rms.mean, rms.var, rms.count = mean, var, float(data["count"])
+    return rms
+
+
+def save_normalization(venv: VecEnv, path: str | Path) -> bool:
+    """Write the statistics of ``venv``'s ``VecNormalize`` as JSON (atomically); False when it has none."""
+    norm = find_normalization(venv)
+    if norm is None:
+        return False
+    obs_rms = norm.obs_rms if isinstance(norm.obs_rms, dict) else {}
+    doc = {
+        "format": "m2r-vecnormalize",
+        "format_version": 1,
+        "norm_obs": bool(norm.norm_obs),
+        "norm_reward": bool(norm.norm_reward),
+        "norm_obs_keys": list(norm.norm_obs_keys or []),
+        "clip_obs": float(norm.clip_obs),
+        "clip_reward": float(norm.clip_reward),
+        "gamma": float(norm.gamma),
+        "epsilon": float(norm.epsilon),
+        "obs_rms": {k: _rms_to_dict(v) for k, v in obs_rms.items()},
+        "ret_rms": _rms_to_dict(norm.ret_rms),
+    }
+    atomic_write_text(Path(path), json.dumps(doc) + "\n")
+    return True
+
+
+def load_normalization(venv: VecEnv, path: str | Path) -> None:
+    """Load saved statistics into ``venv``'s ``VecNormalize`` (which must exist when the file does)."""
+    path = Path(path)
+    norm = find_normalization(venv)
+    if norm is None:
+        raise ValueError(f"{path}: the run saved normalisation statistics but its env has no VecNormalize")
+    try:
+        doc = json.loads(path.read_text())
+        if doc.get("format") != "m2r-vecnormalize":
+            raise ValueError(f"format {doc.get('format')!r}, expected 'm2r-vecnormalize'")
+        obs_rms = {}
+        for key, data in doc["obs_rms"].items():
+            if key not in (norm.norm_obs_keys or []):
+                raise ValueError(f"statistics for observation key {key!r}, which this env does not normalise")
+            obs_rms[key] = _rms_from_dict(data, key, norm.obs_rms[key].mean.shape)
+        ret_rms = _rms_from_dict(doc["ret_rms"], "ret_rms", ())
+    except (ValueError, KeyError, TypeError, AttributeError) as err:  # JSONDecodeError is a ValueError
+        raise ValueError(f"{path}: not a valid {NORMALIZE_FILE}: {err}") from None
+    if obs_rms:
+        norm.obs_rms = obs_rms
+    norm.ret_rms = ret_rms
+
+
+def sync_normalization(source: VecEnv, target: VecEnv) -> None:
+    """Give ``target`` (an evaluation env) the observation statistics of ``source`` (the training env)."""
+    src, dst = find_normalization(source), find_normalization(target)
+    if src is None or dst is None or not isinstance(src.obs_rms, dict):
+        return
+    dst.obs_rms = {k: _copy(v) for k, v in src.obs_rms.items()}
+
+
+def _copy(rms: RunningMeanStd) -> RunningMeanStd:
+    out = RunningMeanStd(shape=np.shape(rms.mean))
+    out.mean, out.var, out.count = np.copy(rms.mean), np.copy(rms.var), float(rms.count)
+    return out
