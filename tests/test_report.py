@@ -27,6 +27,7 @@ from m2r.report import (
     to_markdown,
     write_report,
 )
+from m2r.scores import reference_returns
 
 HEADER = "timesteps,mean_return,std_return,mean_length,success_rate\n"
 EDGE = "m2r/EdgeFollow-v0"
@@ -101,16 +102,33 @@ def test_mean_std_at_milestones_match_a_hand_computation(tmp_path) -> None:
     assert m2.values[500_000].mean == pytest.approx(np.mean([-30.0, -27.0, -33.0]))
     assert m2.values[500_000].std == pytest.approx(np.std([-30.0, -27.0, -33.0]))
     md = to_markdown(report)
-    assert cell(md, "M2CURL-SAC (joint)")[2:] == ["3", "**-46.0 ± 0.8**", "**-30.0 ± 2.4**"]
+    zero, expert = reference_returns(EDGE)
+
+    def score(mean: float, std: float) -> str:  # (R - R_zero) / (R_expert - R_zero), the std in the same units
+        return f"{(mean - zero) / (expert - zero):.2f} ± {std / (expert - zero):.2f}"
+
+    assert cell(md, "M2CURL-SAC (joint)")[2:] == [
+        "3", "**-46.0 ± 0.8**", score(-46, math.sqrt(2 / 3)), "**-30.0 ± 2.4**", score(-30, np.std([-30, -27, -33]))
+    ]  # fmt: skip
     # SAC: seeds at 80k -> -59.2 and -63.2 (mean -61.2, std 2.0); at 500k the 480k evaluation -> -55.2, -59.2
-    assert cell(md, "SAC")[2:] == ["2", "-61.2 ± 2.0", "-57.2 ± 2.0"]
+    assert cell(md, "SAC")[2:] == ["2", "-61.2 ± 2.0", score(-61.2, 2.0), "-57.2 ± 2.0", score(-57.2, 2.0)]
     rows = {(r["method"], r["milestone"]): r for r in csv_rows(report)}
     sac = rows[("SAC", "100000")]
     assert float(sac["mean_return"]) == pytest.approx(-61.2) and float(sac["std_return"]) == pytest.approx(2.0)
+    assert float(sac["mean_score"]) == pytest.approx((-61.2 - zero) / (expert - zero))
+    assert float(sac["std_score"]) == pytest.approx(2.0 / (expert - zero))
     assert (sac["seeds"], sac["at_timesteps"], sac["clipped"], sac["n_values"]) == ("0 1", "100000", "False", "2")
     assert rows[("M2CURL-SAC (joint)", "500000")]["lambda_vt"] == "1.0" and sac["lambda_vt"] == ""
     # --precision
     assert cell(to_markdown(report, precision=2), "SAC")[3] == "-61.20 ± 2.00"
+
+
+def test_an_env_without_reference_returns_has_no_score(tmp_path) -> None:
+    make_run(tmp_path, "foreign", [0, 100_000], [-10.0, -5.0], env="mypkg:Foreign-v0")
+    report = build_report(load_runs([tmp_path]).runs, (100_000,))
+    assert report.tasks[0].reference_returns is None
+    assert cell(to_markdown(report), "SAC")[2:] == ["1", "-5.0 ± 0.0", "–"]
+    assert csv_rows(report)[0]["mean_score"] == ""
 
 
 def test_sample_efficiency_reached_and_not_reached(tmp_path) -> None:
@@ -204,8 +222,8 @@ def test_milestone_clipped_to_what_every_seed_reached(tmp_path) -> None:
     ppo = next(m for m in report.tasks[0].methods if m.label == "PPO")
     assert (ppo.values[100_000].at, ppo.values[100_000].clipped, ppo.values[100_000].mean) == (100_000, False, -7.0)
     md = to_markdown(report)
-    assert cell(md, "SAC")[3:] == ["-35.5 ± 0.5", "-33.8 ± 2.2 (at 2.4k)"]  # at 2k: -35 (1.6k), -36 (2k)
-    assert cell(md, "PPO")[4] == "**-7.0 ± 0.0**"  # the best unclipped value
+    assert cell(md, "SAC")[3::2] == ["-35.5 ± 0.5", "-33.8 ± 2.2 (at 2.4k)"]  # at 2k: -35 (1.6k), -36 (2k)
+    assert cell(md, "PPO")[5] == "**-7.0 ± 0.0**"  # the best unclipped value
     assert "(at X): some seed has not trained up to the milestone" in md
     row = next(r for r in csv_rows(report) if r["method"] == "SAC" and r["milestone"] == "100000")
     assert (row["at_timesteps"], row["clipped"]) == ("2400", "True")
@@ -229,8 +247,9 @@ def test_runs_in_progress_are_marked(tmp_path) -> None:
     m2 = cell(md, "M2CURL-SAC (joint)")
     assert m2[2] == "3 (2)"
     assert m2[3] == "-32.0 ± 1.6 (at 50k) *"  # seed 2 has evaluated up to 50k only
-    assert m2[4] == "-32.0 ± 1.6 (at 50k) *"
-    assert cell(md, "PPO")[2:] == ["1 (1)", "**-5.0 ± 0.0**", "-5.0 ± 0.0 (at 150k) *"]
+    assert m2[5] == "-32.0 ± 1.6 (at 50k) *"
+    ppo = cell(md, "PPO")
+    assert (ppo[2], ppo[3], ppo[5]) == ("1 (1)", "**-5.0 ± 0.0**", "-5.0 ± 0.0 (at 150k) *")
     # SAC's mean curve covers up to 150k (seed 1): not reached there, and it may still reach the target
     assert cell(md, "SAC", 1)[3] == "not reached (by 150k) *"
     assert cell(md, "M2CURL-SAC (joint)", 1)[3] == "target -32.0 (at 50k) *"

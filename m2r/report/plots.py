@@ -46,6 +46,16 @@ def plot_task(task: TaskResult, path: str | os.PathLike, milestones: Sequence[in
     for ms in milestones:
         if lo <= ms <= hi:
             ax.axvline(ms, color="0.5", linestyle=":", linewidth=1)
+    if task.reference_returns is not None:  # the score is a linear map of the return: a second axis
+        zero, expert = task.reference_returns
+        for level, name in ((zero, "zero action"), (expert, "expert")):
+            ax.axhline(level, color="0.35", linestyle="-.", linewidth=0.9)
+            ax.annotate(name, (0.005, level), xycoords=("axes fraction", "data"), fontsize="x-small",
+                        color="0.35", va="bottom")  # fmt: skip
+        score = ax.secondary_yaxis(
+            "right", functions=(lambda r: (r - zero) / (expert - zero), lambda s: zero + s * (expert - zero))
+        )
+        score.set_ylabel("expert-normalised score")
     ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: fmt_steps(round(float(x)))))
     ax.set_xlabel("env steps")
     ax.set_ylabel("evaluation return")

@@ -8,11 +8,12 @@ import math
 from collections.abc import Mapping
 
 from m2r.report.runs import LAMBDA_KEYS
-from m2r.report.table import Efficiency, MethodResult, MilestoneValue, Report
+from m2r.report.table import Efficiency, MethodResult, MilestoneValue, Report, TaskResult
 
 CSV_COLUMNS = (
     "env", "method", "algo", "mode", "obs_mode", *LAMBDA_KEYS, "runs", "in_progress", "seeds",
-    "milestone", "at_timesteps", "clipped", "n_values", "mean_return", "std_return", "provisional",
+    "milestone", "at_timesteps", "clipped", "n_values", "mean_return", "std_return", "mean_score", "std_score",
+    "provisional",
     "role", "reference", "reference_return", "reference_at", "steps_to_reach", "reached", "searched_to",
     "steps_provisional",
 )  # fmt: skip
@@ -50,6 +51,12 @@ def fmt_efficiency(eff: Efficiency | None) -> str:
     return text + (" *" if eff.provisional else "")
 
 
+def fmt_score(task: TaskResult, value: MilestoneValue) -> str:
+    """``0.83 ± 0.05``: the expert-normalised score of a milestone value (``–`` when the env has none)."""
+    score, scale = task.score(value.mean) if value.values else None, task.score_scale()
+    return "–" if score is None or scale is None else f"{score:.2f} ± {value.std * scale:.2f}"
+
+
 def markdown_table(header: list[str], rows: list[list[str]]) -> str:
     """A GitHub Markdown table with padded columns (readable as plain text too)."""
     widths = [max(len(str(c)) for c in col) for col in zip(header, *rows)]
@@ -75,6 +82,7 @@ def _best(results: list[MethodResult], milestone: int) -> MethodResult | None:
 def to_markdown(report: Report, precision: int = 1, images: Mapping[str, str] | None = None) -> str:
     """The report: returns at the milestones, sample efficiency, footnotes, notes and (optionally) curve images."""
     ms_names = [f"{fmt_steps(ms)} steps" for ms in report.milestones]
+    ret_names = [name for ms in ms_names for name in (ms, f"score at {ms}")]
     ret_rows, eff_rows = [], []
     any_clipped = any_provisional = any_partial = False
     for task in report.tasks:
@@ -91,7 +99,7 @@ def to_markdown(report: Report, precision: int = 1, images: Mapping[str, str] | 
                 any_clipped |= value.clipped
                 any_provisional |= value.provisional
                 any_partial |= 0 < len(value.values) < value.n_runs
-                cells.append(text)
+                cells += [text, fmt_score(task, value)]
             ret_rows.append([task.name, result.label, _runs_cell(result), *cells])
             ref = task.references.get(result.method)
             if task.is_reference(result):
@@ -117,11 +125,13 @@ def to_markdown(report: Report, precision: int = 1, images: Mapping[str, str] | 
         f"{len(report.runs)} run(s) on {len(report.tasks)} task(s). Evaluation return: mean ± std over seeds "
         "(std with ddof=0) of each run's value at the milestone, the value of a run at step t being its "
         "evaluation at the largest timesteps <= t. Bold: the best mean of the task at that milestone "
-        "(among values that are not clipped).",
+        "(among values that are not clipped). Score: the expert-normalised score (R - R_zero) / "
+        "(R_expert - R_zero) of the mean (0: the zero action, 1: the scripted expert; `m2r baselines`), "
+        "± the std in score units.",
         "",
         "## Evaluation return",
         "",
-        markdown_table(["task", "method", "runs (in progress)", *ms_names], ret_rows),
+        markdown_table(["task", "method", "runs (in progress)", *ret_names], ret_rows),
         "",
         "## Sample efficiency: env steps to reach the reference's return at each milestone",
         "",
@@ -180,7 +190,9 @@ def to_csv(report: Report) -> str:
                 has_rv = rv is not None and bool(rv.values)
                 row = [task.env, result.label, m.algo, m.mode, m.obs_mode, *lambdas, len(result.runs),
                        result.n_in_progress, " ".join(str(r.seed) for r in result.runs), ms, v.at, v.clipped,
-                       len(v.values), _num(v.mean), _num(v.std), v.provisional]  # fmt: skip
+                       len(v.values), _num(v.mean), _num(v.std)]  # fmt: skip
+                scale = task.score_scale()
+                row += [_num(task.score(v.mean)), _num(None if scale is None else v.std * scale), v.provisional]
                 row += [
                     "reference" if is_ref else "baseline" if ref is not None else "",
                     ref.label if ref is not None else "",

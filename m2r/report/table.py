@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from m2r.report.runs import Method, ReportError, Run, config_differences, group_runs
+from m2r.scores import reference_returns
 
 DEFAULT_MILESTONES = (100_000, 500_000)
 REFERENCE_MODES = ("joint", "finetune", "frozen", "scratch")  # preference order of the default reference
@@ -148,6 +149,21 @@ class TaskResult:
     references: dict[Method, MethodResult | None]  # method -> its reference (None: no reference or itself)
     efficiency: dict[tuple[Method, int], Efficiency]
     reference_methods: set[Method] = field(default_factory=set)
+    reference_returns: tuple[float, float] | None = None  # (R_zero, R_expert) of the env, for the score
+
+    def score(self, value: float) -> float | None:
+        """The expert-normalised score of a return (a difference of returns for ``delta``), ``None`` without one."""
+        if self.reference_returns is None or not math.isfinite(value):
+            return None
+        zero, expert = self.reference_returns
+        return (value - zero) / (expert - zero)
+
+    def score_scale(self) -> float | None:
+        """``1 / (R_expert - R_zero)``: what a std of returns is in score units."""
+        if self.reference_returns is None:
+            return None
+        zero, expert = self.reference_returns
+        return 1.0 / abs(expert - zero)
 
     @property
     def name(self) -> str:
@@ -260,7 +276,7 @@ def build_report(
                 eff = _efficiency(m, ref, ms)
                 if eff is not None:
                     efficiency[(m.method, ms)] = eff
-        tasks.append(TaskResult(env, methods, references, efficiency, chosen))
+        tasks.append(TaskResult(env, methods, references, efficiency, chosen, reference_returns(env)))
     if reference is not None and not any(t.is_reference(m) for t in tasks for m in t.methods):
         labels = sorted({m.label for t in tasks for m in t.methods})
         raise ReportError(f"--reference {reference!r} matches no method; the methods are: {', '.join(labels)}")
