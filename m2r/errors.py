@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import errno
 import os
+import re
+from collections.abc import Mapping
+from typing import Any
 
 DEBUG_ENV = "M2R_DEBUG"
 # a full disk, a full quota, a read-only filesystem: the user's to fix, not a bug
@@ -43,6 +46,14 @@ def is_input_error(err: BaseException) -> bool:
         return True
     own = type(err).__module__.split(".")[0] == "m2r"
     return own and isinstance(err, (ValueError, RuntimeError, OSError))
+
+
+def env_error(env_id: str, kwargs: Mapping[str, Any], err: BaseException) -> str:
+    """What went wrong building ``env_id`` with ``kwargs``: an unknown key, or the env's own message."""
+    m = re.search(r"unexpected keyword argument '(\w+)'", str(err))
+    if m:
+        return f"--env-kwargs: {env_id} takes no argument {m.group(1)!r} (env kwargs {dict(kwargs)})"
+    return f"--env {env_id} with env kwargs {dict(kwargs)}: {one_line(err)}"
 
 
 def one_line(err: BaseException) -> str:

@@ -77,7 +77,7 @@ def test_never_overwrites_silently_resume_extends_overwrite_replaces(tmp_path):
     with pytest.raises(CollectError, match=r"already holds a dataset.*--resume.*--overwrite"):
         toy(out, episodes=4, seed=1)
     proc = run_m2r("collect", "--env", TOY, "--policy", "random", "--episodes", 4, "--out", out, check=False)
-    assert proc.returncode == 1 and "--overwrite" in proc.stderr
+    assert proc.returncode == 2 and "--overwrite" in proc.stderr
     assert out.read_bytes() == before
     with pytest.raises(CollectError, match=r"cannot resume .*seed=1.*seed=2"):
         toy(out, episodes=6, seed=2, resume=True)

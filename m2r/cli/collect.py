@@ -6,32 +6,37 @@ import argparse
 import json
 import shlex
 import sys
+from pathlib import Path
 from typing import Any
 
 import yaml
 
+from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE_INT, SEED, Number
 from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION
+from m2r.errors import InputError
 
 OBS_MODES = ("visuotactile", "visual", "tactile", "state")
+MAX_EPISODES = 10_000_000  # far beyond any dataset; a guard against a typo that would list 1e12 episodes
+EPISODES = Number(int, 0, MAX_EPISODES)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env")
     parser.add_argument("--policy", default="expert", help="expert | random | PATH to an SB3 model .zip")
-    parser.add_argument("--episodes", type=int, default=10, help="episodes in the whole dataset (all shards)")
+    parser.add_argument("--episodes", type=EPISODES, default=10, help="episodes in the whole dataset (all shards)")
     parser.add_argument(
         "--out", required=True, help="a .h5 file (one worker), or a folder that gets one shard per worker"
     )
-    parser.add_argument("--workers", type=int, default=1, help="parallel processes, one shard file each")
-    parser.add_argument("--seed", type=int, default=0, help="episode e is seeded from (seed, e) alone")
+    parser.add_argument("--workers", type=POSITIVE_INT, default=1, help="parallel processes, one shard file each")
+    parser.add_argument("--seed", type=SEED, default=0, help="episode e is seeded from (seed, e) alone")
     parser.add_argument("--env-kwargs", default=None, help='env constructor kwargs: JSON or "key=value,key=value"')
     parser.add_argument("--obs-mode", choices=OBS_MODES, default=None, help="shortcut for env kwarg obs_mode")
-    parser.add_argument("--image-size", type=int, default=None, help="shortcut for env kwarg image_size")
-    parser.add_argument("--max-episode-steps", type=int, default=None, help="override the env's step limit")
-    parser.add_argument("--expert-noise", type=float, default=0.0, help="action noise of --policy expert")
+    parser.add_argument("--image-size", type=POSITIVE_INT, default=None, help="shortcut for env kwarg image_size")
+    parser.add_argument("--max-episode-steps", type=POSITIVE_INT, default=None, help="override the env's step limit")
+    parser.add_argument("--expert-noise", type=NON_NEGATIVE, default=0.0, help="action noise of --policy expert")
     parser.add_argument("--deterministic", action="store_true", help="SB3 policies: deterministic actions")
-    parser.add_argument("--shard-index", type=int, default=0, help="this machine's slice: episodes e %% n == i")
-    parser.add_argument("--num-shards", type=int, default=1, help="number of machines collecting slices")
+    parser.add_argument("--shard-index", type=COUNT, default=0, help="this machine's slice: episodes e %% n == i")
+    parser.add_argument("--num-shards", type=POSITIVE_INT, default=1, help="number of machines collecting slices")
     parser.add_argument(
         "--compression",
         choices=COMPRESSIONS,
@@ -54,15 +59,15 @@ def parse_env_kwargs(value: Any) -> dict[str, Any]:
         try:
             out = json.loads(text)
         except json.JSONDecodeError as err:
-            raise ValueError(f"--env-kwargs is not valid JSON: {err}") from None
+            raise InputError(f"--env-kwargs is not valid JSON: {err}") from None
         if not isinstance(out, dict):
-            raise ValueError("--env-kwargs JSON must be an object")
+            raise InputError(f"--env-kwargs: expected a JSON object, got {type(out).__name__} {text!r}")
         return out
     out = {}
     for item in text.replace(",", " ").split():
         key, sep, raw = item.partition("=")
         if not sep or not key:
-            raise ValueError(f"--env-kwargs: {item!r} is not key=value")
+            raise InputError(f"--env-kwargs: {item!r} is not key=value")
         out[key] = yaml.safe_load(raw)
     return out
 
@@ -76,36 +81,70 @@ def env_kwargs_of(args: argparse.Namespace) -> dict[str, Any]:
     return kwargs
 
 
+def outputs(args: argparse.Namespace) -> list[Path]:
+    """What a collection writes: the dataset file and the files beside it, or the shard folder."""
+    from m2r.data.collector import Layout
+    from m2r.data.journal import journal_path
+
+    layout = Layout.of(args.out, args.workers, args.shard_index, args.num_shards)
+    if not layout.single_file:
+        return [layout.out]
+    return [layout.out, layout.config_path(), journal_path(layout.out)]
+
+
+def check_resumable(args: argparse.Namespace) -> None:
+    """``--resume`` needs a collection to continue: its shards, or the config it saved when it started."""
+    from m2r.data.collector import Layout
+
+    layout = Layout.of(args.out, args.workers, args.shard_index, args.num_shards)
+    if layout.existing() or layout.config_path().is_file():
+        return
+    where = layout.out.absolute()
+    relative = "" if Path(args.out).is_absolute() else f" (--out {args.out} taken from the current folder {Path.cwd()})"
+    raise InputError(
+        f"--resume: nothing to resume at {where}{relative}: no shards and no {layout.config_path().name}; "
+        "start it without --resume"
+    )
+
+
+def check_workers(workers: int) -> None:
+    """Each worker is a process with its own env: more than 4 per usable CPU is a typo, not a plan."""
+    from m2r.runtime import default_threads
+
+    cpus = default_threads()
+    if workers > 4 * cpus:
+        raise InputError(f"--workers {workers}: expected at most 4 x the {cpus} usable CPUs ({4 * cpus})")
+
+
 def run(args: argparse.Namespace) -> int:
     from m2r.config import effective_config
-    from m2r.data.collector import CollectError, collect, summary
-    from m2r.data.format import DatasetError
-    from m2r.data.journal import JournalError
+    from m2r.data.collector import collect, summary
 
-    try:
-        result = collect(
-            args.env,
-            env_kwargs_of(args),
-            policy=args.policy,
-            episodes=args.episodes,
-            out=args.out,
-            workers=args.workers,
-            seed=args.seed,
-            shard_index=args.shard_index,
-            num_shards=args.num_shards,
-            compression=args.compression,
-            resume=args.resume,
-            overwrite=args.overwrite,
-            max_episode_steps=args.max_episode_steps,
-            expert_noise=args.expert_noise,
-            deterministic=args.deterministic,
-            progress=not args.no_progress,
-            command=shlex.join(["m2r", *sys.argv[1:]]),
-            # None means "the default" and a preset cannot say None to a choices option: leave them out
-            config={k: v for k, v in effective_config(args).items() if v is not None},
-        )
-    except (CollectError, DatasetError, JournalError, ValueError) as err:
-        print(f"m2r collect: error: {err}", file=sys.stderr)
-        return 1
+    check_workers(args.workers)
+    if args.resume and not args.overwrite:
+        check_resumable(args)
+    # None means "the default" and a preset cannot say None to a choices option: leave them out;
+    # --resume and --overwrite say how this command treated what was there, not what the dataset is
+    config = {k: v for k, v in effective_config(args).items() if v is not None and k not in ("resume", "overwrite")}
+    result = collect(
+        args.env,
+        env_kwargs_of(args),
+        policy=args.policy,
+        episodes=args.episodes,
+        out=args.out,
+        workers=args.workers,
+        seed=args.seed,
+        shard_index=args.shard_index,
+        num_shards=args.num_shards,
+        compression=args.compression,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        max_episode_steps=args.max_episode_steps,
+        expert_noise=args.expert_noise,
+        deterministic=args.deterministic,
+        progress=not args.no_progress,
+        command=shlex.join(["m2r", *sys.argv[1:]]),
+        config=config,
+    )
     print(summary(result))
     return 130 if result.interrupted else 0

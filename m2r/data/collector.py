@@ -9,15 +9,18 @@ every ``W``-th of those, into its own shard file.
 from __future__ import annotations
 
 import contextlib
+import errno
 import importlib
 import multiprocessing as mp
 import os
 import queue as queue_mod
+import re
 import signal
 import socket
 import sys
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -28,12 +31,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from m2r.data.format import DEFAULT_COMPRESSION, STATE_KEY, compression_kwargs
-from m2r.data.journal import JournalError
+from m2r.data.format import DEFAULT_COMPRESSION, STATE_KEY, DatasetError, compression_kwargs
+from m2r.data.journal import JournalError, writer_pid
 from m2r.data.reader import SHARD_SUFFIXES, open_h5, read_meta
 from m2r.data.writer import DatasetMeta, EpisodeRecorder, ShardWriter, create_shard, remove_shard
+from m2r.errors import M2RWarning, debug_enabled, env_error, is_disk_error, one_line
 
 PolicySpec = str | Callable[[gym.Env], Any]
+SHARD_NAME = re.compile(r"^shard-\d{3,}-w\d{2,}\.h5$")  # Layout.shard's names
 SB3_ALGOS = ("PPO", "SAC", "TD3", "A2C", "DDPG", "DQN")
 
 
@@ -76,7 +81,10 @@ def make_env(
     kwargs = dict(env_kwargs)
     if max_episode_steps:
         kwargs["max_episode_steps"] = max_episode_steps
-    return gym.make(spec, **kwargs)
+    try:
+        return gym.make(spec, **kwargs)
+    except (TypeError, ValueError, gym.error.Error) as err:  # an unknown kwarg, a bad value
+        raise CollectError(env_error(spec.id, kwargs, err)) from None
 
 
 def stored_spaces(env: gym.Env, obs: Mapping[str, Any], info: Mapping[str, Any]) -> tuple[spaces.Dict, str]:
@@ -245,6 +253,12 @@ class Layout:
         pattern = f".{self.out.name}.*.tmp" if self.single_file else f".shard-{self.shard_index:03d}-w*.h5.*.tmp"
         return sorted(folder.glob(pattern)) if folder.is_dir() else []
 
+    def foreign_files(self) -> list[Path]:
+        """``.h5`` files in a shard folder that no collection named: readers would take them as shards."""
+        if self.single_file or not self.out.is_dir():
+            return []
+        return sorted(p for p in self.out.iterdir() if p.suffix in SHARD_SUFFIXES and not SHARD_NAME.match(p.name))
+
     def config_path(self) -> Path:
         if self.single_file:
             return self.out.with_suffix(".config.yaml")
@@ -274,7 +288,19 @@ class Job:
 
 
 def run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool] = lambda: False) -> None:
-    """Run a worker's episodes in this process; ``report`` gets progress messages (tuples)."""
+    """Run a worker's episodes in this process; ``report`` gets progress messages (tuples).
+
+    A full disk is an ``OSError(ENOSPC)`` that names the shard (whatever HDF5 or the journal said).
+    """
+    try:
+        _run_job(job, report, should_stop)
+    except OSError as err:
+        if not is_disk_error(err):
+            raise
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(job.path)) from err
+
+
+def _run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool]) -> None:
     env = make_env(job.env_spec, job.env_kwargs, job.max_episode_steps)
     try:
         policy = make_policy(job.policy, env, job.expert_noise, job.deterministic)
@@ -323,8 +349,9 @@ def _worker_main(job: Job, q: Any, stop: Any) -> None:
     try:
         run_job(job, q.put, stop.is_set)
         q.put(("done", job.worker))
-    except BaseException:
-        q.put(("error", job.worker, traceback.format_exc()))
+    except BaseException as err:
+        summary = f"{type(err).__name__}: {one_line(err)}"
+        q.put(("error", job.worker, summary, traceback.format_exc(), is_disk_error(err)))
 
 
 # --- the collector ---------------------------------------------------------------------------
@@ -418,6 +445,52 @@ def _check_resumable(path: Path, meta: DatasetMeta) -> None:
             )
 
 
+def _check_replaceable(paths: list[Path], action: str) -> None:
+    """``--overwrite`` and ``--resume`` touch only m2r datasets that no live collector is writing."""
+    for path in paths:
+        if not path.is_file():
+            raise CollectError(f"refusing to {action} {path}: it is not a file (expected an m2r dataset .h5)")
+        try:
+            with open_h5(path) as f:
+                read_meta(path, f)
+        except DatasetError as err:
+            raise CollectError(f"refusing to {action} {path}: it is not an m2r dataset ({err})") from None
+        pid = writer_pid(path)
+        if pid is not None and action == "overwrite":
+            raise CollectError(f"refusing to overwrite {path}: it is being written by another process (pid {pid})")
+
+
+def _check_out(layout: Layout) -> None:
+    """An output that is what its name says and holds nothing a reader would mistake for this dataset."""
+    if layout.single_file and layout.out.is_dir():
+        raise CollectError(
+            f"--out {layout.out} is a folder; a name ending in {'/'.join(SHARD_SUFFIXES)} is one dataset file"
+        )
+    if not layout.single_file and layout.out.exists() and not layout.out.is_dir():
+        raise CollectError(f"--out {layout.out} exists and is not a folder")
+    foreign = layout.foreign_files()
+    if foreign:
+        names = ", ".join(p.name for p in foreign[:5]) + (", ..." if len(foreign) > 5 else "")
+        raise CollectError(
+            f"--out {layout.out} holds .h5 files that are not shards of a collection ({names}); readers take "
+            "every .h5 file of a folder as part of its dataset: collect into another folder"
+        )
+
+
+def _resumed_episodes(episodes: int, done: set[int], out: Path) -> int:
+    """The episode count of a resumed dataset: the one asked for, or more when it already holds more."""
+    held = max(done) + 1 if done else 0
+    if episodes >= held:
+        return episodes
+    warnings.warn(
+        f"--episodes {episodes} is ignored: {out} already holds episodes up to index {held - 1} and a resume "
+        f"never removes any; the dataset stays at {held} episodes",
+        M2RWarning,
+        stacklevel=3,
+    )
+    return held
+
+
 def _run(jobs: list[Job], progress: _Progress) -> bool:
     """Run the jobs (in-process for one, else one spawned process each); False when interrupted."""
     if len(jobs) == 1:
@@ -433,7 +506,7 @@ def _run(jobs: list[Job], progress: _Progress) -> bool:
     }
     for p in procs.values():
         p.start()
-    running, interrupted, failure = set(procs), False, None
+    running, interrupted, failure, disk_full = set(procs), False, None, None
     try:
         while running:
             try:
@@ -452,7 +525,11 @@ def _run(jobs: list[Job], progress: _Progress) -> bool:
                 if msg[0] in ("done", "error"):
                     running.discard(msg[1])
                     if msg[0] == "error":
-                        failure = f"worker {msg[1]} failed:\n{msg[2]}"
+                        _, worker, summary, trace, disk = msg
+                        failure = f"worker {worker} failed: {summary}"
+                        disk_full = next(j.path for j in jobs if j.worker == worker) if disk else None
+                        if debug_enabled():
+                            print(f"worker {worker}:\n{trace}", file=sys.stderr)
                         break
                 else:
                     progress(msg)
@@ -474,6 +551,8 @@ def _run(jobs: list[Job], progress: _Progress) -> bool:
                 msg = q.get_nowait()
                 if msg[0] in ("steps", "episode"):
                     progress(msg)
+    if disk_full is not None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(disk_full))
     if failure:
         raise CollectError(failure)
     return not interrupted
@@ -523,14 +602,14 @@ def collect(
     except ValueError as err:
         raise CollectError(str(err)) from None
     layout = Layout.of(out, workers, shard_index, num_shards)
+    _check_out(layout)
     existing = layout.existing()
     if existing and not (resume or overwrite):
         raise CollectError(
             f"{existing[0] if layout.single_file else layout.out} already holds a dataset "
             f"({len(existing)} shard file(s)); pass --resume to continue it or --overwrite to replace it"
         )
-    if not layout.single_file and layout.out.exists() and not layout.out.is_dir():
-        raise CollectError(f"--out {layout.out} exists and is not a folder")
+    _check_replaceable(existing, "overwrite" if overwrite else "resume")
 
     spec = env_spec(env_id)
     env = make_env(spec, env_kwargs, max_episode_steps)
@@ -584,6 +663,9 @@ def collect(
                 result.repaired.append(p)
     for tmp in layout.stale_temporaries():  # a shard being created when a collector was killed
         tmp.unlink(missing_ok=True)
+    if existing:  # the dataset is what it holds: config.yaml and new shards record that
+        episodes = meta.collector["episodes"] = _resumed_episodes(episodes, done, layout.out)
+        config = None if config is None else {**config, "episodes": episodes}
 
     if config is not None:
         import yaml

@@ -245,6 +245,7 @@ class JournaledFile(io.RawIOBase):
         self._size = self._base  # the logical size HDF5 sees
         self._pages: dict[int, bytearray] = {}
         self._pos = 0
+        self._error: OSError | None = None  # a failed append (a full disk), raised by commit
         header = _HEADER.pack(_MAGIC, self._base, os.getpid())
         _pwrite_all(journal._fd, header, 0)
         os.ftruncate(journal._fd, _HEADER.size)
@@ -309,9 +310,14 @@ class JournaledFile(io.RawIOBase):
             stop = min((p + 1) * PAGE, self._base, end)
             self._page(p)[cur - p * PAGE : stop - p * PAGE] = src[cur - start : stop - start]
             cur = stop
-        if cur < end:
+        if cur < end and self._error is None:
             _crash_point("append")
-            _pwrite_all(self._fd, src[cur - start :], cur)
+            try:
+                _pwrite_all(self._fd, src[cur - start :], cur)
+            except OSError as err:
+                # HDF5 does not survive an error from its file driver (h5py fails every later flush,
+                # down to a segfault in dealloc): keep the error and fail the commit instead.
+                self._error = err
         self._pos = end
         self._size = max(self._size, end)
         return src.nbytes
@@ -328,6 +334,8 @@ class JournaledFile(io.RawIOBase):
     # --- the transaction ------------------------------------------------------------------
     def commit(self) -> None:
         """Make everything written so far part of the file, atomically with respect to a kill."""
+        if self._error is not None:
+            raise self._error
         j, fd, final = self._journal, self._fd, self._size
         touched = set(self._pages)
         if final < self._base:  # bytes the commit will cut off must be restorable too
