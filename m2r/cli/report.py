@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from m2r.checks import Number
+
 
 def _positive_int(text: str) -> int:
     try:
@@ -37,7 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help='method every other method is compared with, e.g. "M2CURL-SAC (joint)" '
         "(default: the M2CURL method of each method's family)",
     )  # fmt: skip
-    parser.add_argument("--precision", type=int, default=1, help="decimals of the returns in the Markdown table")
+    parser.add_argument("--precision", type=Number(int, 0, 12), default=1,
+                        help="decimals of the returns in the Markdown table")  # fmt: skip
     parser.add_argument("--no-plots", action="store_true", help="skip the learning-curve PNGs")
 
 
@@ -48,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
         if not args.runs:
             raise ReportError("give run folders (or folders containing them): m2r report RUNS...")
         loaded = load_runs(args.runs)
+        for note in loaded.notes:
+            print(f"m2r report: note: {note}", file=sys.stderr)
         report = build_report(loaded.runs, args.milestones, reference=args.reference, skipped=loaded.skipped)
         out = args.out if args.out is not None else default_out_dir(loaded.runs)
         print(to_markdown(report, args.precision))

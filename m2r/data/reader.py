@@ -232,6 +232,29 @@ def check_compatible(shards: Iterable[tuple[Path, DatasetMeta]]) -> None:
                 )
 
 
+def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
+    """Raise when two shards (or one shard twice) hold the same episode index: one collection never
+    reuses an index, so it is the same episode twice, or episodes of two collections mixed, and one
+    of them could land in both the training and the validation split."""
+    seen: dict[int, tuple[Path, EpisodeRef]] = {}
+    for shard in shards:
+        for e in shard.episodes:
+            if e.index not in seen:
+                seen[e.index] = (shard.path, e)
+                continue
+            first, other = seen[e.index]
+            same = "the same file twice" if first.resolve() == shard.path.resolve() else "two files"
+            what = (
+                f"the same episode (seed {e.seed}) in {same}: a shard copied or given twice?"
+                if other.seed == e.seed
+                else f"different episodes (seeds {other.seed} and {e.seed}): two collections mixed in one dataset?"
+            )
+            raise DatasetError(
+                f"episode {e.index} is in both {first} and {shard.path}: {what} Each episode index must occur "
+                "once in a dataset; remove one of the files"
+            )
+
+
 def resolve_shards(spec: Spec) -> list[Path]:
     """The shard files of a dataset spec (a file, a folder of ``*.h5``, a glob, or a list of those).
 
@@ -257,6 +280,7 @@ class DatasetInfo:
         if not self.shards:
             raise DatasetError("a dataset needs at least one shard")
         check_compatible((s.path, s.meta) for s in self.shards)
+        check_unique_episodes(self.shards)
         self.meta = self.shards[0].meta
 
     @classmethod

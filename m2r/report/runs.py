@@ -8,7 +8,6 @@ evaluation: ``timesteps,mean_return,std_return,mean_length,success_rate``, times
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import os
@@ -137,6 +136,7 @@ class Run:
     status_timesteps: int | None = None
     total_steps: int | None = None
     config: dict[str, Any] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)  # what loading left out, and why
 
     @property
     def in_progress(self) -> bool:
@@ -255,8 +255,57 @@ def _load_status(path: Path) -> dict[str, Any] | None:
     return status
 
 
-def _load_eval(path: Path, running: bool) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(timesteps, mean_return)`` from eval.csv; ``None`` for a running run with no evaluation yet."""
+def _short(row: list[str], header: list[str]) -> str | None:
+    """Why a data row does not have the header's columns (a torn or partly written line), or None."""
+    return None if len(row) == len(header) else f"{len(row)} of the header's {len(header)} columns"
+
+
+def _unfinished(row: list[str], header: list[str], ended: bool) -> str | None:
+    """Why a live run's last row may still be being written, or None."""
+    problem = _short(row, header)
+    for column in ("timesteps", "mean_return"):
+        if problem is None and column in header:
+            try:
+                float(row[header.index(column)])
+            except ValueError:
+                problem = f"{column} {row[header.index(column)].strip()!r} is not a number"
+    return problem or (None if ended else "no line end")
+
+
+def _data_rows(file: Path, text: str, live: bool, notes: list[str]) -> tuple[list[str], list[tuple[int, list[str]]]]:
+    """The header and the ``(line number, cells)`` of each data row of eval.csv.
+
+    A row that is not whole is an error naming the line, except the last row of a live run
+    (status.json ``running``): it may be being written, and is left out with a note in ``notes``.
+    """
+    lines = text.splitlines(keepends=True)
+    header = [h.strip() for h in next(csv.reader(lines[:1]), [])]
+    rows = []
+    for lineno, line in enumerate(lines[1:], start=2):
+        row = next(csv.reader([line]), [])
+        if not row or not any(cell.strip() for cell in row):
+            continue
+        unfinished = live and lineno == len(lines) and _unfinished(row, header, line.endswith(("\n", "\r")))
+        if unfinished:
+            notes.append(f"{file} line {lineno}: left out {line.strip()!r} ({unfinished}): the run is still running "
+                         "and may be writing it")  # fmt: skip
+            continue
+        problem = _short(row, header)
+        if problem:
+            raise ReportError(f"{file} line {lineno}: expected numbers for all {len(header)} columns "
+                              f"({','.join(header)}), got {line.strip()!r}: {problem} (a torn or partly "
+                              "written row?)")  # fmt: skip
+        rows.append((lineno, row))
+    return header, rows
+
+
+def _load_eval(
+    path: Path, running: bool, live: bool = False, notes: list[str] | None = None
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(timesteps, mean_return)`` from eval.csv; ``None`` for a running run with no evaluation yet.
+
+    ``live``: status.json says ``running``; only then may a torn last row be left out (see :func:`_data_rows`).
+    """
     file = path / EVAL_FILE
     expected = f"a header `{','.join(EVAL_COLUMNS)}` and one row per evaluation"
     if not file.exists():
@@ -268,20 +317,14 @@ def _load_eval(path: Path, running: bool) -> tuple[np.ndarray, np.ndarray] | Non
         if running:
             return None
         raise ReportError(f"{file} is empty: expected {expected}")
-    lines = text.splitlines(keepends=True)
-    if running and lines and not lines[-1].endswith("\n"):
-        lines = lines[:-1]  # a row being appended right now
-    reader = csv.reader(io.StringIO("".join(lines)))
-    header = [h.strip() for h in next(reader, [])]
+    header, rows = _data_rows(file, text, live, [] if notes is None else notes)
     missing = [c for c in EVAL_COLUMNS if c not in header]
     if missing:
         raise ReportError(f"{file} has header {','.join(header)!r}, missing column(s) {', '.join(missing)}: "
                           f"expected {expected}")  # fmt: skip
     it, ir = header.index("timesteps"), header.index("mean_return")
     steps, returns = [], []
-    for lineno, row in enumerate(reader, start=2):
-        if not row or not any(cell.strip() for cell in row):
-            continue
+    for lineno, row in rows:
         try:
             t_text, r_text = row[it].strip(), row[ir].strip()
             t, r = float(t_text), float(r_text)
@@ -317,7 +360,8 @@ def load_run(path: str | os.PathLike) -> Run | None:
     method = _method(config, path / CONFIG_FILE)
     status = _load_status(path)
     state = None if status is None else status["state"]
-    curve = _load_eval(path, running=status is not None and state != "done")
+    notes: list[str] = []
+    curve = _load_eval(path, running=status is not None and state != "done", live=state == "running", notes=notes)
     if curve is None:
         return None
     return Run(
@@ -331,6 +375,7 @@ def load_run(path: str | os.PathLike) -> Run | None:
         status_timesteps=None if status is None else _int_or_none(status.get("timesteps")),
         total_steps=None if status is None else _int_or_none(status.get("total_steps")),
         config=config,
+        notes=notes,
     )
 
 
@@ -340,6 +385,11 @@ class LoadedRuns:
 
     runs: list[Run]
     skipped: list[Path]
+
+    @property
+    def notes(self) -> list[str]:
+        """What loading the runs left out, and why (a row being written by a running run)."""
+        return [note for run in self.runs for note in run.notes]
 
 
 def check_runs(runs: Iterable[Run]) -> None:
