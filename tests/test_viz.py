@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 
 from m2r import viz
 from m2r.probe import ProbeResult
+from m2r.scores import expert_score
 
 PAD = 2
 
@@ -208,6 +209,8 @@ def test_rollout_run_plays_the_trained_policy_and_pictures_both_streams(tiny_qui
     assert len(full.frames) == full.length and full.actions.shape == (20, 2) and full.states.shape[0] == 20
     assert full.frames[0]["visual"].shape == (64, 64, 3) and full.frames[0]["tactile"].shape == (64, 64, 1)
     assert np.isclose(full.episode_return, full.info["episode"]["r"])
+    assert full.env_id == "m2r/EdgeFollow-v0"
+    assert full.score is not None and np.isclose(full.score, expert_score(full.env_id, full.episode_return))
     again = viz.rollout_run(run, seed=5, max_steps=6)
     assert not again.done and again.length == 6
     np.testing.assert_allclose(again.actions, full.actions[:6])  # deterministic and seeded

@@ -3,9 +3,10 @@
     rollout = rollout_run("data/quickstart/runs/m2r-EdgeFollow-v0__sac__frozen__visuotactile__s0")
     plot_frame_strip(rollout.frames)
 
-The run's envs are built as in training and evaluation (:func:`m2r.rl.train.make_run_env`: frame stack,
-frozen features), so the policy sees what it was trained on; the frames are the task's own visual camera
-and tactile images, whatever the run observed (``m2r eval --gif`` shows the same streams).
+The run's envs are built as for its evaluations (:func:`m2r.rl.train.make_run_env`: frame stack, frozen
+features, saved observation normalisation; raw rewards), so the policy sees what it was trained on; the
+frames are the task's own visual camera and tactile images, whatever the run observed (``m2r eval --gif``
+shows the same streams).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ class Rollout:
     states: np.ndarray  # (T, state dims): info["state"] after each action, when the env gives it
     done: bool  # the episode ended (terminated or truncated), rather than stopping at max_steps
     info: dict[str, Any] = field(default_factory=dict)  # the last step's info
+    env_id: str | None = None  # the task, when known (a run folder's config)
 
     @property
     def length(self) -> int:
@@ -36,6 +38,17 @@ class Rollout:
     @property
     def episode_return(self) -> float:
         return float(self.rewards.sum())
+
+    @property
+    def score(self) -> float | None:
+        """The episode's expert-normalised return (:func:`m2r.scores.expert_score`), ``None`` without a
+        reference for the task (or an unknown task)."""
+        if self.env_id is None:
+            return None
+        from m2r.scores import expert_score
+
+        score = expert_score(self.env_id, self.episode_return)
+        return None if score is None else float(score)
 
 
 def run_config(run_dir: str | os.PathLike) -> dict[str, Any]:
@@ -51,7 +64,8 @@ def run_config(run_dir: str | os.PathLike) -> dict[str, Any]:
 
 
 def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "cpu") -> tuple[Any, Any]:
-    """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env."""
+    """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env
+    (the run's saved observation normalisation, frozen; raw rewards)."""
     from m2r.rl.evaluation import MODEL_FILE
     from m2r.rl.options import family
     from m2r.rl.train import make_run_env
@@ -63,7 +77,7 @@ def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "c
     from m2r.rl import M2RPPO, M2RSAC
 
     cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
-    env = make_run_env(cfg, run_dir, 1, seed, subproc=False)
+    env = make_run_env(cfg, run_dir, 1, seed, subproc=False, training=False)
     return cls.load(run_dir / MODEL_FILE, env=env, device=device), env
 
 
@@ -121,6 +135,8 @@ def rollout_run(
     """Load an ``m2r finetune`` run folder's model and play one episode of it (see :func:`rollout`)."""
     model, env = load_policy(run_dir, seed, device)
     try:
-        return rollout(model, env, seed, max_steps, deterministic)
+        result = rollout(model, env, seed, max_steps, deterministic)
     finally:
         env.close()
+    result.env_id = run_config(run_dir)["env"]
+    return result
