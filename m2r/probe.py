@@ -23,6 +23,8 @@ import torch
 from torch import nn
 from torch.utils.data import DataLoader
 
+from m2r.errors import InputError
+
 DEFAULT_ALPHAS = (1e-2, 1e-1, 1.0, 10.0, 1e2, 1e3, 1e4, 1e5)
 SELECT_MIN_SPREAD = 0.1  # on m2r's 100-episode expert sets the lowest select/train std ratio is 0.68
 DEFAULT_SPLIT = {"val_fraction": 0.1, "seed": 0}  # m2r pretrain's default split
@@ -170,10 +172,29 @@ def fit_probe(
 
 def frame_stack_of(encoder: nn.Module, base_channels: dict[str, int]) -> int:
     """The frame stack an encoder was built for: its input channels over the dataset's channels."""
+    for m, enc in encoder.encoders.items():
+        if enc.in_channels % base_channels[m]:
+            raise InputError(f"the encoder's {m} input has {enc.in_channels} channels, the dataset's {m} images "
+                             f"{base_channels[m]}: expected a multiple (frames stacked)")  # fmt: skip
     stacks = {m: enc.in_channels // base_channels[m] for m, enc in encoder.encoders.items()}
     if len(set(stacks.values())) != 1:
-        raise ValueError(f"modalities disagree on the frame stack: {stacks}")
+        raise InputError(f"modalities disagree on the frame stack: {stacks}")
     return next(iter(stacks.values()))
+
+
+def check_encoder_fits(encoder: nn.Module, info: Any) -> None:
+    """The dataset has the images ``encoder`` takes, at its image size; errors name both."""
+    space = info.observation_space
+    where = ", ".join(map(str, info.paths[:2])) + (", ..." if len(info.paths) > 2 else "")
+    missing = [m for m in encoder.modalities if m not in space.spaces]
+    if missing:
+        raise InputError(f"the encoder takes {', '.join(encoder.modalities)} images but {where} has no "
+                         f"{', '.join(missing)} (it has {', '.join(sorted(space.spaces))})")  # fmt: skip
+    for m, enc in encoder.encoders.items():
+        size = tuple(space[m].shape[:2])
+        if size != (enc.image_size, enc.image_size):
+            raise InputError(f"the encoder takes {m} images of {enc.image_size}x{enc.image_size}, {where} holds "
+                             f"{size[0]}x{size[1]}")  # fmt: skip
 
 
 def probe_encoder(
@@ -193,14 +214,17 @@ def probe_encoder(
     from m2r.envs import unscored_state
 
     info = read_info(data)
+    check_encoder_fits(encoder, info)
     modalities = list(encoder.modalities)
     base = {m: int(info.observation_space[m].shape[-1]) for m in modalities}
     stack = frame_stack_of(encoder, base)
     train_refs, test_refs = split_episodes(info, val_fraction=val_fraction, seed=seed)
     if not test_refs:
-        raise ValueError("the probe needs held-out episodes: val_fraction must leave at least one")
+        raise InputError(f"the probe needs held-out episodes: --val-fraction {val_fraction} leaves none of the "
+                         f"{len(train_refs)} episodes")  # fmt: skip
     if len(train_refs) < 2:
-        raise ValueError("the probe needs at least two training episodes (one to choose the ridge strength)")
+        raise InputError(f"the probe needs at least two training episodes (one to choose the ridge strength); "
+                         f"--val-fraction {val_fraction} leaves {len(train_refs)}")  # fmt: skip
     order = np.random.default_rng(seed).permutation(len(train_refs))
     n_sel = min(len(train_refs) - 1, max(1, round(len(train_refs) * select_fraction)))
     sel_refs = [train_refs[i] for i in sorted(order[:n_sel])]

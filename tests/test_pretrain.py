@@ -128,9 +128,11 @@ def test_ddp_through_lightnings_own_strategy(edge_rollouts, tmp_path):
     assert m2r.load_encoder(out / "encoder.pt").features_dim == 64
 
 
-def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path):
-    with pytest.raises(SystemExit, match="no checkpoint"):
-        _pretrain(edge_rollouts, tmp_path / "none", "--resume")
+def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path, capsys):
+    argv = ["pretrain", "--data", str(edge_rollouts), "--out", str(tmp_path / "none"), *TINY, "--resume"]
+    assert main(argv) == 2
+    assert "m2r pretrain: error: --resume: nothing to resume at" in capsys.readouterr().err
+    assert not (tmp_path / "none").exists()
 
 
 def test_probe_cli_on_the_pretrained_and_a_random_encoder(run, edge_rollouts, tmp_path):

@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from m2r.checks import POSITIVE_INT, SEED
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("model", type=Path, help="model.zip of an `m2r finetune` run (its config.yaml beside it)")
-    parser.add_argument("--episodes", type=int, default=10)
-    parser.add_argument("--seed", type=int, default=12_345)
+    parser.add_argument("--episodes", type=POSITIVE_INT, default=10)
+    parser.add_argument("--seed", type=SEED, default=12_345)
     parser.add_argument("--gif", type=Path, help="write the first episode's visual | tactile streams as a GIF")
     parser.add_argument("--device", default="auto")
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -13,14 +12,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from m2r.data.format import DatasetError
     from m2r.data.summary import format_summary, summarize
 
     spec = args.path[0] if len(args.path) == 1 else args.path
-    try:
-        s = summarize(spec)
-    except DatasetError as err:
-        print(f"m2r info: error: {err}", file=sys.stderr)
-        return 1
+    s = summarize(spec)  # a DatasetError is one line from m2r.cli.main
     print(json.dumps(s, indent=2) if args.json else format_summary(s))
     return 0

@@ -14,34 +14,36 @@ import argparse
 import json
 import math
 
+from m2r.checks import OPEN_FRACTION, POSITIVE, POSITIVE_INT, SEED, THREADS
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--encoder", required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
     parser.add_argument("--data", required=True, help="HDF5 dataset with the state in it")
     parser.add_argument(
         "--val-fraction",
-        type=float,
+        type=OPEN_FRACTION,
         default=None,
         help="held-out episodes (default: the encoder's pretraining split, else 0.1)",
     )
     parser.add_argument(
-        "--seed", type=int, default=None, help="episode split seed (default: the encoder's pretraining split, else 0)"
+        "--seed", type=SEED, default=None, help="episode split seed (default: the encoder's pretraining split, else 0)"
     )
     parser.add_argument(
         "--random-init",
         action="store_true",
         help="probe a fresh encoder of the same config instead (baseline)",
     )
-    parser.add_argument("--init-seed", type=int, default=0, help="torch seed of --random-init")
+    parser.add_argument("--init-seed", type=SEED, default=0, help="torch seed of --random-init")
     parser.add_argument(
         "--all-fields",
         action="store_true",
         help="average R² over every state field (default: leave out the env's unscored_state)",
     )
-    parser.add_argument("--alphas", type=float, nargs="+", default=None, help="ridge strengths to choose from")
-    parser.add_argument("--batch-size", type=int, default=256)
+    parser.add_argument("--alphas", type=POSITIVE, nargs="+", default=None, help="ridge strengths to choose from")
+    parser.add_argument("--batch-size", type=POSITIVE_INT, default=256)
     parser.add_argument("--device", default="cpu")
-    parser.add_argument("--threads", type=int, default=None, help="torch CPU threads")
+    parser.add_argument("--threads", type=THREADS, default=None, help="torch CPU threads")
     parser.add_argument("--out", default=None, help="write the result as JSON here")
 
 

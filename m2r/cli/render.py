@@ -7,30 +7,68 @@ from pathlib import Path
 
 import gymnasium as gym
 
+from m2r.checks import NON_NEGATIVE, POSITIVE_INT, SEED, Number
+from m2r.errors import InputError, env_error
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, help="task id, e.g. m2r/EdgeFollow-v0")
     parser.add_argument("--out", required=True, type=Path, help="PNG to write (a contact sheet of frames)")
     parser.add_argument("--gif", type=Path, help="also write the whole episode as a GIF")
-    parser.add_argument("--image-size", type=int, default=128)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--noise", type=float, default=0.0, help="expert action noise (std)")
-    parser.add_argument("--frames", type=int, default=6, help="frames on the contact sheet")
-    parser.add_argument("--max-steps", type=int, help="stop the episode early")
+    parser.add_argument("--image-size", type=POSITIVE_INT, default=128)
+    parser.add_argument("--seed", type=SEED, default=0)
+    parser.add_argument("--noise", type=NON_NEGATIVE, default=0.0, help="expert action noise (std)")
+    parser.add_argument("--frames", type=Number(int, 1, 1000), default=6, help="frames on the contact sheet")
+    parser.add_argument("--max-steps", type=POSITIVE_INT, help="stop the episode early")
+
+
+def outputs(args: argparse.Namespace) -> list[Path]:
+    return [args.out, args.gif]
+
+
+def _check_suffixes(args: argparse.Namespace) -> None:
+    """The picture formats follow the file names: say so before the episode is played."""
+    from PIL import Image
+
+    known = Image.registered_extensions()
+    if args.out.suffix.lower() not in known:
+        raise InputError(f"--out {args.out}: expected a picture file name such as sheet.png, got suffix "
+                         f"{args.out.suffix or 'none'!r}")  # fmt: skip
+    if args.gif is not None and args.gif.suffix.lower() != ".gif":
+        raise InputError(f"--gif {args.gif}: expected a file name ending in .gif")
+    for path in (args.out, args.gif):
+        if path is not None and path.is_dir():
+            raise InputError(f"{path} is a folder; expected a file name")
+
+
+def _make_env(args: argparse.Namespace) -> gym.Env:
+    import m2r.envs  # noqa: F401  (registers the tasks)
+
+    kwargs = {"obs_mode": "visuotactile", "image_size": args.image_size}
+    try:
+        return gym.make(args.env, **kwargs)
+    except (TypeError, ValueError, gym.error.Error) as err:
+        raise InputError(env_error(args.env, kwargs, err)) from None
 
 
 def run(args: argparse.Namespace) -> int:
     import m2r.envs
     from m2r.envs.viz import contact_sheet, record_episode, write_gif
 
-    env = gym.make(args.env, obs_mode="visuotactile", image_size=args.image_size)
-    policy = m2r.envs.expert_policy(env, noise=args.noise, seed=args.seed)
+    _check_suffixes(args)
+    env = _make_env(args)
+    try:
+        policy = m2r.envs.expert_policy(env, noise=args.noise, seed=args.seed)
+    except (TypeError, ValueError, KeyError) as err:
+        env.close()
+        raise InputError(f"--env {args.env}: no scripted expert to render with ({err})") from None
     frames, total = record_episode(env, policy, args.seed, args.max_steps)
     env.close()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     contact_sheet(frames, args.frames).save(args.out)
     print(f"{args.env}: {len(frames) - 1} steps, return {total:.2f} -> {args.out}")
     if args.gif:
+        args.gif.parent.mkdir(parents=True, exist_ok=True)
         write_gif(frames, args.gif)
         print(f"GIF -> {args.gif}")
     return 0

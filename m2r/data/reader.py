@@ -29,6 +29,7 @@ from m2r.data.format import (
 )
 from m2r.data.journal import JournalError, recover, writer_pid
 from m2r.data.writer import DatasetMeta
+from m2r.errors import InputError
 
 Spec = str | os.PathLike | Sequence[str | os.PathLike]
 SHARD_SUFFIXES = (".h5", ".hdf5")
@@ -384,7 +385,7 @@ def split_episodes(
     Both lists come back in dataset order.
     """
     if not 0.0 <= val_fraction < 1.0:
-        raise ValueError(f"val_fraction must be in [0, 1), got {val_fraction}")
+        raise InputError(f"val_fraction must be in [0, 1), got {val_fraction}")
     info = spec if isinstance(spec, DatasetInfo) else DatasetInfo.open(spec)
     episodes = info.episodes
     if not episodes:

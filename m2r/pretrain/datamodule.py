@@ -5,17 +5,21 @@ Training batches are reshuffled each epoch by a sampler seeded with ``(seed, epo
 mid-epoch the sampler skips the batches the checkpointed run had already trained on, so a resumed
 run sees the same batches as an uninterrupted one (single process; under DDP Lightning's
 distributed sampler takes over and the interrupted epoch restarts). Validation batches are a fixed
-random mix of held-out frames, all of ``val_batch_size`` (so retrieval chance is fixed).
+random mix of held-out frames, all of ``val_batch_size`` (so retrieval chance is fixed); when the
+held-out episodes have fewer frames than that, it shrinks to one batch of all of them, with a warning.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
 
 import lightning as L
 import torch
 from torch.utils.data import DataLoader, Dataset, Sampler, Subset
+
+from m2r.errors import InputError, M2RWarning
 
 
 class EpochShuffleSampler(Sampler[int]):
@@ -43,10 +47,10 @@ def image_spec(dataset: Dataset, modalities: Sequence[str]) -> dict[str, dict[st
     spec = {}
     for m in modalities:
         if m not in frame:
-            raise KeyError(f"the dataset has no '{m}' images; it has {sorted(frame)}")
+            raise InputError(f"--modalities {m}: the dataset has no '{m}' images; it has {sorted(frame)}")
         h, w, c = frame[m].shape
         if h != w:
-            raise ValueError(f"'{m}' images are {h}x{w}; m2r encoders take square images")
+            raise InputError(f"'{m}' images are {h}x{w}; m2r encoders take square images")
         spec[m] = {"in_channels": int(c), "image_size": int(h)}
     return spec
 
@@ -109,16 +113,23 @@ class RolloutDataModule(L.LightningDataModule):
         self.train_set = FrameDataset(self.data, episodes=train_refs, **common)
         val = FrameDataset(self.data, episodes=val_refs, **common) if len(val_refs) else None
         if val is not None and len(val) < hp.val_batch_size:
-            raise ValueError(
-                f"the {len(val_refs)} held-out episodes have {len(val)} frames, fewer than one "
-                f"validation batch of {hp.val_batch_size}: lower --val-batch-size or raise --val-fraction"
+            warnings.warn(
+                f"--val-batch-size {hp.val_batch_size} is more than the {len(val)} frames of the "
+                f"{len(val_refs)} held-out episodes of {self.data}: validating on one batch of {len(val)} "
+                f"(retrieval chance 1/{len(val)}); raise --val-fraction for more",
+                M2RWarning,
+                stacklevel=2,
             )
+            hp.val_batch_size = len(val)
         if val is not None:  # a fixed random mix of held-out frames, the same at every evaluation
             order = torch.randperm(len(val), generator=torch.Generator().manual_seed(hp.seed)).tolist()
             val = Subset(val, order)
         self.val_set = val
         if len(self.train_set) < hp.batch_size:
-            raise ValueError(f"{len(self.train_set)} training frames are fewer than one batch of {hp.batch_size}")
+            raise InputError(
+                f"--batch-size {hp.batch_size}: expected at most the {len(self.train_set)} frames of the "
+                f"{len(train_refs)} training episodes of {self.data}"
+            )
 
     def image_spec(self) -> dict[str, dict[str, int]]:
         self.setup()
