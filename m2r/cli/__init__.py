@@ -135,7 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``--debug`` or ``M2R_DEBUG=1`` also prints the traceback.
     """
     from m2r.config import ConfigError, apply_preset
-    from m2r.errors import DEBUG_ENV, is_input_error
+    from m2r.errors import is_input_error
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -150,11 +150,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if getattr(args, "_module", None) is None:
         parser.print_help()
         return 0
-    if args.debug:
-        os.environ[DEBUG_ENV] = "1"  # worker processes see it too
     module = importlib.import_module(args._module)
     created = _new_outputs(module, args)
-    with _one_line_warnings(args.command):
+    with _one_line_warnings(args.command), _debug(args.debug):
         try:
             result = module.run(args)
         except Exception as err:
@@ -162,6 +160,23 @@ def main(argv: Sequence[str] | None = None) -> int:
                 raise
             return _fail(args.command, err, created)
     return int(result or 0)
+
+
+@contextlib.contextmanager
+def _debug(on: bool) -> Iterator[None]:
+    """``--debug``: M2R_DEBUG=1 for this command (worker processes see it too), as it was afterwards."""
+    from m2r.errors import DEBUG_ENV
+
+    before = os.environ.get(DEBUG_ENV)
+    if on:
+        os.environ[DEBUG_ENV] = "1"
+    try:
+        yield
+    finally:
+        if on and before is None:
+            os.environ.pop(DEBUG_ENV, None)
+        elif on:
+            os.environ[DEBUG_ENV] = before
 
 
 if __name__ == "__main__":

@@ -1,0 +1,267 @@
+"""Bad input to every ``m2r`` command, and the one line each must end with.
+
+``tests/test_errors.py`` runs every case in-process; run as a script, this file runs them as real
+``m2r`` commands and writes the table of ``docs/errors.md``::
+
+    python tests/error_cases.py docs/errors.md
+
+Commands run in a folder made by :func:`make_files` (so they name short relative paths): a small
+EdgeFollow dataset, a tiny real pretrain run, encoder exports, and damaged or foreign files.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = "m2r/EdgeFollow-v0"
+COLLECT = f"collect --env {ENV} --max-episode-steps 5 --no-progress"
+PRETRAIN = ("pretrain --features-dim 16 --hidden-dim 32 --proj-dim 16 --batch-size 16 --val-batch-size 16 "
+            "--max-steps 2 --val-every 2 --ckpt-every 2 --no-progress-bar")  # fmt: skip
+FINETUNE = f"finetune --env {ENV} --algo sac --runs-dir runs --steps 20"
+HEADER = "timesteps,mean_return,std_return,mean_length,success_rate\n"
+
+
+@dataclass(frozen=True)
+class Case:
+    """``m2r <command>`` (relative to the case folder) must fail with exit 2 and one error line holding
+    ``expect``; ``leaves`` must not exist afterwards (no half-made output)."""
+
+    command: str
+    expect: str
+    leaves: str | None = None
+
+    @property
+    def argv(self) -> list[str]:
+        return shlex.split(self.command)
+
+    @property
+    def name(self) -> str:
+        return self.argv[0]
+
+    @property
+    def short(self) -> str:
+        """The command with the shared options of its stage shown as ``…``."""
+        text = self.command
+        for common in (COLLECT, PRETRAIN, FINETUNE):
+            text = text.replace(common, f"{common.split()[0]} …")
+        return text
+
+
+CASES = [
+    # collect: flags
+    Case(f"{COLLECT} --episodes -1 --out new.h5", "argument --episodes: expected a whole number in [0, 10000000]"),
+    Case(f"{COLLECT} --episodes 1e13 --out new.h5", "expected a whole number in [0, 10000000], got '1e13'"),
+    Case(f"{COLLECT} --episodes 2 --workers 0 --out new", "argument --workers: expected a whole number >= 1"),
+    Case(f"{COLLECT} --episodes 2 --workers 100000 --out new", "--workers 100000: expected at most 4 x the", "new"),
+    Case(f"{COLLECT} --episodes 2 --seed -1 --out new.h5", "argument --seed: expected a whole number in [0, "),
+    Case(f"{COLLECT} --episodes 2 --max-episode-steps 0 --out new.h5", "argument --max-episode-steps"),
+    Case(f"{COLLECT} --episodes 2 --expert-noise -1 --out new.h5", "argument --expert-noise: expected a number >= 0"),
+    Case(f"{COLLECT} --episodes x --out new.h5", "argument --episodes: expected a whole number"),
+    Case(f"{COLLECT} --episodes 2 --shard-index 2 --num-shards 2 --out new", "0 <= shard_index < num_shards", "new"),
+    # collect: env kwargs, env, policy
+    Case(f"{COLLECT} --episodes 2 --env-kwargs foo=1 --out new.h5", "takes no argument 'foo'", "new.h5"),
+    Case(f"{COLLECT} --episodes 2 --env-kwargs '[1]' --out new.h5", "--env-kwargs: '[1]' is not key=value", "new.h5"),
+    Case(f"{COLLECT} --episodes 2 --image-size 7 --out new.h5", "unsupported image_size 7", "new.h5"),
+    Case("collect --env m2r/Nope-v0 --episodes 2 --out new.h5", "--env m2r/Nope-v0", "new.h5"),
+    Case(f"{COLLECT} --episodes 2 --policy missing.zip --out new.h5", "--policy missing.zip: no such file", "new.h5"),
+    # collect: files
+    Case(f"{COLLECT} --episodes 2 --out edge.h5", "already holds a dataset"),
+    Case(f"{COLLECT} --episodes 2 --out new.h5 --resume", "--resume: nothing to resume at", "new.h5"),
+    Case(f"{COLLECT} --episodes 2 --out notes.h5 --overwrite", "refusing to overwrite notes.h5: it is not an m2r"),
+    Case(f"{COLLECT} --episodes 2 --out foreign.h5 --overwrite", "not an m2r rollout file"),
+    Case(f"{COLLECT} --episodes 2 --out mixed", "holds .h5 files that are not shards of a collection (edge.h5)"),
+    Case(f"{COLLECT} --episodes 2 --out folder.h5", "--out folder.h5 is a folder"),
+    Case(
+        f"{COLLECT} --config bad_preset.yaml --out new.h5", "preset bad_preset.yaml: episodes=[1]: [1] is not a number"
+    ),
+    # pretrain: flags
+    Case(f"{PRETRAIN} --data edge.h5 --out new --batch-size 0", "argument --batch-size: expected a whole number >= 1"),
+    Case(
+        f"{PRETRAIN} --data edge.h5 --out new --val-fraction 1", "argument --val-fraction: expected a number in [0, 1)"
+    ),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --lr -1", "argument --lr: expected a number > 0"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --features-dim 1e9", "argument --features-dim: expected a whole number"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --threads 0", "argument --threads"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --batch-size 5000", "--batch-size 5000: expected at most the", "new"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --crop-padding 500", "--crop-padding 500: expected at most", "new"),
+    Case(
+        f"{PRETRAIN} --data edge.h5 --out new --lambda-vv 0 --lambda-tt 0 --lambda-vt 0 --lambda-tv 0",
+        "no M2CURL term is active",
+        "new",
+    ),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --precision 7", "Lightning refuses the trainer options", "new"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --limit-val-batches 0", "--limit-val-batches: expected", "new"),
+    # pretrain: files
+    Case(f"{PRETRAIN} --data missing.h5 --out new", "missing.h5: no such file or folder", "new"),
+    Case(f"{PRETRAIN} --data empty.h5 --out new", "empty.h5: not an HDF5 file (0 bytes", "new"),
+    Case(f"{PRETRAIN} --data notes.h5 --out new", "notes.h5: not an HDF5 file", "new"),
+    Case(f"{PRETRAIN} --data truncated.h5 --out new", "truncated.h5: truncated file", "new"),
+    Case(f"{PRETRAIN} --data foreign.h5 --out new", "foreign.h5 [/]: not an m2r rollout file", "new"),
+    Case(f"{PRETRAIN} --data dup --out new", "episode 0 is in both dup/a.h5 and dup/b.h5", "new"),
+    Case(
+        f"{PRETRAIN} --data state.h5 --out new",
+        "state.h5 [observations/visual]: missing key (expected one of ['state'], got visual)",
+        "new",
+    ),
+    Case(
+        f"{PRETRAIN} --data edge.h5 --out run", "run already holds a pretrain run (encoder.pt, checkpoints/last.ckpt)"
+    ),
+    Case(f"{PRETRAIN} --data edge.h5 --out mixed --overwrite", "--out mixed holds files that are not an m2r pretrain"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --resume", "--resume: nothing to resume at", "new"),
+    Case(
+        f"{PRETRAIN} --data edge.h5 --out new --resume truncated.ckpt", "not readable as a Lightning checkpoint", "new"
+    ),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --resume enc64.pt", "not a checkpoint of m2r pretrain", "new"),
+    # finetune
+    Case(f"{FINETUNE} --n-envs 0", "--n-envs: expected a whole number in [1, 256], got 0", "runs"),
+    Case(f"{FINETUNE} --eval-freq 0", "--eval-freq: expected a whole number >= 1, got 0", "runs"),
+    Case(f"{FINETUNE} --steps -5", "--steps: expected a whole number >= 1", "runs"),
+    Case(f"{FINETUNE} --gamma 2", "--gamma: expected a number in [0, 1], got 2.0", "runs"),
+    Case(f"{FINETUNE} --batch-size 0", "--batch-size: expected a whole number >= 1, got 0", "runs"),
+    Case(
+        f"{FINETUNE} --env-kwargs '{{\"foo\": 1}}'", "--env-kwargs: m2r/EdgeFollow-v0 takes no argument 'foo'", "runs"
+    ),
+    Case(f"{FINETUNE} --image-size 7", "unsupported image_size 7", "runs"),
+    Case(
+        f"{FINETUNE} --mode frozen --encoder enc64.pt --image-size 128",
+        "--encoder enc64.pt takes tactile images of 64x64, --image-size 128 gives 128x128",
+        "runs",
+    ),
+    Case(
+        f"{FINETUNE} --mode finetune --encoder enc64.pt --obs-mode tactile",
+        "--encoder enc64.pt encodes tactile, visual but --obs-mode tactile gives tactile",
+        "runs",
+    ),
+    Case(
+        f"{FINETUNE} --mode frozen --encoder enc64.pt --frame-stack 2",
+        "takes 1 tactile channels, the env gives 1 x",
+        "runs",
+    ),
+    Case(f"{FINETUNE} --mode frozen --encoder missing.pt", "missing.pt: no such file", "runs"),
+    Case(
+        f"{FINETUNE} --mode frozen --encoder truncated.ckpt",
+        "truncated.ckpt: cannot be read as a torch checkpoint",
+        "runs",
+    ),
+    Case(f"{FINETUNE} --out new --resume", "--resume: nothing to resume at", "new"),
+    Case(f"{FINETUNE} --out mixed --overwrite", "mixed holds files that are not an m2r finetune run"),
+    # probe
+    Case(
+        "probe --encoder enc128.pt --data edge.h5", "the encoder takes tactile images of 128x128, edge.h5 holds 64x64"
+    ),
+    Case("probe --encoder enc64.pt --data state.h5", "the encoder takes tactile, visual images but state.h5 has no"),
+    Case(
+        "probe --encoder enc64.pt --data edge.h5 --val-fraction 1", "argument --val-fraction: expected a number in (0"
+    ),
+    Case("probe --encoder enc64.pt --data edge.h5 --batch-size 0", "argument --batch-size: expected a whole number"),
+    Case("probe --encoder missing.pt --data edge.h5", "missing.pt: no such file"),
+    Case("probe --encoder notes.h5 --data edge.h5", "notes.h5: cannot be read as a torch checkpoint"),
+    # render
+    Case(f"render --env {ENV} --out sheet.png --frames 0", "argument --frames: expected a whole number in [1, 1000]"),
+    Case(f"render --env {ENV} --out sheet.png --image-size 7", "unsupported image_size 7", "sheet.png"),
+    Case(f"render --env {ENV} --out sheet.txt", "--out sheet.txt: expected a picture file name", "sheet.txt"),
+    Case(f"render --env {ENV} --out new/sheet.png --gif new/episode.mp4", "expected a file name ending in .gif", "new"),
+    Case("render --env m2r/Nope-v0 --out sheet.png", "--env m2r/Nope-v0", "sheet.png"),
+    # report, info, eval
+    Case("report missing", "missing does not exist"),
+    Case("report torn --out new", "torn/eval.csv line 3: expected numbers for all 5 columns", "new"),
+    Case("report torn --precision -1", "argument --precision: expected a whole number in [0, 12]"),
+    Case("info missing.h5", "missing.h5: no such file or folder"),
+    Case("info dup", "episode 0 is in both dup/a.h5 and dup/b.h5"),
+    Case("eval model.zip --episodes 0", "argument --episodes: expected a whole number >= 1"),
+]
+
+
+def make_files(root: Path) -> Path:
+    """The files the cases name, in ``root``: a 4-episode EdgeFollow dataset, a tiny real pretrain run,
+    encoders of 64 and 128 px, damaged and foreign files."""
+    import h5py
+    import torch
+
+    import m2r.envs  # noqa: F401
+    from m2r.checkpoint import save_encoder
+    from m2r.cli import main
+    from m2r.data import collect
+    from m2r.nn.encoders import MultimodalEncoder
+
+    root.mkdir(parents=True, exist_ok=True)
+    edge = root / "edge.h5"
+    collect(ENV, {"image_size": 64}, "expert", 4, edge, max_episode_steps=12, progress=False, fsync=False)
+    collect(ENV, {"image_size": 64, "obs_mode": "state"}, "expert", 2, root / "state.h5", max_episode_steps=5,
+            progress=False, fsync=False)  # fmt: skip
+    assert (
+        main([*shlex.split(PRETRAIN), "--data", str(edge), "--out", str(root / "run"), "--val-fraction", "0.25"]) == 0
+    )
+    ckpt = (root / "run" / "checkpoints" / "last.ckpt").read_bytes()
+    (root / "truncated.ckpt").write_bytes(ckpt[: len(ckpt) // 2])
+    data = edge.read_bytes()
+    (root / "truncated.h5").write_bytes(data[: len(data) // 2])
+    for size in (64, 128):
+        torch.manual_seed(0)
+        spec = {"tactile": {"in_channels": 1, "image_size": size}, "visual": {"in_channels": 3, "image_size": size}}
+        save_encoder(root / f"enc{size}.pt", MultimodalEncoder.build(spec, features_dim=16))
+    (root / "empty.h5").write_bytes(b"")
+    (root / "notes.h5").write_text("not a dataset\n")
+    with h5py.File(root / "foreign.h5", "w") as f:
+        f["x"] = [1, 2, 3]
+    (root / "dup").mkdir()
+    for name in ("a.h5", "b.h5"):
+        shutil.copy(edge, root / "dup" / name)
+    (root / "mixed").mkdir()
+    shutil.copy(edge, root / "mixed" / "edge.h5")
+    (root / "folder.h5").mkdir()
+    (root / "bad_preset.yaml").write_text(f"env: {ENV}\nepisodes: [1]\n")
+    torn = root / "torn"
+    torn.mkdir()
+    config = {"env": ENV, "algo": "sac", "mode": "scratch", "obs_mode": "visuotactile", "seed": 0, "steps": 2000}
+    (torn / "config.yaml").write_text(json.dumps(config))  # JSON is YAML
+    (torn / "eval.csv").write_text(HEADER + "0,-5.0,1.0,200,0.0\n1000,-3")  # the last row torn mid-number
+    (torn / "status.json").write_text(json.dumps({"state": "done", "timesteps": 2000, "total_steps": 2000}))
+    return root
+
+
+def error_line(stderr: str) -> list[str]:
+    """The ``m2r <command>: error: ...`` lines of a command's stderr."""
+    return [line for line in stderr.splitlines() if line.startswith("m2r ") and ": error: " in line]
+
+
+def _run(case: Case, cwd: Path) -> tuple[int, str]:
+    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"}
+    proc = subprocess.run([sys.executable, "-m", "m2r", *case.argv], cwd=cwd, capture_output=True, text=True,
+                          timeout=300, env={**__import__("os").environ, **env})  # fmt: skip
+    lines = error_line(proc.stderr)
+    return proc.returncode, lines[0] if len(lines) == 1 else proc.stderr.strip()
+
+
+def write_table(out: Path) -> None:
+    """Run every case as a real command and write the table of docs/errors.md."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        root = make_files(Path(tmp) / "cases")
+        rows = []
+        for case in CASES:
+            code, message = _run(case, root)
+            if case.leaves:
+                assert not (root / case.leaves).exists(), f"{case.command}: left {case.leaves} behind"
+            assert code == 2 and case.expect in message, f"{case.command}: exit {code}\n{message}"
+            command = case.short
+            text = message.split(": error: ", 1)[1] if ": error: " in message else message
+            cell = text.replace("|", "\\|")
+            rows.append(f"| `m2r {command}` | {cell} |")
+    body = out.read_text() if out.exists() else ""
+    marker = "<!-- cases: written by python tests/error_cases.py docs/errors.md -->"
+    head = body.split(marker)[0] if marker in body else body
+    table = ["| command | `m2r <command>: error: …` (exit 2) |", "|---|---|", *rows]
+    out.write_text(head + marker + "\n\n" + "\n".join(table) + "\n")
+
+
+if __name__ == "__main__":
+    write_table(Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs" / "errors.md")
