@@ -231,7 +231,7 @@ def test_hand_built_sb3_ppo_with_m2r_extractor(encoder_ckpt) -> None:
 )
 def test_bad_combinations_are_clear_errors(tmp_path, capsys, extra, match) -> None:
     assert main(["finetune", "--env", ENV, "--runs-dir", str(tmp_path), *extra]) == 2
-    assert match in capsys.readouterr().out
+    assert match in capsys.readouterr().err  # input errors: one line on stderr (m2r.cli.main)
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])
@@ -284,7 +284,7 @@ def test_existing_run_is_never_overwritten_silently(runs, capsys) -> None:
         finetune(runs, "sac")
     before = (run / "eval.csv").read_text()
     assert main(["finetune", "--env", ENV, "--algo", "sac", "--runs-dir", str(runs)]) == 2
-    assert "already holds a run" in capsys.readouterr().out
+    assert "already holds a run" in capsys.readouterr().err
     assert (run / "eval.csv").read_text() == before
 
 

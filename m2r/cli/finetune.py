@@ -101,16 +101,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from m2r.config import effective_config
-    from m2r.rl.train import FinetuneError, finetune
+    from m2r.rl.train import finetune
 
     cfg = effective_config(args)
     if cfg["beta"] is None:
         cfg["beta"] = 0.1 if cfg["algo"].endswith("sac") else 1.0
     if cfg["temperature"] is None:
         cfg["temperature"] = 0.1 if cfg["algo"].endswith("sac") else 0.05
-    try:
-        finetune(cfg)
-    except FinetuneError as err:
-        print(f"m2r finetune: error: {err}")
-        return 2
+    finetune(cfg)  # a FinetuneError (bad options) is one line from m2r.cli.main
     return 0
+
+
+def outputs(args: argparse.Namespace) -> list:
+    """The run folder (removed again if the run fails on bad input before it was made)."""
+    from m2r.rl.train import default_run_dir, resolve_mode
+
+    return [args.out or default_run_dir({**vars(args), "mode": resolve_mode(vars(args))})]

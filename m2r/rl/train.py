@@ -1,7 +1,9 @@
 """``finetune``: one straight-line RL run (envs → model → learn with evaluation → run folder).
 
 A run folder holds ``config.yaml`` (the effective options), ``eval.csv``, ``status.json``,
-``model.zip`` (+ ``replay_buffer.pkl`` for SAC) and TensorBoard logs under ``tb/``.
+``model.zip`` (+ ``replay_buffer.npz`` for SAC) and TensorBoard logs under ``tb/``. A resume rebuilds
+the model from ``config.yaml`` and loads only tensors and plain values into it: nothing is unpickled
+(:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`).
 """
 
 from __future__ import annotations
@@ -18,8 +20,18 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 
 from m2r.checkpoint import load_encoder, save_encoder
 from m2r.config import CONFIG_FILE, save_effective_config
+from m2r.errors import M2RWarning
+from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
-from m2r.rl.evaluation import MODEL_FILE, STATUS_FILE, RunLogger, read_eval_csv, write_eval_csv
+from m2r.rl.evaluation import (
+    BUFFER_FILE,
+    MODEL_FILE,
+    OLD_BUFFER_FILE,
+    STATUS_FILE,
+    RunLogger,
+    read_eval_csv,
+    write_eval_csv,
+)
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import ENCODER_FILE, FrozenFeatures
 from m2r.rl.normalize import NORMALIZE_FILE, load_normalization, uses_normalization, wrap_normalization
@@ -122,15 +134,20 @@ def make_run_env(
     return venv
 
 
-def build_model(cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
+def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] | None = None) -> BaseAlgorithm:
     """The SB3 model of a run config, with pretrained weights in every extractor when given.
 
     With cached frozen features the env already applies the encoder: the policy gets none.
+    ``encoder_config``: the pretrained encoder's architecture, when a saved model is rebuilt (its
+    weights come from the model's own file, so the pretraining file is not read).
     """
     mode = resolve_mode(cfg)
-    encoder = load_encoder(cfg["encoder"]) if cfg.get("encoder") and not caches_features(cfg) else None
+    pretrained = bool(cfg.get("encoder")) and not caches_features(cfg)
+    encoder = load_encoder(cfg["encoder"]) if pretrained and encoder_config is None else None
+    if encoder is not None:
+        encoder_config = encoder.config()
     extractor_kwargs = {
-        "encoder_config": None if encoder is None else encoder.config(),
+        "encoder_config": encoder_config if pretrained else None,
         "freeze": mode == "frozen",
         "features_dim": cfg["features_dim"],
         "architecture": cfg["architecture"],
@@ -172,18 +189,52 @@ def load_pretrained_encoders(model: BaseAlgorithm, state: dict[str, torch.Tensor
         m2curl.momentum_encoder.load_state_dict(m2curl.encoder.state_dict())
 
 
+# Options that locate a run or say how this command treats it: a resume may see them differ.
+RESUME_FREE = ("steps", "resume", "overwrite", "out", "runs_dir")
+RUN_FILES = (CONFIG_FILE, MODEL_FILE, "eval.csv", STATUS_FILE)
+
+
+def _where(run_dir: Path, cfg: dict[str, Any]) -> str:
+    """``run_dir`` absolute, saying when a relative one was taken from the current folder."""
+    given = cfg.get("out") or cfg.get("runs_dir") or ""
+    note = "" if Path(given).is_absolute() else f" (relative: taken from the current folder {Path.cwd()})"
+    return f"{run_dir.absolute()}{note}"
+
+
+def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path) -> dict[str, Any]:
+    """The run's saved config with the new step count; warns about the flags a resume ignores."""
+    ignored = [f"--{k.replace('_', '-')} {cfg[k]!r} (the run has {prev[k]!r})" for k in sorted(set(cfg) & set(prev))
+               if k not in RESUME_FREE and cfg[k] != prev[k]]  # fmt: skip
+    steps = max(int(cfg["steps"]), int(prev["steps"]))
+    if int(cfg["steps"]) < int(prev["steps"]):
+        ignored.append(f"--steps {cfg['steps']} (below the run's {prev['steps']}, which it keeps)")
+    if ignored:
+        warnings.warn(f"--resume continues {run_dir} with its saved config; ignored: {'; '.join(ignored)}",
+                      M2RWarning, stacklevel=3)  # fmt: skip
+    return {**prev, "steps": steps, "resume": True}
+
+
 def _prepare_run_dir(cfg: dict[str, Any]) -> tuple[Path, dict[str, Any], bool]:
     """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
     run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
     saved = run_dir / CONFIG_FILE
     if cfg.get("resume"):
-        if not (run_dir / MODEL_FILE).exists():
-            raise FinetuneError(f"{run_dir}: nothing to resume (no {MODEL_FILE}); start it without --resume")
+        if cfg.get("overwrite"):
+            raise FinetuneError("--resume and --overwrite exclude each other")
+        if not (run_dir / MODEL_FILE).exists() or not saved.is_file():
+            raise FinetuneError(f"--resume: nothing to resume at {_where(run_dir, cfg)}: no {MODEL_FILE} and "
+                                f"{CONFIG_FILE} there; start it without --resume")  # fmt: skip
         prev = yaml.safe_load(saved.read_text())
-        steps = cfg["steps"]
-        cfg = {**prev, "steps": max(int(steps), int(prev["steps"])), "resume": True}
-        return run_dir, cfg, True
+        if not isinstance(prev, dict) or "steps" not in prev:
+            raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
+        return run_dir, _resumed_config(cfg, prev, run_dir), True
+    if run_dir.exists() and not run_dir.is_dir():
+        raise FinetuneError(f"--out {run_dir} is a file; expected a run folder")
     if run_dir.exists() and any(run_dir.iterdir()):
+        if not any((run_dir / name).exists() for name in RUN_FILES):
+            names = ", ".join(sorted(p.name for p in run_dir.iterdir())[:5])
+            raise FinetuneError(f"{run_dir} holds files that are not an m2r finetune run ({names}); refusing to "
+                                "use or replace it: give a new or empty folder")  # fmt: skip
         if not cfg.get("overwrite"):
             raise FinetuneError(
                 f"{run_dir} already holds a run; pass --resume to continue it or --overwrite to start over"
@@ -191,6 +242,27 @@ def _prepare_run_dir(cfg: dict[str, Any]) -> tuple[Path, dict[str, Any], bool]:
         shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     return run_dir, cfg, False
+
+
+def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
+    """The model of an interrupted run, as its last checkpoint left it, without unpickling anything.
+
+    Rebuilt from ``cfg``; ``model.zip``'s tensors (policy, optimizers, M2CURL heads and momentum
+    encoders, the entropy coefficient), step and update counts, and ``replay_buffer.npz``, loaded in.
+    """
+    from m2r.rl.replay import load_replay_buffer
+    from m2r.rl.sb3_zip import load_model
+
+    if (run_dir / OLD_BUFFER_FILE).exists() and not (run_dir / BUFFER_FILE).exists():
+        raise FinetuneError(
+            f"{run_dir / OLD_BUFFER_FILE}: a pickled replay buffer (SB3's format, which m2r wrote before "
+            f"{BUFFER_FILE}); m2r does not unpickle files (a pickle runs any code in it). Delete it to resume "
+            "with an empty replay buffer (the model, optimizers and step count still resume)"
+        )
+    model = load_model(run_dir / MODEL_FILE, venv, cfg, device=cfg["device"], training=True)
+    if getattr(model, "replay_buffer", None) is not None and (run_dir / BUFFER_FILE).exists():
+        load_replay_buffer(model.replay_buffer, run_dir / BUFFER_FILE, model.num_timesteps)
+    return model
 
 
 def finetune(cfg: dict[str, Any]) -> Path:
@@ -201,6 +273,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
 
     cfg = dict(cfg)
     cfg["mode"] = resolve_mode(cfg)
+    check_config(cfg)  # numbers, env kwargs, encoder against the env: before anything is written
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
     # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
     configure_torch(cfg.get("threads") or 1)
@@ -211,10 +284,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
     venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
     eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
     if resuming:
-        cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
-        model = cls.load(run_dir / MODEL_FILE, env=venv, device=cfg["device"])
-        if (run_dir / "replay_buffer.pkl").exists() and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(run_dir / "replay_buffer.pkl")
+        model = load_run_checkpoint(run_dir, cfg, venv)
         # evaluations made after the last checkpoint are redone by the resumed run
         rows = [r for r in read_eval_csv(run_dir / "eval.csv") if r["timesteps"] <= model.num_timesteps]
         write_eval_csv(run_dir / "eval.csv", rows)
