@@ -55,6 +55,8 @@ def run(args: argparse.Namespace) -> int:
             continue
         if state == "interrupted":
             argv = [*argv, "--resume"]
+        elif state == "restart":  # stopped before its first checkpoint: nothing to keep
+            argv = [*argv, "--overwrite"]
         print(f"== {name}: m2r {' '.join(argv)}", flush=True)
         code = main(argv)
         if code:
@@ -66,11 +68,16 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
-    """``done``, ``interrupted`` (a finetune run to resume) or ``todo``."""
+    """``done``, ``interrupted`` (a run to resume), ``restart`` (pretraining stopped before a checkpoint), ``todo``."""
     import json
 
     if stage == "pretrain":
-        return "done" if (out / "pretrain" / "encoder.pt").exists() else "todo"
+        run = out / "pretrain"
+        if (run / "encoder.pt").exists():
+            return "done"
+        if (run / "checkpoints" / "last.ckpt").exists():
+            return "interrupted"
+        return "restart" if run.is_dir() and any(run.iterdir()) else "todo"
     if stage.startswith("finetune"):
         algo = "sac__frozen" if "frozen" in stage else "m2curl_sac__joint"
         task = args.env.replace("/", "-").replace(":", "-")
