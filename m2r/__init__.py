@@ -17,6 +17,8 @@ def load_encoder(path: str, **kwargs: Any):
     """Load an encoder from an m2r checkpoint, a Lightning ``.ckpt`` or an SB3 model zip.
 
     Returns a ``torch.nn.Module`` with a ``features_dim`` attribute (see :mod:`m2r.checkpoint`).
+    Nothing is unpickled unless ``allow_pickle=True``, for a foreign SB3 zip you trust as much as a
+    program (unpickling runs any code in the file).
     """
     from m2r.checkpoint import load_encoder as _load
 

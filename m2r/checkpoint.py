@@ -11,6 +11,12 @@ An m2r export (``save_encoder``) is a ``torch.save`` of primitives and tensors o
 :func:`load_encoder` dispatches on the file: an m2r export, a Lightning ``.ckpt`` written by
 ``m2r pretrain`` (the encoder config is in its hyperparameters), or an SB3 model zip (handled by a
 loader that ``m2r.rl`` registers with :func:`register_loader`).
+
+Nothing is unpickled: exports and Lightning checkpoints are read with ``torch.load(...,
+weights_only=True)``; an SB3 zip's ``.pth`` entries the same way, its architecture from m2r's own
+``m2r.json`` entry or the run's ``config.yaml``, never from the cloudpickles in its ``data``
+(:mod:`m2r.rl.sb3_zip`). ``allow_pickle=True`` lets SB3 unpickle a foreign zip: it runs any code the
+file holds, so only for files trusted as much as a program.
 """
 
 from __future__ import annotations
@@ -40,7 +46,7 @@ EXPECTED = (
 
 
 class CheckpointError(ValueError):
-    """A file that is not (or not a valid) encoder checkpoint."""
+    """A file that is not (or not a valid) checkpoint: an encoder, a model zip, a replay buffer."""
 
 
 def save_encoder(
@@ -137,12 +143,18 @@ def _ensure_rl_loaders() -> None:
 
 
 def load_encoder(
-    path: str | os.PathLike, map_location: str | torch.device = "cpu", freeze: bool = False
+    path: str | os.PathLike,
+    map_location: str | torch.device = "cpu",
+    freeze: bool = False,
+    allow_pickle: bool = False,
 ) -> torch.nn.Module:
     """The encoder in ``path`` as a :class:`MultimodalEncoder` (``features_dim``, obs dict → features).
 
-    Accepts an m2r export, a Lightning ``.ckpt`` from ``m2r pretrain`` or an SB3 model zip. The
-    module is returned in eval mode; ``freeze=True`` also turns off its gradients.
+    Accepts an m2r export, a Lightning ``.ckpt`` from ``m2r pretrain`` or an SB3 model zip from
+    ``m2r finetune``, all read as tensors and plain values only. The module is returned in eval mode;
+    ``freeze=True`` also turns off its gradients. ``allow_pickle=True`` also reads a foreign SB3 zip
+    (one m2r did not write) by letting SB3 unpickle it: that runs any code the file's author put in
+    it, so pass it only for a file you trust as much as a program.
     """
     path = Path(path)
     if not path.is_file():
@@ -151,7 +163,7 @@ def load_encoder(
     encoder: torch.nn.Module | None = None
     for sniff, load in _LOADERS.values():
         if sniff(path):
-            encoder = load(path, map_location=map_location)
+            encoder = load(path, map_location=map_location, **({"allow_pickle": True} if allow_pickle else {}))
             break
     if encoder is None:
         encoder = _load_torch_file(path, map_location)

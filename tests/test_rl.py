@@ -23,7 +23,8 @@ from m2r.cli import main
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
-from m2r.rl.train import extractors, make_run_env
+from m2r.rl.sb3_zip import load_model
+from m2r.rl.train import extractors, load_run_checkpoint, make_run_env
 from m2r.scores import expert_score
 
 ENV = "m2r/EdgeFollow-v0"
@@ -61,9 +62,13 @@ def finetune(runs: Path, algo: str, *extra: str, steps: int = 160, seed: int = 0
 
 
 def _load(run: Path):
+    """The run's model as m2r loads it: rebuilt from config.yaml, tensors from model.zip (no pickle)."""
     cfg = yaml.safe_load((run / "config.yaml").read_text())
-    cls = M2RSAC if cfg["algo"].endswith("sac") else M2RPPO
-    return cls.load(run / "model.zip", device="cpu"), cfg
+    env = make_run_env(cfg, run, 1, 0, subproc=False, training=False)
+    model = load_model(run / "model.zip", env, cfg, device="cpu")
+    assert isinstance(model, M2RSAC if cfg["algo"].endswith("sac") else M2RPPO)
+    env.close()
+    return model, cfg
 
 
 def _check_run(run: Path, steps: int = 160) -> None:
@@ -307,6 +312,12 @@ def test_resume_after_interruption(tmp_path) -> None:
                  "--resume"]) == 0  # fmt: skip
     model, _ = _load(run)
     assert model.num_timesteps == 400
+    # it continued: the update count and the replay buffer carried on from the checkpoint, not from zero
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    env = make_run_env(cfg, run, 1, 0, subproc=False)
+    model = load_run_checkpoint(run, cfg, env)
+    assert model._n_updates == 400 - 60 and model.replay_buffer.pos == 400  # learning starts 60, buffer 500
+    env.close()
     ts = [float(r.split(",")[0]) for r in (run / "eval.csv").read_text().strip().splitlines()[1:]]
     assert ts == sorted(set(ts)) and ts[0] == 0 and ts[-1] == 400
     assert json.loads((run / "status.json").read_text())["state"] == "done"

@@ -22,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from m2r.config import CONFIG_FILE
     from m2r.rl.evaluation import evaluate
-    from m2r.rl.options import family
+    from m2r.rl.sb3_zip import load_model
     from m2r.rl.train import make_run_env
     from m2r.scores import format_score
 
@@ -31,11 +31,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"m2r eval: error: {args.model} must be a model.zip with {CONFIG_FILE} beside it (an m2r finetune run)")
         return 2
     cfg = yaml.safe_load(cfg_path.read_text())
-    from m2r.rl import M2RPPO, M2RSAC
-
-    cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
     env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False, training=False)
-    model = cls.load(args.model, env=env, device=args.device)
+    model = load_model(args.model, env, cfg, device=args.device)  # rebuilt from cfg, tensors only: no pickle
     result = evaluate(model, env, args.episodes, args.seed, cfg["env"])
     r = np.asarray(result["returns"])
     print(

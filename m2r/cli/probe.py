@@ -19,6 +19,12 @@ from m2r.checks import OPEN_FRACTION, POSITIVE, POSITIVE_INT, SEED, THREADS
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--encoder", required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
+    parser.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="also read a foreign SB3 zip (not from m2r finetune) by unpickling it: this RUNS ANY CODE the file "
+        "holds, so only for a file you trust as much as a program (m2r's own files never need it)",
+    )
     parser.add_argument("--data", required=True, help="HDF5 dataset with the state in it")
     parser.add_argument(
         "--val-fraction",
@@ -57,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     from m2r.runtime import configure_torch
 
     configure_torch(args.threads)
-    encoder = load_encoder(args.encoder, freeze=True)
+    encoder = load_encoder(args.encoder, freeze=True, allow_pickle=args.trust_pickle)
     # score on the episodes the encoder was never trained on: its own pretraining split by default
     split = pretraining_split(args.encoder) or DEFAULT_SPLIT
     if args.val_fraction is None:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any
 
 import torch
@@ -79,7 +81,10 @@ class AuxiliaryLosses:
 
     A mixin in front of an SB3 algorithm: ``augment`` turns on random shifts of every batch,
     ``contrastive`` (M2CURL settings) adds L_MM over the policy's online encoder with heads and
-    momentum copies of its own, saved in the model zip next to the policy.
+    momentum copies of its own, saved in the model zip next to the policy (``m2curl.pth``: online
+    and momentum encoders and heads). The augmentation's generator is not saved: it restarts from the
+    seed when a model is rebuilt (as SB3's own load did). ``save`` adds m2r's ``m2r.json`` to the zip
+    (:mod:`m2r.rl.sb3_zip`), with which m2r loads the zip without unpickling it.
     """
 
     def _init_auxiliary(
@@ -112,6 +117,15 @@ class AuxiliaryLosses:
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys"]
+
+    def save(self, path: Any, exclude: Iterable[str] | None = None, include: Iterable[str] | None = None) -> None:
+        """SB3's ``save``, plus ``m2r.json`` (the policy's encoder config, the logs' episode statistics)."""
+        super().save(path, exclude=exclude, include=include)
+        if isinstance(path, (str, os.PathLike)):
+            from m2r.rl.sb3_zip import add_m2r_entry
+
+            path = Path(path)
+            add_m2r_entry(path if path.suffix else path.with_suffix(".zip"), self)  # SB3 adds .zip to a bare name
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         state_dicts, variables = super()._get_torch_save_params()

@@ -19,7 +19,8 @@ from m2r.rl.normalize import NORMALIZE_FILE, save_normalization, sync_normalizat
 from m2r.scores import expert_score, format_score
 
 EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate", "score")
-MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.pkl", "status.json", "eval.csv"
+MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.npz", "status.json", "eval.csv"
+OLD_BUFFER_FILE = "replay_buffer.pkl"  # SB3's pickle, written by m2r before replay_buffer.npz; never loaded
 
 
 def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id: str | None = None) -> dict[str, Any]:
@@ -68,20 +69,29 @@ def write_status(run_dir: Path, state: str, timesteps: int, total_steps: int) ->
 
 
 def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) -> None:
-    """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint."""
+    """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint.
+
+    ``model.zip`` is SB3's zip plus m2r's ``m2r.json``; the replay buffer is ``replay_buffer.npz``
+    (arrays only); both are loaded without unpickling (:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`).
+    """
+    from m2r.rl.replay import save_replay_buffer
+
     tmp = run_dir / ".model.tmp.zip"
     model.save(tmp)
     save_normalization(model.get_env(), run_dir / NORMALIZE_FILE)
     if replay_buffer and getattr(model, "replay_buffer", None) is not None:
-        tmp_buf = run_dir / ".replay_buffer.tmp.pkl"
-        model.save_replay_buffer(tmp_buf)
-        os.replace(tmp_buf, run_dir / BUFFER_FILE)
+        save_replay_buffer(model.replay_buffer, run_dir / BUFFER_FILE, model.num_timesteps)
     os.replace(tmp, run_dir / MODEL_FILE)
 
 
 class RunLogger(BaseCallback):
     """Evaluates every ``eval_freq`` env steps (and at the start and the end), checkpoints every
-    ``save_freq`` env steps, and keeps ``eval.csv`` and ``status.json`` of the run folder current."""
+    ``save_freq`` env steps, and keeps ``eval.csv`` and ``status.json`` of the run folder current.
+
+    A checkpoint due at a step is written when the next rollout starts: after SB3 has stored that
+    step's transition and taken its updates (SAC), or finished the rollout's update (PPO), so that
+    the step count, the replay buffer and the update count of a checkpoint agree, and a resume
+    continues exactly from it (only the envs restart their episodes)."""
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, total_steps: int, eval_freq: int, episodes: int,
                  eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None,
@@ -111,6 +121,7 @@ class RunLogger(BaseCallback):
     def _on_training_start(self) -> None:
         self._next_eval = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
         self._next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+        self._save_due = False
         if not self.rows:
             self._evaluate()
         write_status(self.run_dir, "running", self.num_timesteps, self.total_steps)
@@ -123,9 +134,14 @@ class RunLogger(BaseCallback):
             self._evaluate()
             self._next_eval += self.eval_freq
         if self.num_timesteps >= self._next_save:
-            self._checkpoint("running")
+            self._save_due = True  # written at the next rollout start (see the class docstring)
             self._next_save += self.save_freq
         return True
+
+    def _on_rollout_start(self) -> None:
+        if getattr(self, "_save_due", False):
+            self._checkpoint("running")
+            self._save_due = False
 
     def finish(self) -> None:
         """Final evaluation (unless one was just made) and checkpoint; marks the run done."""

@@ -1,7 +1,9 @@
 """``finetune``: one straight-line RL run (envs → model → learn with evaluation → run folder).
 
 A run folder holds ``config.yaml`` (the effective options), ``eval.csv``, ``status.json``,
-``model.zip`` (+ ``replay_buffer.pkl`` for SAC) and TensorBoard logs under ``tb/``.
+``model.zip`` (+ ``replay_buffer.npz`` for SAC) and TensorBoard logs under ``tb/``. A resume rebuilds
+the model from ``config.yaml`` and loads only tensors and plain values into it: nothing is unpickled
+(:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`).
 """
 
 from __future__ import annotations
@@ -21,7 +23,15 @@ from m2r.config import CONFIG_FILE, save_effective_config
 from m2r.errors import M2RWarning
 from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
-from m2r.rl.evaluation import MODEL_FILE, STATUS_FILE, RunLogger, read_eval_csv, write_eval_csv
+from m2r.rl.evaluation import (
+    BUFFER_FILE,
+    MODEL_FILE,
+    OLD_BUFFER_FILE,
+    STATUS_FILE,
+    RunLogger,
+    read_eval_csv,
+    write_eval_csv,
+)
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import ENCODER_FILE, FrozenFeatures
 from m2r.rl.normalize import NORMALIZE_FILE, load_normalization, uses_normalization, wrap_normalization
@@ -124,15 +134,20 @@ def make_run_env(
     return venv
 
 
-def build_model(cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
+def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] | None = None) -> BaseAlgorithm:
     """The SB3 model of a run config, with pretrained weights in every extractor when given.
 
     With cached frozen features the env already applies the encoder: the policy gets none.
+    ``encoder_config``: the pretrained encoder's architecture, when a saved model is rebuilt (its
+    weights come from the model's own file, so the pretraining file is not read).
     """
     mode = resolve_mode(cfg)
-    encoder = load_encoder(cfg["encoder"]) if cfg.get("encoder") and not caches_features(cfg) else None
+    pretrained = bool(cfg.get("encoder")) and not caches_features(cfg)
+    encoder = load_encoder(cfg["encoder"]) if pretrained and encoder_config is None else None
+    if encoder is not None:
+        encoder_config = encoder.config()
     extractor_kwargs = {
-        "encoder_config": None if encoder is None else encoder.config(),
+        "encoder_config": encoder_config if pretrained else None,
         "freeze": mode == "frozen",
         "features_dim": cfg["features_dim"],
         "architecture": cfg["architecture"],
@@ -229,6 +244,27 @@ def _prepare_run_dir(cfg: dict[str, Any]) -> tuple[Path, dict[str, Any], bool]:
     return run_dir, cfg, False
 
 
+def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
+    """The model of an interrupted run, as its last checkpoint left it, without unpickling anything.
+
+    Rebuilt from ``cfg``; ``model.zip``'s tensors (policy, optimizers, M2CURL heads and momentum
+    encoders, the entropy coefficient), step and update counts, and ``replay_buffer.npz``, loaded in.
+    """
+    from m2r.rl.replay import load_replay_buffer
+    from m2r.rl.sb3_zip import load_model
+
+    if (run_dir / OLD_BUFFER_FILE).exists() and not (run_dir / BUFFER_FILE).exists():
+        raise FinetuneError(
+            f"{run_dir / OLD_BUFFER_FILE}: a pickled replay buffer (SB3's format, which m2r wrote before "
+            f"{BUFFER_FILE}); m2r does not unpickle files (a pickle runs any code in it). Delete it to resume "
+            "with an empty replay buffer (the model, optimizers and step count still resume)"
+        )
+    model = load_model(run_dir / MODEL_FILE, venv, cfg, device=cfg["device"], training=True)
+    if getattr(model, "replay_buffer", None) is not None and (run_dir / BUFFER_FILE).exists():
+        load_replay_buffer(model.replay_buffer, run_dir / BUFFER_FILE, model.num_timesteps)
+    return model
+
+
 def finetune(cfg: dict[str, Any]) -> Path:
     """Train one run as configured (see ``m2r finetune --help``); returns its folder."""
     from tqdm import tqdm
@@ -248,10 +284,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
     venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
     eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
     if resuming:
-        cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
-        model = cls.load(run_dir / MODEL_FILE, env=venv, device=cfg["device"])
-        if (run_dir / "replay_buffer.pkl").exists() and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(run_dir / "replay_buffer.pkl")
+        model = load_run_checkpoint(run_dir, cfg, venv)
         # evaluations made after the last checkpoint are redone by the resumed run
         rows = [r for r in read_eval_csv(run_dir / "eval.csv") if r["timesteps"] <= model.num_timesteps]
         write_eval_csv(run_dir / "eval.csv", rows)

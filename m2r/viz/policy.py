@@ -67,18 +67,15 @@ def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "c
     """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env
     (the run's saved observation normalisation, frozen; raw rewards)."""
     from m2r.rl.evaluation import MODEL_FILE
-    from m2r.rl.options import family
+    from m2r.rl.sb3_zip import load_model
     from m2r.rl.train import make_run_env
 
     run_dir = Path(run_dir)
     cfg = run_config(run_dir)
     if not (run_dir / MODEL_FILE).is_file():
         raise FileNotFoundError(f"{run_dir / MODEL_FILE}: no such file; has the run saved a checkpoint yet?")
-    from m2r.rl import M2RPPO, M2RSAC
-
-    cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
     env = make_run_env(cfg, run_dir, 1, seed, subproc=False, training=False)
-    return cls.load(run_dir / MODEL_FILE, env=env, device=device), env
+    return load_model(run_dir / MODEL_FILE, env, cfg, device=device), env  # tensors only, no pickle
 
 
 def task_of(venv: Any) -> Any:
