@@ -78,6 +78,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="VecNormalize the rewards by the running std of the discounted return (training only)",
     )
     a.add_argument(
+        "--shape-reward",
+        action=argparse.BooleanOptionalAction,
+        default=False,
+        help="train on potential-based shaping of the dense reward, (r_t - r_{t-1}) / (1 - gamma) (docs/rl.md); "
+        "evaluation keeps the task's own reward",
+    )
+    a.add_argument(
         "--reward-scale",
         type=float,
         default=1.0,

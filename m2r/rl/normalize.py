@@ -1,9 +1,16 @@
-"""Observation and reward normalisation of a run: SB3's ``VecNormalize`` and a fixed reward scale.
+"""How training sees rewards and observations: potential-based shaping, a reward scale, ``VecNormalize``.
 
-``VecNormalize`` normalises the non-image keys (``state``, cached ``features``) with running
-statistics and divides rewards by the running std of the discounted return; ``ScaleReward``
-multiplies rewards by a constant. Both act on training only: evaluation sees raw rewards, and its
-observations are normalised with the training statistics (copied before every evaluation).
+``ShapeReward`` turns a dense reward that is minus a cost of the state reached, ``r_t = -c(s_{t+1})``
+(all of m2r's tasks), into potential-based shaping with ``Φ(s) = -c(s) / (1 - γ)``:
+``r'_t = r_t + γ Φ(s_{t+1}) - Φ(s_t) = (r_t - r_{t-1}) / (1 - γ)``, and ``r_t - Φ(s_t)`` on termination
+(Φ of a terminal state is 0). Shaping of this form keeps the optimal policies (Ng, Harada and Russell,
+1999), but removes the state-dependent part of the reward that the value function otherwise has to
+fit to a precision far below an action's effect. The first step of an episode has no ``r_{t-1}`` and
+is given 0. ``ScaleReward`` multiplies rewards by a constant. ``VecNormalize`` normalises the
+non-image keys (``state``, cached ``features``) with running statistics and divides rewards by the
+running std of the discounted return. All of them act on training only: evaluation sees the task's
+own rewards, and its observations are normalised with the training statistics (copied before every
+evaluation).
 
 The statistics are saved beside the model as ``vecnormalize.json`` — plain numbers, never a pickle
 (SB3's own ``VecNormalize.save`` pickles the whole wrapper) — and loaded wherever the model is:
@@ -40,6 +47,30 @@ class ScaleReward(VecEnvWrapper):
         return obs, rewards * self.scale, dones, infos
 
 
+class ShapeReward(VecEnvWrapper):
+    """Potential-based shaping of a cost-like dense reward (see the module docstring)."""
+
+    def __init__(self, venv: VecEnv, gamma: float) -> None:
+        super().__init__(venv)
+        if not 0.0 <= gamma < 1.0:
+            raise ValueError(f"reward shaping needs a discount gamma in [0, 1), got {gamma}")
+        self.gamma = float(gamma)
+        self.previous = np.full(venv.num_envs, np.nan)
+
+    def reset(self) -> Any:
+        self.previous[:] = np.nan
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        obs, rewards, dones, infos = self.venv.step_wait()
+        rewards = np.asarray(rewards, dtype=np.float64)
+        previous = np.where(np.isnan(self.previous), rewards, self.previous)
+        terminal = np.array([d and not i.get("TimeLimit.truncated", False) for d, i in zip(dones, infos)])
+        shaped = np.where(terminal, rewards - previous / (1 - self.gamma), (rewards - previous) / (1 - self.gamma))
+        self.previous = np.where(dones, np.nan, rewards)
+        return obs, shaped.astype(np.float32), dones, infos
+
+
 def uses_normalization(cfg: dict[str, Any]) -> bool:
     return bool(cfg.get("normalize_obs")) or bool(cfg.get("normalize_reward"))
 
@@ -54,7 +85,9 @@ def vector_keys(venv: VecEnv) -> list[str]:
 
 
 def wrap_normalization(venv: VecEnv, cfg: dict[str, Any], training: bool) -> VecEnv:
-    """``venv`` with the run's reward scale (training only) and ``VecNormalize`` (when configured)."""
+    """``venv`` with the run's reward shaping and scale (training only) and ``VecNormalize`` (when configured)."""
+    if training and cfg.get("shape_reward"):
+        venv = ShapeReward(venv, float(cfg.get("gamma") or 0.99))
     scale = float(cfg.get("reward_scale") or 1.0)
     if training and scale != 1.0:
         venv = ScaleReward(venv, scale)
