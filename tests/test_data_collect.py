@@ -206,6 +206,9 @@ def test_sb3_model_zip_as_policy(tmp_path):
     zip_path = tmp_path / "ppo.zip"
     model.save(zip_path)
     out = tmp_path / "ppo.h5"
+    # a zip that is not an m2r finetune model is unpickled, which takes the explicit opt-in
+    refused = run_m2r("collect", "--env", TOY, "--policy", zip_path, "--episodes", 1, "--out", out, check=False)
+    assert refused.returncode == 2 and "--trust-pickle" in refused.stderr and not out.exists()
     run_m2r(
         "collect",
         "--env",
@@ -214,6 +217,7 @@ def test_sb3_model_zip_as_policy(tmp_path):
         "state",
         "--policy",
         zip_path,
+        "--trust-pickle",
         "--deterministic",
         "--episodes",
         2,

@@ -3,8 +3,9 @@
 Each crafted file carries a pickle whose unpickling creates a marker file (``open(path, "w")``); a test
 checks first that SB3's own loader does create it (the payload is live), then that m2r's entry points
 never do: ``m2r.load_encoder``, ``m2r probe --encoder``, ``m2r finetune --encoder``, ``m2r finetune
---resume``, ``m2r eval`` and ``m2r.viz.load_policy``. Also: the safe loading restores everything
-SB3's (unpickling) load restored, so a resume continues where the checkpoint stopped.
+--resume``, ``m2r eval``, ``m2r collect --policy`` and ``m2r.viz.load_policy``. Also: the safe
+loading restores everything SB3's (unpickling) load restored, so a resume continues where the
+checkpoint stopped.
 """
 
 from __future__ import annotations
@@ -191,6 +192,21 @@ def test_eval_and_load_policy_run_no_pickle(sac_run, tmp_path, capsys) -> None:
     assert main(["eval", str(bad / "model.zip"), "--episodes", "1"]) == 2
     out = capsys.readouterr().err
     assert out.startswith("m2r eval: error: ") and "bad/model.zip" in out and "stranger.pth" in out
+
+
+def test_collect_policy_runs_no_pickle(sac_run, tmp_path, capsys) -> None:
+    marker = tmp_path / "pwned"
+    run = copy_run(sac_run, tmp_path / "run")
+    craft_zip(sac_run / "model.zip", run / "model.zip", marker)
+    args = ["collect", "--env", ENV, "--image-size", "64", "--episodes", "1", "--max-episode-steps", "5",
+            "--no-progress", "--workers", "1"]  # fmt: skip
+    assert main([*args, "--policy", str(run / "model.zip"), "--out", str(tmp_path / "ours.h5")]) == 0
+    foreign = craft_zip(sac_run / "model.zip", tmp_path / "foreign" / "model.zip", marker)
+    capsys.readouterr()
+    assert main([*args, "--policy", str(foreign), "--out", str(tmp_path / "foreign.h5")]) == 2
+    out = capsys.readouterr().err
+    assert out.startswith("m2r collect: error: --policy ") and "foreign/model.zip" in out and "--trust-pickle" in out
+    assert not marker.exists() and not (tmp_path / "foreign.h5").exists()
 
 
 def test_resume_runs_no_pickle_and_continues(sac_run, tmp_path, capsys) -> None:

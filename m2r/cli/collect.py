@@ -23,6 +23,12 @@ EPISODES = Number(int, 0, MAX_EPISODES)
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env")
     parser.add_argument("--policy", default="expert", help="expert | random | PATH to an SB3 model .zip")
+    parser.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="--policy: also load an SB3 zip that is not an m2r finetune model by unpickling it: this RUNS ANY "
+        "CODE the file holds, so only for a file you trust as much as a program (m2r's models never need it)",
+    )
     parser.add_argument("--episodes", type=EPISODES, default=10, help="episodes in the whole dataset (all shards)")
     parser.add_argument(
         "--out", required=True, help="a .h5 file (one worker), or a folder that gets one shard per worker"
@@ -145,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         command=shlex.join(["m2r", *sys.argv[1:]]),
         config=config,
+        trust_pickle=args.trust_pickle,
     )
     print(summary(result))
     return 130 if result.interrupted else 0

@@ -142,9 +142,28 @@ class ExpertPolicy:
 
 
 class SB3Policy:
-    """A Stable-Baselines3 model zip (PPO, SAC, TD3, A2C, DDPG or DQN)."""
+    """A Stable-Baselines3 model zip: an ``m2r finetune`` model, rebuilt from its run's ``config.yaml``
+    and loaded as tensors only (:mod:`m2r.rl.sb3_zip`); with ``trust_pickle`` also any SB3 zip (PPO,
+    SAC, TD3, A2C, DDPG or DQN), which SB3 unpickles -- running any code the file holds."""
 
-    def __init__(self, path: str | os.PathLike, deterministic: bool = False):
+    def __init__(self, path: str | os.PathLike, deterministic: bool = False, trust_pickle: bool = False):
+        self.deterministic = deterministic
+        path = Path(path)
+        if (path.parent / "config.yaml").is_file():
+            from m2r.checkpoint import CheckpointError
+
+            try:
+                self.model = _m2r_model(path)
+                return
+            except CheckpointError:
+                if not trust_pickle:
+                    raise
+        if not trust_pickle:
+            raise CollectError(
+                f"--policy {path}: not an m2r finetune model (no config.yaml beside it); loading another SB3 zip "
+                "unpickles it, which runs any code the file holds: pass --trust-pickle only for a file you trust "
+                "as much as a program"
+            )
         import stable_baselines3 as sb3
 
         errors = []
@@ -156,7 +175,6 @@ class SB3Policy:
                 errors.append(f"{name}: {type(err).__name__}: {err}")
         else:
             raise CollectError(f"--policy {path}: not loadable as an SB3 model:\n  " + "\n  ".join(errors))
-        self.deterministic = deterministic
 
     def reset(self, seed: int) -> None:
         import torch
@@ -167,7 +185,22 @@ class SB3Policy:
         return self.model.predict(obs, deterministic=self.deterministic)[0]
 
 
-def make_policy(policy: PolicySpec, env: gym.Env, expert_noise: float = 0.0, deterministic: bool = False) -> Any:
+def _m2r_model(path: Path) -> Any:
+    """The model of an ``m2r finetune`` run (``config.yaml`` beside ``path``), without unpickling."""
+    from m2r.rl.sb3_zip import load_model, run_config
+    from m2r.rl.train import make_run_env
+
+    cfg = run_config(path)
+    env = make_run_env(cfg, path.parent, 1, 0, subproc=False, training=False)
+    try:
+        return load_model(path, env, cfg, device="cpu")
+    finally:
+        env.close()
+
+
+def make_policy(
+    policy: PolicySpec, env: gym.Env, expert_noise: float = 0.0, deterministic: bool = False, trust_pickle: bool = False
+) -> Any:
     """A policy object (``__call__(obs, info) -> action``, optional ``reset(seed)``) from a spec."""
     if callable(policy):
         return policy(env)
@@ -179,7 +212,7 @@ def make_policy(policy: PolicySpec, env: gym.Env, expert_noise: float = 0.0, det
     if path.suffix == ".zip" or path.exists():
         if not path.exists():
             raise CollectError(f"--policy {policy}: no such file")
-        return SB3Policy(path, deterministic)
+        return SB3Policy(path, deterministic, trust_pickle)
     raise CollectError(f"--policy {policy!r}: expected expert, random or a path to an SB3 model .zip")
 
 
@@ -285,6 +318,7 @@ class Job:
     compression: str
     fsync: bool
     meta: DatasetMeta
+    trust_pickle: bool = False
 
 
 def run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool] = lambda: False) -> None:
@@ -303,7 +337,7 @@ def run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[],
 def _run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool]) -> None:
     env = make_env(job.env_spec, job.env_kwargs, job.max_episode_steps)
     try:
-        policy = make_policy(job.policy, env, job.expert_noise, job.deterministic)
+        policy = make_policy(job.policy, env, job.expert_noise, job.deterministic, job.trust_pickle)
         if not job.path.exists():
             create_shard(job.path, job.meta)
         with ShardWriter(job.path, job.compression, fsync=job.fsync) as writer:
@@ -579,13 +613,15 @@ def collect(
     fsync: bool = True,
     command: str | None = None,
     config: Mapping[str, Any] | None = None,
+    trust_pickle: bool = False,
 ) -> CollectResult:
     """Collect ``episodes`` episodes (this machine's slice of them) into ``out``.
 
     ``out`` ending in ``.h5``/``.hdf5`` is one file (one worker, one machine); anything else is a
     folder of shards, one per worker. An existing dataset is never replaced unless ``overwrite``;
     ``resume`` continues it, collecting only the episodes it lacks. ``policy`` is ``"random"``,
-    ``"expert"``, a path to an SB3 zip, or a picklable ``factory(env) -> policy``. ``config``
+    ``"expert"``, a path to an SB3 zip, or a picklable ``factory(env) -> policy``; an SB3 zip that is
+    not an ``m2r finetune`` model needs ``trust_pickle`` (SB3 unpickles it: it runs the file's code). ``config``
     (the CLI's effective options) is written beside the dataset before collection starts:
     ``<out stem>.config.yaml`` for a file, ``config.yaml`` (``config-shard-<i>.yaml``) in a folder.
     """
@@ -625,7 +661,7 @@ def collect(
             env_observation_keys=list(env.observation_space.spaces),
             state_names=[str(s) for s in state_names] if state_names is not None else None,
         )
-        make_policy(policy, env, expert_noise, deterministic)  # a bad policy fails here, not in a worker
+        make_policy(policy, env, expert_noise, deterministic, trust_pickle)  # a bad policy fails here, not in a worker
     finally:
         env.close()
     meta.collector = {
@@ -693,6 +729,7 @@ def collect(
             compression,
             fsync,
             meta,
+            trust_pickle=trust_pickle,
         )
         for w in range(n_jobs)
     ]
