@@ -254,6 +254,7 @@ def write_table(out: Path) -> None:
             assert code == 2 and case.expect in message, f"{case.command}: exit {code}\n{message}"
             command = case.short
             text = message.split(": error: ", 1)[1] if ": error: " in message else message
+            text = text.replace(str(root.resolve()), "<here>").replace(str(root), "<here>")
             cell = text.replace("|", "\\|")
             rows.append(f"| `m2r {command}` | {cell} |")
     body = out.read_text() if out.exists() else ""
