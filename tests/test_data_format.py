@@ -233,7 +233,7 @@ def test_info_summary_and_cli(toy_file, capsys):
     code, out, _ = m2r_main(capsys, "info", toy_file, "--json")
     assert json.loads(out)["episodes"] == 6
     code, _, err = m2r_main(capsys, "info", toy_file.parent / "nope.h5")
-    assert code == 1 and "nope.h5: no such file" in err
+    assert code == 2 and "m2r info: error: " in err and "nope.h5: no such file" in err
 
 
 def test_info_reports_incomplete_episodes(toy_file, tmp_path, capsys):

@@ -115,9 +115,9 @@ def check_resumable(args: argparse.Namespace) -> None:
 
 def check_workers(workers: int) -> None:
     """Each worker is a process with its own env: more than 4 per usable CPU is a typo, not a plan."""
-    from m2r.runtime import default_threads
+    import os
 
-    cpus = default_threads()
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
     if workers > 4 * cpus:
         raise InputError(f"--workers {workers}: expected at most 4 x the {cpus} usable CPUs ({4 * cpus})")
 
