@@ -29,6 +29,7 @@ import json
 import math
 import os
 import zipfile
+import zlib
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -81,7 +82,7 @@ def is_sb3_zip(path: Path) -> bool:
 def _json_entry(archive: zipfile.ZipFile, name: str, path: Path) -> Any:
     try:
         return json.loads(archive.read(name).decode("utf-8"))
-    except (ValueError, UnicodeDecodeError, RecursionError) as err:
+    except (ValueError, UnicodeDecodeError, RecursionError, zipfile.BadZipFile, zlib.error) as err:
         raise CheckpointError(f"{path}: its '{name}' entry is not valid JSON ({type(err).__name__}: {err})") from None
 
 
