@@ -618,8 +618,10 @@ def collect(
     """Collect ``episodes`` episodes (this machine's slice of them) into ``out``.
 
     ``out`` ending in ``.h5``/``.hdf5`` is one file (one worker, one machine); anything else is a
-    folder of shards, one per worker. An existing dataset is never replaced unless ``overwrite``;
-    ``resume`` continues it, collecting only the episodes it lacks. ``policy`` is ``"random"``,
+    folder of shards, one per worker. An existing dataset is never replaced unless ``overwrite``
+    (and only when it is an m2r dataset); ``resume`` continues it, collecting only the episodes it
+    lacks and keeping every one it holds (a smaller ``episodes`` is raised to them, with a warning).
+    With nothing there ``resume`` starts the dataset (``m2r collect --resume`` refuses that instead). ``policy`` is ``"random"``,
     ``"expert"``, a path to an SB3 zip, or a picklable ``factory(env) -> policy``; an SB3 zip that is
     not an ``m2r finetune`` model needs ``trust_pickle`` (SB3 unpickles it: it runs the file's code). ``config``
     (the CLI's effective options) is written beside the dataset before collection starts:
