@@ -3,10 +3,10 @@
 # gave a method and its baseline different values, the one below is used for both (docs/rl.md).
 env: m2r/ObjectPush-v0
 obs_mode: visuotactile
-image_size: 128
+image_size: 64             # the paper: 128 (docs/rl-tuning.md: 64 px is what 2 cores afford)
 frame_stack: 1
 n_envs: 1
-steps: 500000
+steps: 100000             # the paper: 500000
 eval_freq: 10000
 eval_episodes: 10
 seed: 0
@@ -14,14 +14,19 @@ features_dim: 512
 architecture: nature
 net_arch: [256, 256]
 learning_rate: 0.0003
-batch_size: 64
+batch_size: 256            # the paper: 64
 buffer_size: 20000
-learning_starts: 10000
-gamma: 0.99
+learning_starts: 2000      # the paper: 10000
+gamma: 0.95                # the paper: 0.99
 tau: 0.005
 train_freq: 1
 gradient_steps: 1
 ent_coef: auto
+# How training sees the reward and the state (docs/rl-tuning.md); evaluation keeps the task's own reward.
+shape_reward: true         # potential-based shaping (r_t - r_{t-1}) / (1 - gamma); the paper: none
+reward_scale: 10.0         # the paper: 1
+normalize_obs: true        # VecNormalize of the state / cached features; the paper: none
+normalize_reward: false
 aug_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
 tactile_aug_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
 # M2CURL (m2curl_sac only): the paper's β and τ for SAC, λ = 1

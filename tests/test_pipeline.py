@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 
 from m2r.cli import build_parser, main
 from m2r.config import apply_preset, effective_config
@@ -21,14 +22,24 @@ def test_rl_presets_parse_for_every_algorithm_of_their_family(preset: Path) -> N
         args = apply_preset(build_parser(), ["finetune", "--config", str(preset), "--algo", algo])
         cfg = effective_config(args)
         assert resolve_mode(cfg) == ("joint" if algo.startswith("m2curl") else "scratch")
-        assert cfg["image_size"] == 128 and cfg["steps"] == 500_000
+        preset_values = yaml.safe_load(preset.read_text())
+        for key, value in preset_values.items():  # every preset key is a flag, and reaches the run's config
+            assert cfg[key] == value, key
         assert (cfg["beta"], cfg["temperature"]) == ((0.1, 0.1) if fam == "sac" else (1.0, 0.05))
+        if fam == "sac":  # the settings the tuning found (docs/rl-tuning.md), shared by the whole family
+            assert cfg["shape_reward"] and cfg["normalize_obs"] and cfg["reward_scale"] == 10.0
 
 
 def test_quickstart_end_to_end(tmp_path: Path, capsys) -> None:
     out = tmp_path / "qs"
-    argv = ["quickstart", "--out", str(out), "--episodes", "2", "--pretrain-steps", "4", "--rl-steps", "480"]
+    argv = ["quickstart", "--out", str(out), "--episodes", "2", "--pretrain-steps", "4", "--rl-steps", "480",
+            "--joint-steps", "240"]  # fmt: skip
     assert main(argv) == 0
+    assert "main run (SAC on the frozen pretrained encoder), 480 env steps" in capsys.readouterr().out
+    cfg = yaml.safe_load(
+        (out / "runs" / "m2r-EdgeFollow-v0__sac__frozen__visuotactile__s0" / "config.yaml").read_text()
+    )
+    assert cfg["shape_reward"] and cfg["gamma"] == 0.95  # the task's preset
     assert (out / "pretrain" / "encoder.pt").exists()
     report = (out / "report" / "report.md").read_text()
     assert "M2CURL-SAC (joint)" in report and "SAC (frozen)" in report

@@ -1,8 +1,9 @@
 """``m2r quickstart``: the whole pipeline on one task at tiny scale (minutes on a laptop CPU).
 
-collect (expert rollouts → HDF5) → pretrain (M2CURL, Lightning) → finetune (SAC with the pretrained
-encoder frozen, and M2CURL-SAC trained jointly from scratch) → report (table + learning curves).
-Each stage runs the real ``m2r`` command; rerunning continues where a stage stopped.
+collect (expert rollouts → HDF5) → pretrain (M2CURL, Lightning) → finetune (the main run: SAC on the
+pretrained encoder, frozen, with the task's preset ``rl/<task>_sac.yaml``; then a short M2CURL-SAC run
+trained jointly from scratch) → report (table + learning curves). Each stage runs the real ``m2r``
+command; rerunning continues where a stage stopped. It ends by printing the main run's score.
 """
 
 from __future__ import annotations
@@ -11,7 +12,17 @@ import argparse
 import time
 from pathlib import Path
 
-PRESET = Path(__file__).resolve().parents[2] / "pretrain" / "default.yaml"
+ROOT = Path(__file__).resolve().parents[2]
+PRESET = ROOT / "pretrain" / "default.yaml"
+
+
+def rl_preset(env_id: str) -> Path | None:
+    """``rl/<task>_sac.yaml`` of an m2r task (``m2r/EdgeFollow-v0`` → ``edge_follow_sac.yaml``), if it exists."""
+    import re
+
+    name = env_id.rsplit("/", 1)[-1].split("-v")[0]
+    path = ROOT / "rl" / f"{re.sub(r'(?<!^)(?=[A-Z])', '_', name).lower()}_sac.yaml"
+    return path if path.exists() else None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -19,7 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("data/quickstart"))
     parser.add_argument("--episodes", type=int, default=12, help="expert episodes to collect")
     parser.add_argument("--pretrain-steps", type=int, default=200)
-    parser.add_argument("--rl-steps", type=int, default=1600, help="env steps per finetune run")
+    parser.add_argument("--rl-steps", type=int, default=15_000, help="env steps of the main run (SAC, frozen)")
+    parser.add_argument("--joint-steps", type=int, default=1600, help="env steps of the short M2CURL-SAC run")
     parser.add_argument("--seed", type=int, default=0)
 
 
@@ -28,10 +40,15 @@ def run(args: argparse.Namespace) -> int:
 
     out: Path = args.out
     data, pretrain, runs, report = out / "dataset", out / "pretrain", out / "runs", out / "report"
-    rl = ["--env", args.env, "--image-size", "64", "--steps", str(args.rl_steps), "--seed", str(args.seed),
-          "--eval-freq", str(args.rl_steps // 4), "--eval-episodes", "3", "--runs-dir", str(runs),
-          "--learning-starts", "400", "--buffer-size", "5000", "--batch-size", "32", "--train-freq", "4",
-          "--net-arch", "64 64", "--hidden-dim", "256"]  # fmt: skip
+    rl_cfg = rl_preset(args.env)
+    common = ["--env", args.env, "--image-size", "64", "--seed", str(args.seed), "--runs-dir", str(runs),
+              "--eval-episodes", "5", *(["--config", str(rl_cfg)] if rl_cfg else [])]  # fmt: skip
+    main_run = [*common, "--steps", str(args.rl_steps), "--eval-freq", str(max(1, args.rl_steps // 5))]
+    # the joint run is a short demonstration of online M2CURL at a tenth of the update cost (batch 32, one
+    # update per 4 steps, small heads): at the preset's settings it would need ~0.25 s per update here
+    joint_run = [*common, "--steps", str(args.joint_steps), "--eval-freq", str(max(1, args.joint_steps // 4)),
+                 "--features-dim", "64", "--learning-starts", "400", "--buffer-size", "5000", "--batch-size", "32",
+                 "--train-freq", "4", "--net-arch", "64 64", "--hidden-dim", "256"]  # fmt: skip
     preset = ["--config", str(PRESET)] if PRESET.exists() else []  # absent outside a source checkout
     stages = [
         ("collect", ["collect", "--env", args.env, "--policy", "expert", "--episodes", str(args.episodes),
@@ -42,10 +59,10 @@ def run(args: argparse.Namespace) -> int:
                       "--hidden-dim", "256", "--val-every", str(args.pretrain_steps), "--ckpt-every",
                       str(args.pretrain_steps), "--seed", str(args.seed)]),
         ("finetune: SAC, frozen pretrained encoder",
-         ["finetune", "--algo", "sac", "--mode", "frozen", "--encoder", str(pretrain / "encoder.pt"), *rl]),
-        ("finetune: M2CURL-SAC, joint", ["finetune", "--algo", "m2curl_sac", "--features-dim", "64", *rl]),
+         ["finetune", "--algo", "sac", "--mode", "frozen", "--encoder", str(pretrain / "encoder.pt"), *main_run]),
+        ("finetune: M2CURL-SAC, joint", ["finetune", "--algo", "m2curl_sac", *joint_run]),
         ("report", ["report", str(runs), "--out", str(report), "--milestones",
-                    str(args.rl_steps // 2), str(args.rl_steps)]),
+                    *sorted({str(args.joint_steps), str(args.rl_steps)}, key=int)]),
     ]  # fmt: skip
     start = time.time()
     for name, argv in stages:
@@ -63,8 +80,30 @@ def run(args: argparse.Namespace) -> int:
             print(f"m2r quickstart: stage '{name}' failed (exit {code}); fix it and rerun to continue")
             return code
     print(f"\nquickstart finished in {(time.time() - start) / 60:.1f} min")
+    print(_main_run_summary(out, args))
     print(f"table:  {report / 'report.md'}\nplots:  {', '.join(str(p) for p in sorted(report.glob('*.png')))}")
     return 0
+
+
+def _run_dir(out: Path, args: argparse.Namespace, algo_mode: str) -> Path:
+    task = args.env.replace("/", "-").replace(":", "-")
+    return out / "runs" / f"{task}__{algo_mode}__visuotactile__s{args.seed}"
+
+
+def _main_run_summary(out: Path, args: argparse.Namespace) -> str:
+    """The main run's last evaluation: return and expert-normalised score."""
+    from m2r.rl.evaluation import read_eval_csv
+    from m2r.scores import format_score
+
+    rows = read_eval_csv(_run_dir(out, args, "sac__frozen") / "eval.csv")
+    if not rows:
+        return "main run: no evaluation"
+    last = rows[-1]
+    return (
+        f"main run (SAC on the frozen pretrained encoder), {int(last['timesteps'])} env steps: evaluation return "
+        f"{last['mean_return']:.1f} ± {last['std_return']:.1f}, expert-normalised score "
+        f"{format_score(last.get('score'))} (0: zero action, 1: the scripted expert)"
+    )
 
 
 def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
@@ -79,9 +118,7 @@ def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
             return "interrupted"
         return "restart" if run.is_dir() and any(run.iterdir()) else "todo"
     if stage.startswith("finetune"):
-        algo = "sac__frozen" if "frozen" in stage else "m2curl_sac__joint"
-        task = args.env.replace("/", "-").replace(":", "-")
-        run = out / "runs" / f"{task}__{algo}__visuotactile__s{args.seed}"
+        run = _run_dir(out, args, "sac__frozen" if "frozen" in stage else "m2curl_sac__joint")
         status = run / "status.json"
         if status.exists() and json.loads(status.read_text())["state"] == "done":
             return "done"

@@ -91,9 +91,9 @@ def wrap_normalization(venv: VecEnv, cfg: dict[str, Any], training: bool) -> Vec
     scale = float(cfg.get("reward_scale") or 1.0)
     if training and scale != 1.0:
         venv = ScaleReward(venv, scale)
-    if not uses_normalization(cfg):
-        return venv
     keys = vector_keys(venv) if cfg.get("normalize_obs") else []
+    if not keys and not cfg.get("normalize_reward"):  # e.g. images only: nothing to normalise
+        return venv
     return VecNormalize(
         venv,
         training=training,
@@ -131,7 +131,7 @@ def save_normalization(venv: VecEnv, path: str | Path) -> bool:
     norm = find_normalization(venv)
     if norm is None:
         return False
-    obs_rms = norm.obs_rms if isinstance(norm.obs_rms, dict) else {}
+    obs_rms = _obs_rms(norm)
     doc = {
         "format": "m2r-vecnormalize",
         "format_version": 1,
@@ -175,9 +175,15 @@ def load_normalization(venv: VecEnv, path: str | Path) -> None:
 def sync_normalization(source: VecEnv, target: VecEnv) -> None:
     """Give ``target`` (an evaluation env) the observation statistics of ``source`` (the training env)."""
     src, dst = find_normalization(source), find_normalization(target)
-    if src is None or dst is None or not isinstance(src.obs_rms, dict):
+    if src is None or dst is None or not _obs_rms(src):
         return
-    dst.obs_rms = {k: _copy(v) for k, v in src.obs_rms.items()}
+    dst.obs_rms = {k: _copy(v) for k, v in _obs_rms(src).items()}
+
+
+def _obs_rms(norm: VecNormalize) -> dict[str, RunningMeanStd]:
+    """Per-key observation statistics (SB3 makes none without ``norm_obs``)."""
+    rms = norm.__dict__.get("obs_rms")
+    return rms if isinstance(rms, dict) else {}
 
 
 def _copy(rms: RunningMeanStd) -> RunningMeanStd:
