@@ -77,7 +77,9 @@ def _check_run(run: Path, steps: int = 160) -> None:
     done = status["timesteps"]
     assert steps <= done < steps + 64  # PPO finishes its last rollout of n_steps
     rows = (run / "eval.csv").read_text().strip().splitlines()
-    assert rows[0] == "timesteps,mean_return,std_return,mean_length,success_rate,score"
+    assert rows[0] == "timesteps,mean_return,std_return,mean_length,success_rate,score,wall_clock"
+    clock = [float(r.split(",")[-1]) for r in rows[1:]]
+    assert clock == sorted(clock) and clock[0] >= 0
     timesteps = [float(r.split(",")[0]) for r in rows[1:]]
     assert timesteps[0] == 0 and timesteps[-1] == done and timesteps == sorted(set(timesteps))
     model, cfg = _load(run)
@@ -264,6 +266,15 @@ def test_normalization_round_trip(runs, algo, capsys) -> None:
     with_stats = model.predict({"state": by_hand.astype(np.float32)}, deterministic=True)[0]
     assert np.array_equal(with_stats, model.predict(env.normalize_obs(raw), deterministic=True)[0])
     env.close()
+
+
+def test_stop_at_score_ends_training_at_the_evaluation_that_reached_it(runs) -> None:
+    # every score is above -1e9: the evaluation at step 0 reaches it, so training ends after one env step
+    run = finetune(runs, "sac", "--obs-mode", "state", "--stop-at-score=-1e9", seed=7)
+    status = json.loads((run / "status.json").read_text())
+    assert status["state"] == "done" and status["timesteps"] == 1
+    rows = (run / "eval.csv").read_text().strip().splitlines()[1:]
+    assert [float(r.split(",")[0]) for r in rows] == [0.0, 1.0]
 
 
 def test_vecnormalize_file_errors_name_the_file(tmp_path) -> None:

@@ -26,6 +26,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--out", help="also write the table as Markdown to this file")
+    parser.add_argument(
+        "--time-to-score",
+        type=float,
+        metavar="SCORE",
+        help="instead: env steps and wall clock until the runs under --runs first reach SCORE",
+    )
+    parser.add_argument("--runs", nargs="+", default=["data/runs"], help="run folders for --time-to-score")
 
 
 def _config(env: str, algo: str, mode: str, size: int, encoder: str | None, args: argparse.Namespace) -> dict:
@@ -82,6 +89,17 @@ def measure(cfg: dict, steps: int, run_dir: Path) -> tuple[float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.time_to_score is not None:
+        from m2r.bench.time_to_score import time_to_score_table
+
+        header, rows = time_to_score_table(args.runs, args.time_to_score)
+        text = (f"Time to an expert-normalised score of {args.time_to_score:g}: the first evaluation at or above it, "
+                f"mean over the seeds (when all reach it); wall clock of the RL run, evaluations included.\n\n"
+                + markdown_table(header, rows))  # fmt: skip
+        print(text)
+        if args.out:
+            Path(args.out).write_text(text + "\n")
+        return 0
     from tqdm import tqdm
 
     from m2r.runtime import configure_torch

@@ -42,6 +42,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="run the envs in subprocesses (SubprocVecEnv) when n_envs > 1")  # fmt: skip
     g.add_argument("--frame-stack", type=int, default=1)
     g.add_argument("--eval-freq", type=int, default=10_000, help="evaluate every N env steps")
+    g.add_argument(
+        "--stop-at-score",
+        type=float,
+        default=None,
+        help="end training at the first evaluation whose expert-normalised score reaches this",
+    )
     g.add_argument("--eval-episodes", type=int, default=10)
     g.add_argument("--save-freq", type=int, default=None, help="checkpoint every N env steps (default: eval freq)")
     g.add_argument("--save-replay-buffer", action=argparse.BooleanOptionalAction, default=True)

@@ -18,7 +18,8 @@ from m2r.config import atomic_write_text
 from m2r.rl.normalize import NORMALIZE_FILE, save_normalization, sync_normalization
 from m2r.scores import expert_score, format_score
 
-EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate", "score")
+# wall_clock: seconds since the run started (evaluations included, summed over resumes) at each evaluation
+EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate", "score", "wall_clock")
 MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.npz", "status.json", "eval.csv"
 OLD_BUFFER_FILE = "replay_buffer.pkl"  # SB3's pickle, written by m2r before replay_buffer.npz; never loaded
 
@@ -95,21 +96,28 @@ class RunLogger(BaseCallback):
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, total_steps: int, eval_freq: int, episodes: int,
                  eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None,
-                 env_id: str | None = None) -> None:  # fmt: skip
+                 env_id: str | None = None, stop_at_score: float | None = None) -> None:  # fmt: skip
         super().__init__()
-        self.env_id = env_id
+        self.env_id, self.stop_at_score, self.reached = env_id, stop_at_score, False
         self.eval_env, self.run_dir, self.total_steps = eval_env, Path(run_dir), int(total_steps)
         self.eval_freq, self.episodes, self.eval_seed = int(eval_freq), int(episodes), int(eval_seed)
         self.save_freq, self.save_replay_buffer, self.progress = int(save_freq), bool(save_replay_buffer), progress
         self.rows = read_eval_csv(self.run_dir / EVAL_FILE)
+        last_clock = self.rows[-1].get("wall_clock", float("nan")) if self.rows else 0.0
+        self._clock_offset = last_clock if np.isfinite(last_clock) else 0.0  # a resume continues the clock
+        self._started = time.perf_counter()
 
     def _evaluate(self) -> None:
+        clock = self._clock_offset + time.perf_counter() - self._started
         sync_normalization(self.model.get_env(), self.eval_env)
         result = evaluate(self.model, self.eval_env, self.episodes, self.eval_seed, self.env_id)
-        row = {"timesteps": float(self.num_timesteps), **{c: result[c] for c in EVAL_COLUMNS[1:]}}
+        row = {"timesteps": float(self.num_timesteps), **{c: result[c] for c in EVAL_COLUMNS[1:-1]}}
+        row["wall_clock"] = clock
+        if self.stop_at_score is not None and row["score"] >= self.stop_at_score:
+            self.reached = True
         self.rows.append(row)
         write_eval_csv(self.run_dir / EVAL_FILE, self.rows)
-        for key in EVAL_COLUMNS[1:]:
+        for key in EVAL_COLUMNS[1:-1]:
             self.logger.record(f"eval/{key}", row[key])
         if self.progress is not None:
             self.progress.set_postfix(eval_return=f"{row['mean_return']:.1f}", score=format_score(row["score"]))
@@ -136,7 +144,7 @@ class RunLogger(BaseCallback):
         if self.num_timesteps >= self._next_save:
             self._save_due = True  # written at the next rollout start (see the class docstring)
             self._next_save += self.save_freq
-        return True
+        return not self.reached  # --stop-at-score: training ends at the evaluation that reached it
 
     def _on_rollout_start(self) -> None:
         if getattr(self, "_save_due", False):

@@ -298,6 +298,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
     logger = RunLogger(
         eval_env, run_dir, cfg["steps"], cfg["eval_freq"], cfg["eval_episodes"], cfg["seed"] + 10_000,
         cfg["save_freq"] or cfg["eval_freq"], cfg["save_replay_buffer"], progress, env_id=cfg["env"],
+        stop_at_score=cfg.get("stop_at_score"),
     )  # fmt: skip
     try:
         if cfg["steps"] > done:
