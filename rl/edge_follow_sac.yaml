@@ -1,5 +1,6 @@
 # SAC family on m2r/EdgeFollow-v0: shared by sac, rad_sac, m2curl_sac (pick with --algo) and the
-# state baseline (--obs-mode state). Paper / Tactile Gym 2 settings; where the official configs
+# state baseline (--obs-mode state). The settings of docs/rl-tuning.md, the paper's values in comments beside
+# them; elsewhere Paper / Tactile Gym 2 settings, and where the official configs
 # gave a method and its baseline different values, the one below is used for both (docs/rl.md).
 env: m2r/EdgeFollow-v0
 obs_mode: visuotactile

@@ -1,11 +1,12 @@
 # PPO family on m2r/SurfaceFollowVert-v0: shared by ppo, rad_ppo, m2curl_ppo (pick with --algo) and the
-# state baseline (--obs-mode state). Paper / Tactile Gym 2 settings (docs/rl.md).
+# state baseline (--obs-mode state). The settings of docs/rl-tuning.md, the paper's values in comments
+# beside them (docs/rl.md): on EdgeFollow no PPO setting tried reached the score targets (rl-tuning.md).
 env: m2r/SurfaceFollowVert-v0
 obs_mode: visuotactile
-image_size: 128
+image_size: 64             # the paper: 128
 frame_stack: 1
-n_envs: 10
-steps: 500000
+n_envs: 8                  # the paper: 10
+steps: 100000             # the paper: 500000
 eval_freq: 10000
 eval_episodes: 10
 seed: 0
@@ -13,16 +14,21 @@ features_dim: 512
 architecture: nature
 net_arch: [256, 256]
 learning_rate: 0.0003
-n_steps: 2048
-batch_size: 64
+n_steps: 64                # the paper: 2048 (100k steps were five updates)
+batch_size: 128            # the paper: 64
 n_epochs: 10
 gamma: 0.95
-gae_lambda: 0.9
+gae_lambda: 0.95           # the paper: 0.9
 clip_range: 0.2
 ent_coef: 0.0
 vf_coef: 0.5
 max_grad_norm: 0.5
-target_kl: 0.1
+target_kl: null            # the paper: 0.1
+# How training sees the reward and the state (docs/rl-tuning.md); evaluation keeps the task's own reward.
+shape_reward: true         # potential-based shaping (r_t - r_{t-1}) / (1 - gamma); the paper: none
+reward_scale: 1.0
+normalize_obs: true        # VecNormalize of the state / cached features; the paper: none
+normalize_reward: true     # the paper: none
 aug_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
 tactile_aug_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
 # M2CURL (m2curl_ppo only): the paper's β and τ for PPO, λ = 1
