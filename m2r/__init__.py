@@ -12,6 +12,10 @@ __version__ = "0.1.0"
 
 __all__ = ["__version__", "load_encoder"]
 
+from m2r.tasks import register_tasks as _register_tasks
+
+_register_tasks()  # m2r's tasks become gymnasium.make-able; string entry points: pybullet loads on first make
+
 
 def load_encoder(path: str, **kwargs: Any):
     """Load an encoder from an m2r checkpoint, a Lightning ``.ckpt`` or an SB3 model zip.

@@ -272,3 +272,17 @@ def test_tcp_velocity_control_tracks_commands() -> None:
     np.testing.assert_allclose(end[:2] - start[:2], [0.02, 0.0], atol=5e-4)
     assert abs(end[2] - start[2]) < 2e-4  # held press depth
     np.testing.assert_allclose(rot, np.eye(3), atol=1e-2)
+
+
+def test_import_m2r_registers_the_tasks_without_loading_pybullet() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, m2r, gymnasium\n"
+        "assert 'pybullet' not in sys.modules and 'torch' not in sys.modules\n"
+        "env = gymnasium.make('m2r/EdgeFollow-v0', obs_mode='state')\n"
+        "print(env.reset(seed=0)[0]['state'].shape)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "(14,)"

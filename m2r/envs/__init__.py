@@ -6,20 +6,13 @@ env = gymnasium.make("m2r/EdgeFollow-v0", obs_mode="visuotactile", image_size=64
 
 from __future__ import annotations
 
-from gymnasium.envs.registration import register, registry
+from gymnasium.envs.registration import registry
 
 from m2r.envs.base import OBS_MODES, REWARD_MODES, TactileEnv, modalities
 from m2r.envs.experts import expert_policy
+from m2r.tasks import TASKS, register_tasks
 
-TASKS = {
-    "m2r/EdgeFollow-v0": ("m2r.envs.edge_follow:EdgeFollowEnv", 200),
-    "m2r/ObjectPush-v0": ("m2r.envs.object_push:ObjectPushEnv", 350),
-    "m2r/SurfaceFollowVert-v0": ("m2r.envs.surface_follow:SurfaceFollowVertEnv", 350),
-}
-
-for _env_id, (_entry, _steps) in TASKS.items():
-    if _env_id not in registry:
-        register(id=_env_id, entry_point=_entry, max_episode_steps=_steps)
+register_tasks()
 
 
 def unscored_state(env_id: str) -> dict[str, str]:
