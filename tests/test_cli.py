@@ -70,3 +70,18 @@ def test_render_writes_a_picture(tmp_path) -> None:
     assert visual.std() > 10  # a real scene, not a blank
     assert tactile.max() > 0  # the sensor starts pressed onto the edge
     assert Image.open(gif).n_frames == 13
+
+
+def test_building_the_parsers_imports_no_torch_pybullet_h5py_or_sb3() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, m2r.cli\n"
+        "m2r.cli.build_parser()\n"
+        "heavy = [m for m in ('torch', 'pybullet', 'h5py', 'stable_baselines3', 'lightning') if m in sys.modules]\n"
+        "print(heavy)\n"
+    )
+    assert (
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "[]"
+    )

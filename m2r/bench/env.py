@@ -14,6 +14,8 @@ import numpy as np
 import pybullet as p
 
 from m2r.bench.common import machine, markdown_table
+from m2r.choices import OBS_MODES
+from m2r.tasks import TASKS
 
 TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer (shared/reference)
     ("m2r/ObjectPush-v0", "visuotactile"): 11.3, ("m2r/EdgeFollow-v0", "visuotactile"): 12.6,
@@ -26,10 +28,8 @@ TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    import m2r.envs
-
-    parser.add_argument("--tasks", nargs="+", default=list(m2r.envs.TASKS))
-    parser.add_argument("--modes", nargs="+", default=list(m2r.envs.OBS_MODES))
+    parser.add_argument("--tasks", nargs="+", default=list(TASKS))
+    parser.add_argument("--modes", nargs="+", default=list(OBS_MODES))
     parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
     parser.add_argument("--steps", type=int, default=300, help="timed steps per configuration")
     parser.add_argument("--workers", type=int, default=2, help="SubprocVecEnv workers (0 = skip)")

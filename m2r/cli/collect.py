@@ -12,10 +12,9 @@ from typing import Any
 import yaml
 
 from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE_INT, SEED, Number
-from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION
+from m2r.choices import COMPRESSIONS, DEFAULT_COMPRESSION, OBS_MODES
 from m2r.errors import InputError
 
-OBS_MODES = ("visuotactile", "visual", "tactile", "state")
 MAX_EPISODES = 10_000_000  # far beyond any dataset; a guard against a typo that would list 1e12 episodes
 EPISODES = Number(int, 0, MAX_EPISODES)
 

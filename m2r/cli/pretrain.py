@@ -24,8 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from m2r.checks import COUNT, FRACTION, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number
+from m2r.choices import ARCHITECTURES
 from m2r.errors import InputError, M2RWarning
-from m2r.nn import ARCHITECTURES
 
 MODALITIES = ("visual", "tactile")
 WIDTH = Number(int, 1, 65_536)  # layer sizes: a typo of 1e9 would ask for terabytes

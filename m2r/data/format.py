@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from m2r.choices import COMPRESSIONS, DEFAULT_COMPRESSION  # noqa: F401  (part of the format)
+
 FORMAT = "m2r-rollouts"
 FORMAT_VERSION = 1
 SUPPORTED_VERSIONS = (1,)
@@ -52,8 +54,6 @@ LIBVER = ("v110", "v110")
 # h5py (it ships the filter) but not by h5dump & co. gzip-1 (ISA-L's deflate, see .chunks) writes
 # as fast as lzf with ~18% smaller files, and ~2x faster than gzip-4 for ~13% larger files
 # (64x64 visuotactile, docs/benchmarks.md).
-COMPRESSIONS = ("gzip-1", "gzip-4", "gzip-9", "lzf", "none")
-DEFAULT_COMPRESSION = "gzip-1"
 
 
 class DatasetError(ValueError):

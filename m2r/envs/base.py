@@ -15,12 +15,12 @@ import numpy as np
 import pybullet as p
 from gymnasium import spaces
 
+from m2r.choices import OBS_MODES
 from m2r.envs.arm import Arm
 from m2r.envs.geometry import Frame, quat_from_rot, rot_from_quat
 from m2r.envs.scene import CameraSpec, VisualCamera, build_world
 from m2r.envs.tactile import TactileSensor
 
-OBS_MODES = ("visuotactile", "visual", "tactile", "state")
 REWARD_MODES = ("dense", "sparse")
 MIN_IMAGE_SIZE, MAX_IMAGE_SIZE = 32, 512
 CONTROL_HZ = 10

@@ -19,8 +19,7 @@ import torch
 from torch import nn
 
 from m2r.augment import normalize
-
-ARCHITECTURES = ("nature", "curl")
+from m2r.choices import ARCHITECTURES
 
 
 def to_float_chw(x: torch.Tensor | np.ndarray, in_channels: int) -> torch.Tensor:

@@ -19,6 +19,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from m2r.choices import OBS_MODES
+
 CONFIG_FILE = "config.yaml"
 EVAL_FILE = "eval.csv"
 STATUS_FILE = "status.json"
@@ -28,7 +30,6 @@ LAMBDA_KEYS = ("lambda_vv", "lambda_tt", "lambda_vt", "lambda_tv")
 
 ALGOS = ("m2curl_sac", "rad_sac", "sac", "m2curl_ppo", "rad_ppo", "ppo")
 MODES = ("joint", "scratch", "finetune", "frozen")
-OBS_MODES = ("visuotactile", "visual", "tactile", "state")
 _ALGO_NAMES = {
     "sac": "SAC",
     "ppo": "PPO",
