@@ -171,8 +171,15 @@ def test_finetune_resume_keeps_the_runs_config_and_warns_about_flags_it_ignores(
     code, err = cli(capsys, *argv, "--steps", "20", "--resume", "--gamma", "0.5")
     assert code == 0 and f"m2r finetune: warning: --resume continues {out} with its saved config; ignored: " in err
     assert "--gamma 0.5 (the run has None)" in err
+    # defaults the user did not set are not named: only --gamma differs among the options given
+    assert err.count("(the run has") == 1
     config = yaml.safe_load((out / "config.yaml").read_text())
     assert config["gamma"] is None and config["steps"] == 20
+    # a resume with only the flags that find the run warns about nothing it ignores (the defaults of
+    # --batch-size, --net-arch, ... differ from the run's, but the user did not set them)
+    code, err = cli(capsys, "finetune", "--env", "m2r/EdgeFollow-v0", "--algo", "sac", "--obs-mode", "state",
+                    "--out", out, "--steps", "30", "--resume")  # fmt: skip
+    assert code == 0 and "ignored" not in err
 
 
 # --- --resume with nothing to resume ----------------------------------------------------------------

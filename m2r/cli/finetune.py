@@ -121,7 +121,8 @@ def run(args: argparse.Namespace) -> int:
         cfg["beta"] = 0.1 if cfg["algo"].endswith("sac") else 1.0
     if cfg["temperature"] is None:
         cfg["temperature"] = 0.1 if cfg["algo"].endswith("sac") else 0.05
-    finetune(cfg)  # a FinetuneError (bad options) is one line from m2r.cli.main
+    # a resume warns only about options the user set (flags, preset), not about defaults
+    finetune(cfg, given=getattr(args, "_given", None))  # a FinetuneError (bad options) is one line from m2r.cli.main
     return 0
 
 

@@ -201,9 +201,13 @@ def _where(run_dir: Path, cfg: dict[str, Any]) -> str:
     return f"{run_dir.absolute()}{note}"
 
 
-def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path) -> dict[str, Any]:
-    """The run's saved config with the new step count; warns about the flags a resume ignores."""
-    ignored = [f"--{k.replace('_', '-')} {cfg[k]!r} (the run has {prev[k]!r})" for k in sorted(set(cfg) & set(prev))
+def _resumed_config(
+    cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, given: set[str] | None = None
+) -> dict[str, Any]:
+    """The run's saved config with the new step count; warns about the options a resume ignores (of
+    those in ``given``, the ones the user set, when known)."""
+    keys = sorted((set(cfg) & set(prev)) if given is None else (set(given) & set(cfg) & set(prev)))
+    ignored = [f"--{k.replace('_', '-')} {cfg[k]!r} (the run has {prev[k]!r})" for k in keys
                if k not in RESUME_FREE and cfg[k] != prev[k]]  # fmt: skip
     steps = max(int(cfg["steps"]), int(prev["steps"]))
     if int(cfg["steps"]) < int(prev["steps"]):
@@ -214,7 +218,7 @@ def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path) ->
     return {**prev, "steps": steps, "resume": True}
 
 
-def _prepare_run_dir(cfg: dict[str, Any]) -> tuple[Path, dict[str, Any], bool]:
+def _prepare_run_dir(cfg: dict[str, Any], given: set[str] | None = None) -> tuple[Path, dict[str, Any], bool]:
     """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
     run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
     saved = run_dir / CONFIG_FILE
@@ -227,7 +231,7 @@ def _prepare_run_dir(cfg: dict[str, Any]) -> tuple[Path, dict[str, Any], bool]:
         prev = yaml.safe_load(saved.read_text())
         if not isinstance(prev, dict) or "steps" not in prev:
             raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
-        return run_dir, _resumed_config(cfg, prev, run_dir), True
+        return run_dir, _resumed_config(cfg, prev, run_dir, given), True
     if run_dir.exists() and not run_dir.is_dir():
         raise FinetuneError(f"--out {run_dir} is a file; expected a run folder")
     if run_dir.exists() and any(run_dir.iterdir()):
@@ -265,8 +269,9 @@ def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAl
     return model
 
 
-def finetune(cfg: dict[str, Any]) -> Path:
-    """Train one run as configured (see ``m2r finetune --help``); returns its folder."""
+def finetune(cfg: dict[str, Any], given: set[str] | None = None) -> Path:
+    """Train one run as configured (see ``m2r finetune --help``); returns its folder. ``given``: the
+    options the user set (a resume warns about those it ignores; all differing ones when ``None``)."""
     from tqdm import tqdm
 
     from m2r.runtime import configure_torch
@@ -277,7 +282,7 @@ def finetune(cfg: dict[str, Any]) -> Path:
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
     # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
     configure_torch(cfg.get("threads") or 1)
-    run_dir, cfg, resuming = _prepare_run_dir(cfg)
+    run_dir, cfg, resuming = _prepare_run_dir(cfg, given)
     save_effective_config({k: v for k, v in cfg.items() if k not in ("resume", "overwrite")}, run_dir)
     if caches_features(cfg) and not resuming:  # the run keeps its own copy of the frozen encoder
         save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]), {"source": str(cfg["encoder"])})
