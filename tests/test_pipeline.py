@@ -33,7 +33,7 @@ def test_rl_presets_parse_for_every_algorithm_of_their_family(preset: Path) -> N
 def test_quickstart_end_to_end(tmp_path: Path, capsys) -> None:
     out = tmp_path / "qs"
     argv = ["quickstart", "--out", str(out), "--episodes", "2", "--pretrain-steps", "4", "--rl-steps", "480",
-            "--joint-steps", "240"]  # fmt: skip
+            "--joint-steps", "240", "--eval-episodes", "1"]  # fmt: skip
     assert main(argv) == 0
     assert "main run (SAC on the frozen pretrained encoder), 480 env steps" in capsys.readouterr().out
     cfg = yaml.safe_load(

@@ -12,6 +12,8 @@ import argparse
 import time
 from pathlib import Path
 
+from m2r.checks import POSITIVE_INT, SEED
+
 ROOT = Path(__file__).resolve().parents[2]
 PRESET = ROOT / "pretrain" / "default.yaml"
 
@@ -28,11 +30,12 @@ def rl_preset(env_id: str) -> Path | None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", default="m2r/EdgeFollow-v0")
     parser.add_argument("--out", type=Path, default=Path("data/quickstart"))
-    parser.add_argument("--episodes", type=int, default=12, help="expert episodes to collect")
-    parser.add_argument("--pretrain-steps", type=int, default=200)
-    parser.add_argument("--rl-steps", type=int, default=15_000, help="env steps of the main run (SAC, frozen)")
-    parser.add_argument("--joint-steps", type=int, default=1600, help="env steps of the short M2CURL-SAC run")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=POSITIVE_INT, default=12, help="expert episodes to collect")
+    parser.add_argument("--pretrain-steps", type=POSITIVE_INT, default=200)
+    parser.add_argument("--rl-steps", type=POSITIVE_INT, default=15_000, help="env steps of the main run (SAC, frozen)")
+    parser.add_argument("--eval-episodes", type=POSITIVE_INT, default=5, help="episodes per evaluation")
+    parser.add_argument("--joint-steps", type=POSITIVE_INT, default=1600, help="env steps of the short M2CURL-SAC run")
+    parser.add_argument("--seed", type=SEED, default=0)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     data, pretrain, runs, report = out / "dataset", out / "pretrain", out / "runs", out / "report"
     rl_cfg = rl_preset(args.env)
     common = ["--env", args.env, "--image-size", "64", "--seed", str(args.seed), "--runs-dir", str(runs),
-              "--eval-episodes", "5", *(["--config", str(rl_cfg)] if rl_cfg else [])]  # fmt: skip
+              "--eval-episodes", str(args.eval_episodes), *(["--config", str(rl_cfg)] if rl_cfg else [])]  # fmt: skip
     main_run = [*common, "--steps", str(args.rl_steps), "--eval-freq", str(max(1, args.rl_steps // 5))]
     # the joint run is a short demonstration of online M2CURL at a tenth of the update cost (batch 32, one
     # update per 4 steps, small heads): at the preset's settings it would need ~0.25 s per update here
