@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Copy the small files of the run folders under data/results/rl (config.yaml, eval.csv, status.json;
+# never models, buffers or logs) to docs/results/rl and regenerate the report there.
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+src=${1:-data/results/rl}
+for status in $(find "$src" -name status.json); do
+  run=$(dirname "$status")
+  dest=docs/results/rl/${run#"$src"/}
+  mkdir -p "$dest"
+  cp "$run"/config.yaml "$run"/eval.csv "$run"/status.json "$dest"/
+done
+m2r report docs/results/rl --out docs/results/rl --milestones 5000 10000 20000
