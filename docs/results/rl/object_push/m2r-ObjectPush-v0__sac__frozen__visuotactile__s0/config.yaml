@@ -47,7 +47,7 @@ save_freq: null
 save_replay_buffer: true
 seed: 0
 shape_reward: true
-steps: 15000
+steps: 40000
 stop_at_score: null
 subproc: true
 tactile_aug_padding: null
