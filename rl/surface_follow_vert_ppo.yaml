@@ -1,12 +1,12 @@
 # PPO family on m2r/SurfaceFollowVert-v0: shared by ppo, rad_ppo, m2curl_ppo (pick with --algo) and the
 # state baseline (--obs-mode state). The settings of docs/rl-tuning.md, the paper's values in comments
-# beside them (docs/rl.md): on EdgeFollow no PPO setting tried reached the score targets (rl-tuning.md).
+# beside them (docs/rl.md); PPO needs more env steps than SAC here (rl-tuning.md).
 env: m2r/SurfaceFollowVert-v0
 obs_mode: visuotactile
 image_size: 64             # the paper: 128
 frame_stack: 1
 n_envs: 8                  # the paper: 10
-steps: 100000             # the paper: 500000
+steps: 300000             # the paper: 500000 (PPO-state on EdgeFollow: 0.83 at 160k, 0.98 at 240k)
 eval_freq: 10000
 eval_episodes: 10
 seed: 0
