@@ -6,7 +6,7 @@ obs_mode: visuotactile
 image_size: 64             # the paper: 128
 frame_stack: 1
 n_envs: 8                  # the paper: 10
-steps: 300000             # the paper: 500000 (PPO-state on EdgeFollow: 0.83 at 160k, 0.98 at 240k)
+steps: 300000             # the paper: 500000 (PPO-state on EdgeFollow, 3 seeds: 0.75 ± 0.39 at 240k)
 eval_freq: 10000
 eval_episodes: 10
 seed: 0

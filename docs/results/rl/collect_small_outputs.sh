@@ -10,4 +10,4 @@ for status in $(find "$src" -name status.json); do
   mkdir -p "$dest"
   cp "$run"/config.yaml "$run"/eval.csv "$run"/status.json "$dest"/
 done
-m2r report docs/results/rl --out docs/results/rl --milestones 5000 10000 20000 40000
+m2r report docs/results/rl --out docs/results/rl --milestones 5000 10000 20000 40000 100000 240000
