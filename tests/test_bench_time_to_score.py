@@ -32,7 +32,7 @@ def test_time_to_score_per_seed_and_mean(tmp_path, capsys) -> None:
     _run(tmp_path, "a", 0, "visuotactile", [-1.0, 0.5, 0.85, 0.7], [0, 60, 120, 180])
     _run(tmp_path, "b", 1, "visuotactile", [-1.0, 0.81, 0.9, 0.95], [0, 90, 150, 200])
     _run(tmp_path, "c", 0, "state", [-1.0, 0.2, 0.4, 0.6], [0, 10, 20, 30])
-    first = seed_time(tmp_path / "a", 0.8)
+    first = seed_time(tmp_path / "a", 0, 0.8)
     assert (first.seed, first.steps, first.wall_clock, first.searched_to) == (0, 10_000, 120.0, 15_000)
     _, rows = time_to_score_table([tmp_path], 0.8)
     by_label = {r[1]: r for r in rows}

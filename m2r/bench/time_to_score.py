@@ -23,16 +23,13 @@ class SeedTime:
     searched_to: int  # the last evaluated step
 
 
-def seed_time(run_dir: Path, target: float) -> SeedTime | None:
+def seed_time(run_dir: Path, seed: int, target: float) -> SeedTime | None:
     """When one run first reached ``target``; ``None`` if its eval.csv has no score column."""
     from m2r.rl.evaluation import EVAL_FILE, read_eval_csv
 
     rows = read_eval_csv(Path(run_dir) / EVAL_FILE)
     if not rows or "score" not in rows[0]:
         return None
-    import yaml
-
-    seed = int(yaml.safe_load((Path(run_dir) / "config.yaml").read_text())["seed"])
     hit = next((r for r in rows if math.isfinite(r["score"]) and r["score"] >= target), None)
     clock = None if hit is None else hit.get("wall_clock")
     return SeedTime(
@@ -59,7 +56,7 @@ def time_to_score_table(paths: Sequence[str | Path], target: float) -> tuple[lis
     for env, methods in group_runs(load_runs(list(paths)).runs).items():
         task_rows, best = [], None
         for method, runs in methods.items():
-            times = [t for t in (seed_time(r.path, target) for r in runs) if t is not None]
+            times = [t for t in (seed_time(r.path, r.seed, target) for r in runs) if t is not None]
             if not times:
                 continue
             steps = _mean([t.steps for t in times])

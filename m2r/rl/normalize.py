@@ -177,16 +177,10 @@ def sync_normalization(source: VecEnv, target: VecEnv) -> None:
     src, dst = find_normalization(source), find_normalization(target)
     if src is None or dst is None or not _obs_rms(src):
         return
-    dst.obs_rms = {k: _copy(v) for k, v in _obs_rms(src).items()}
+    dst.obs_rms = {k: v.copy() for k, v in _obs_rms(src).items()}
 
 
 def _obs_rms(norm: VecNormalize) -> dict[str, RunningMeanStd]:
     """Per-key observation statistics (SB3 makes none without ``norm_obs``)."""
     rms = norm.__dict__.get("obs_rms")
     return rms if isinstance(rms, dict) else {}
-
-
-def _copy(rms: RunningMeanStd) -> RunningMeanStd:
-    out = RunningMeanStd(shape=np.shape(rms.mean))
-    out.mean, out.var, out.count = np.copy(rms.mean), np.copy(rms.var), float(rms.count)
-    return out
