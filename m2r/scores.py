@@ -35,15 +35,18 @@ def reference_returns(env_id: str) -> tuple[float, float] | None:
     return None if entry is None else (float(entry["zero"]), float(entry["expert"]))
 
 
-def expert_score(env_id: str, returns: float | Sequence[float] | np.ndarray) -> float | np.ndarray | None:
-    """``(R - R_zero) / (R_expert - R_zero)`` for a return or an array of them; ``None`` without a reference."""
-    ref = reference_returns(env_id)
-    if ref is None:
-        return None
-    zero, expert = ref
+def normalized_score(returns: Any, reference: tuple[float, float]) -> Any:
+    """``(R - R_zero) / (R_expert - R_zero)`` of a return (float) or an array of them, given ``(R_zero, R_expert)``."""
+    zero, expert = reference
     if isinstance(returns, (int, float)):
         return (float(returns) - zero) / (expert - zero)
     return (np.asarray(returns, dtype=np.float64) - zero) / (expert - zero)
+
+
+def expert_score(env_id: str, returns: float | Sequence[float] | np.ndarray) -> float | np.ndarray | None:
+    """The expert-normalised score of a return or an array of them; ``None`` without a reference for ``env_id``."""
+    ref = reference_returns(env_id)
+    return None if ref is None else normalized_score(returns, ref)
 
 
 def format_score(score: float | None) -> str:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from m2r.report.render import fmt_steps
 from m2r.report.table import TaskResult
+from m2r.scores import normalized_score
 
 
 def curves_filename(task: TaskResult, tasks: Sequence[TaskResult] = ()) -> str:
@@ -53,7 +54,7 @@ def plot_task(task: TaskResult, path: str | os.PathLike, milestones: Sequence[in
             ax.annotate(name, (0.005, level), xycoords=("axes fraction", "data"), fontsize="x-small",
                         color="0.35", va="bottom")  # fmt: skip
         score = ax.secondary_yaxis(
-            "right", functions=(lambda r: (r - zero) / (expert - zero), lambda s: zero + s * (expert - zero))
+            "right", functions=(lambda r: normalized_score(r, (zero, expert)), lambda s: zero + s * (expert - zero))
         )
         score.set_ylabel("expert-normalised score")
     ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: fmt_steps(round(float(x)))))

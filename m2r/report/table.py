@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from m2r.report.runs import Method, ReportError, Run, config_differences, group_runs
-from m2r.scores import reference_returns
+from m2r.scores import normalized_score, reference_returns
 
 DEFAULT_MILESTONES = (100_000, 500_000)
 REFERENCE_MODES = ("joint", "finetune", "frozen", "scratch")  # preference order of the default reference
@@ -152,11 +152,10 @@ class TaskResult:
     reference_returns: tuple[float, float] | None = None  # (R_zero, R_expert) of the env, for the score
 
     def score(self, value: float) -> float | None:
-        """The expert-normalised score of a return (a difference of returns for ``delta``), ``None`` without one."""
+        """The expert-normalised score of a return, ``None`` without reference returns (or a non-finite return)."""
         if self.reference_returns is None or not math.isfinite(value):
             return None
-        zero, expert = self.reference_returns
-        return (value - zero) / (expert - zero)
+        return normalized_score(value, self.reference_returns)
 
     def score_scale(self) -> float | None:
         """``1 / (R_expert - R_zero)``: what a std of returns is in score units."""
