@@ -19,7 +19,8 @@ from m2r.rl.normalize import NORMALIZE_FILE, save_normalization, sync_normalizat
 from m2r.scores import expert_score, format_score
 
 # wall_clock: seconds since the run started (evaluations included, summed over resumes) at each evaluation
-EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate", "score", "wall_clock")
+RESULT_COLUMNS = ("mean_return", "std_return", "mean_length", "success_rate", "score")  # what evaluate() measures
+EVAL_COLUMNS = ("timesteps", *RESULT_COLUMNS, "wall_clock")
 MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.npz", "status.json", "eval.csv"
 OLD_BUFFER_FILE = "replay_buffer.pkl"  # SB3's pickle, written by m2r before replay_buffer.npz; never loaded
 
@@ -111,13 +112,13 @@ class RunLogger(BaseCallback):
         clock = self._clock_offset + time.perf_counter() - self._started
         sync_normalization(self.model.get_env(), self.eval_env)
         result = evaluate(self.model, self.eval_env, self.episodes, self.eval_seed, self.env_id)
-        row = {"timesteps": float(self.num_timesteps), **{c: result[c] for c in EVAL_COLUMNS[1:-1]}}
+        row = {"timesteps": float(self.num_timesteps), **{c: result[c] for c in RESULT_COLUMNS}}
         row["wall_clock"] = clock
         if self.stop_at_score is not None and row["score"] >= self.stop_at_score:
             self.reached = True
         self.rows.append(row)
         write_eval_csv(self.run_dir / EVAL_FILE, self.rows)
-        for key in EVAL_COLUMNS[1:-1]:
+        for key in RESULT_COLUMNS:
             self.logger.record(f"eval/{key}", row[key])
         if self.progress is not None:
             self.progress.set_postfix(eval_return=f"{row['mean_return']:.1f}", score=format_score(row["score"]))
