@@ -329,6 +329,33 @@ def test_ablations_and_all_ones_lambdas_group_correctly(tmp_path) -> None:
     ]  # fmt: skip
 
 
+def test_variants_are_separate_methods_with_their_text_in_the_label(tmp_path) -> None:
+    for seed in (0, 1):
+        make_run(tmp_path, f"full{seed}", [0, 10], [-30.0, -20.0], mode="frozen", seed=seed)
+        make_run(tmp_path, f"rand{seed}", [0, 10], [-30.0, -25.0], mode="frozen", seed=seed, variant="random-data")
+    task = build_report(load_runs([tmp_path]).runs).tasks[0]
+    assert [(m.label, len(m.runs)) for m in task.methods] == [
+        ("SAC (frozen)", 2), ("SAC (frozen, random-data)", 2)
+    ]  # fmt: skip
+    make_run(tmp_path / "bad", "r", [0, 10], [-1.0, 0.0], variant=" ")
+    with pytest.raises(ReportError, match="variant must be a non-empty string"):
+        load_runs([tmp_path / "bad"])
+
+
+def test_finetune_names_the_run_folder_after_its_variant_and_rejects_an_empty_one() -> None:
+    from m2r.errors import InputError
+    from m2r.rl.checks import check_numbers
+    from m2r.rl.train import default_run_dir
+
+    cfg = dict(env=EDGE, algo="sac", mode="frozen", obs_mode="visuotactile", seed=2, runs_dir="runs")
+    assert default_run_dir(cfg).name == "m2r-EdgeFollow-v0__sac__frozen__visuotactile__s2"
+    assert default_run_dir(cfg | {"variant": "random data / 2k"}).name == (
+        "m2r-EdgeFollow-v0__sac__frozen__visuotactile__random-data-2k__s2"
+    )
+    with pytest.raises(InputError, match="--variant: expected a short non-empty text"):
+        check_numbers(cfg | {"variant": ""})
+
+
 def _bad(tmp_path: Path, what: str) -> Path:
     """A folder of runs with one defect ``what``; returns the path to give m2r report."""
     good = make_run(tmp_path, "good", [0, 10], [-1.0, 0.0], seed=0)

@@ -52,7 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--save-freq", type=int, default=None, help="checkpoint every N env steps (default: eval freq)")
     g.add_argument("--save-replay-buffer", action=argparse.BooleanOptionalAction, default=True)
     g.add_argument("--runs-dir", default="data/runs", help="parent of the run folder")
-    g.add_argument("--out", help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>__s<seed>)")
+    g.add_argument(
+        "--variant",
+        default=None,
+        help="short text naming what sets this run apart from others of its method, e.g. its encoder's "
+        "pretraining ('random-data encoder'): m2r report keeps such runs apart and shows it in the label",
+    )
+    g.add_argument("--out", help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>[__<variant>]__s<seed>)")
     g.add_argument("--resume", action="store_true", help="continue the interrupted run in the run folder")
     g.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
     g.add_argument("--device", default="auto")

@@ -55,13 +55,15 @@ class Method:
     """What a run trains: algorithm, encoder mode, observations and (M2CURL only) the λ weights.
 
     ``lambdas`` is ``None`` for the paper's uniform weights (all 1) and for algorithms without the
-    contrastive loss, so that seeds of the same method compare equal.
+    contrastive loss, so that seeds of the same method compare equal. ``variant`` is the run's
+    ``--variant`` text (e.g. how its encoder was pretrained), ``None`` when not set.
     """
 
     algo: str
     mode: str
     obs_mode: str
     lambdas: tuple[float, float, float, float] | None = None
+    variant: str | None = None
 
     @property
     def family(self) -> str:
@@ -86,6 +88,7 @@ class Method:
             MODES.index(self.mode),
             self.lambdas is not None,
             self.lambdas or (),
+            self.variant or "",
         )
 
 
@@ -95,7 +98,8 @@ def _fmt_lambda(x: float) -> str:
 
 def method_label(method: Method) -> str:
     """A readable, unique name: ``M2CURL-SAC (joint)``, ``SAC``, ``RAD-PPO``, ``SAC-state``,
-    ``SAC [visual]``, ``SAC (frozen)``, ``M2CURL-SAC (joint, intra-only)``, ``M2CURL-SAC (joint, λ=(1,0.5,1,1))``.
+    ``SAC [visual]``, ``SAC (frozen)``, ``M2CURL-SAC (joint, intra-only)``, ``M2CURL-SAC (joint, λ=(1,0.5,1,1))``,
+    ``SAC (frozen, random-data encoder)`` (a ``--variant``).
 
     The mode is always shown for M2CURL and only when not ``scratch`` for the others; the observations
     only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``).
@@ -116,6 +120,8 @@ def method_label(method: Method) -> str:
             details.append("inter-only" if nonzero == [1.0, 1.0] else f"inter-only {tuple_text}")
         else:
             details.append(tuple_text)
+    if method.variant:
+        details.append(method.variant)
     if details:
         name += f" ({', '.join(details)})"
     if method.obs_mode in ("visual", "tactile"):
@@ -240,7 +246,10 @@ def _method(config: dict[str, Any], file: Path) -> Method:
             raise ReportError(f"{file}: {', '.join(LAMBDA_KEYS)} must be numbers") from None
         if values != (1.0, 1.0, 1.0, 1.0):
             lambdas = values
-    return Method(config["algo"], config["mode"], config["obs_mode"], lambdas)
+    variant = config.get("variant")
+    if variant is not None and not (isinstance(variant, str) and variant.strip()):
+        raise ReportError(f"{file}: variant must be a non-empty string, got {variant!r}")
+    return Method(config["algo"], config["mode"], config["obs_mode"], lambdas, variant.strip() if variant else None)
 
 
 def _load_status(path: Path) -> dict[str, Any] | None:

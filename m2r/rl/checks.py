@@ -41,6 +41,9 @@ def check_numbers(cfg: Mapping[str, Any]) -> None:
         raise InputError(f"--net-arch: expected layer sizes, whole numbers from 1 to 65536, got {arch!r}")
     if cfg.get("shape_reward") and cfg.get("gamma") == 1:
         raise InputError("--shape-reward with --gamma 1: the potential is -cost / (1 - gamma); expected gamma < 1")
+    variant = cfg.get("variant")
+    if variant is not None and not (isinstance(variant, str) and variant.strip()):
+        raise InputError(f"--variant: expected a short non-empty text such as 'random-data encoder', got {variant!r}")
     if cfg.get("algo", "").endswith("ppo"):
         n_steps, n_envs = cfg.get("n_steps") or 2048, cfg.get("n_envs") or 1
         if n_steps * n_envs < 2:

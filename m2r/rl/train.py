@@ -8,6 +8,7 @@ the model from ``config.yaml`` and loads only tensors and plain values into it: 
 
 from __future__ import annotations
 
+import re
 import shutil
 import warnings
 from pathlib import Path
@@ -76,9 +77,12 @@ def resolve_mode(cfg: dict[str, Any]) -> str:
 
 
 def default_run_dir(cfg: dict[str, Any]) -> Path:
-    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>__s<seed>`` (what ``m2r report`` groups by)."""
+    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>`` (what ``m2r report`` groups by)."""
     task = cfg["env"].replace("/", "-").replace(":", "-")
-    return Path(cfg["runs_dir"]) / f"{task}__{cfg['algo']}__{cfg['mode']}__{cfg['obs_mode']}__s{cfg['seed']}"
+    parts = [task, cfg["algo"], cfg["mode"], cfg["obs_mode"]]
+    if cfg.get("variant"):
+        parts.append(re.sub(r"[^A-Za-z0-9.+-]+", "-", cfg["variant"].strip()).strip("-"))
+    return Path(cfg["runs_dir"]) / ("__".join(parts) + f"__s{cfg['seed']}")
 
 
 def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
