@@ -345,7 +345,7 @@ def test_variants_are_separate_methods_with_their_text_in_the_label(tmp_path) ->
 def test_finetune_names_the_run_folder_after_its_variant_and_rejects_an_empty_one() -> None:
     from m2r.errors import InputError
     from m2r.rl.checks import check_numbers
-    from m2r.rl.train import default_run_dir
+    from m2r.run_folder import default_run_dir
 
     cfg = dict(env=EDGE, algo="sac", mode="frozen", obs_mode="visuotactile", seed=2, runs_dir="runs")
     assert default_run_dir(cfg).name == "m2r-EdgeFollow-v0__sac__frozen__visuotactile__s2"

@@ -279,7 +279,8 @@ def test_stop_at_score_ends_training_at_the_evaluation_that_reached_it(runs) -> 
 
 def test_vecnormalize_file_errors_name_the_file(tmp_path) -> None:
     from m2r.rl.envs import make_vec_env
-    from m2r.rl.normalize import NORMALIZE_FILE, load_normalization, wrap_normalization
+    from m2r.rl.normalize import load_normalization, wrap_normalization
+    from m2r.run_folder import NORMALIZE_FILE
 
     venv = wrap_normalization(make_vec_env(ENV, {"obs_mode": "state"}, 1, 0, subproc=False),
                               {"normalize_obs": True}, training=False)  # fmt: skip

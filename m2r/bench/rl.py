@@ -61,8 +61,8 @@ def _encoder(size: int, folder: Path) -> str:
 def measure(cfg: dict, steps: int, run_dir: Path) -> tuple[float, float]:
     """(env steps/s of learn, gradient updates/s of train), with the envs exactly as `m2r finetune` makes them."""
     from m2r.checkpoint import load_encoder, save_encoder
-    from m2r.rl.features import ENCODER_FILE
     from m2r.rl.train import build_model, caches_features, make_run_env
+    from m2r.run_folder import ENCODER_FILE
 
     if caches_features(cfg):  # frozen: the run folder holds the encoder its envs apply
         save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]))

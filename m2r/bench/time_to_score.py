@@ -25,7 +25,7 @@ class SeedTime:
 
 def seed_time(run_dir: Path, seed: int, target: float) -> SeedTime | None:
     """When one run first reached ``target``; ``None`` if its eval.csv has no score column."""
-    from m2r.rl.evaluation import EVAL_FILE, read_eval_csv
+    from m2r.run_folder import EVAL_FILE, read_eval_csv
 
     rows = read_eval_csv(Path(run_dir) / EVAL_FILE)
     if not rows or "score" not in rows[0]:

@@ -88,17 +88,19 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_dir(out: Path, args: argparse.Namespace, algo_mode: str) -> Path:
-    task = args.env.replace("/", "-").replace(":", "-")
-    return out / "runs" / f"{task}__{algo_mode}__visuotactile__s{args.seed}"
+def _run_dir(out: Path, args: argparse.Namespace, algo: str, mode: str) -> Path:
+    from m2r.run_folder import default_run_dir
+
+    cfg = {"env": args.env, "algo": algo, "mode": mode, "obs_mode": "visuotactile", "seed": args.seed}
+    return default_run_dir({**cfg, "runs_dir": out / "runs"})
 
 
 def _main_run_summary(out: Path, args: argparse.Namespace) -> str:
     """The main run's last evaluation: return and expert-normalised score."""
-    from m2r.rl.evaluation import read_eval_csv
+    from m2r.run_folder import EVAL_FILE, read_eval_csv
     from m2r.scores import format_score
 
-    rows = read_eval_csv(_run_dir(out, args, "sac__frozen") / "eval.csv")
+    rows = read_eval_csv(_run_dir(out, args, "sac", "frozen") / EVAL_FILE)
     if not rows:
         return "main run: no evaluation"
     last = rows[-1]
@@ -111,7 +113,7 @@ def _main_run_summary(out: Path, args: argparse.Namespace) -> str:
 
 def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
     """``done``, ``interrupted`` (a run to resume), ``restart`` (pretraining stopped before a checkpoint), ``todo``."""
-    import json
+    from m2r.run_folder import DONE, MODEL_FILE, run_state
 
     if stage == "pretrain":
         run = out / "pretrain"
@@ -121,9 +123,8 @@ def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
             return "interrupted"
         return "restart" if run.is_dir() and any(run.iterdir()) else "todo"
     if stage.startswith("finetune"):
-        run = _run_dir(out, args, "sac__frozen" if "frozen" in stage else "m2curl_sac__joint")
-        status = run / "status.json"
-        if status.exists() and json.loads(status.read_text())["state"] == "done":
+        run = _run_dir(out, args, *(("sac", "frozen") if "frozen" in stage else ("m2curl_sac", "joint")))
+        if run_state(run) == DONE:
             return "done"
-        return "interrupted" if (run / "model.zip").exists() else "todo"
+        return "interrupted" if (run / MODEL_FILE).exists() else "todo"
     return "todo"

@@ -1,8 +1,7 @@
 """Run folders written by ``m2r finetune``: discovery, loading, validation, method labels.
 
-A run folder holds ``config.yaml`` (the effective config), ``eval.csv`` (one row per deterministic
-evaluation: ``timesteps,mean_return,std_return,mean_length,success_rate``, timesteps increasing) and
-``status.json`` (``{"state": "running" | "done", "timesteps": int, "total_steps": int}``).
+What a run folder holds (``config.yaml``, ``eval.csv``, ``status.json``) is :mod:`m2r.run_folder`'s;
+this module reads it strictly, with errors that name the file and line.
 """
 
 from __future__ import annotations
@@ -20,11 +19,8 @@ import numpy as np
 import yaml
 
 from m2r.choices import OBS_MODES
+from m2r.run_folder import CONFIG_FILE, DONE, EVAL_FILE, REQUIRED_EVAL_COLUMNS, RUNNING, STATES, STATUS_FILE
 
-CONFIG_FILE = "config.yaml"
-EVAL_FILE = "eval.csv"
-STATUS_FILE = "status.json"
-EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate")
 REQUIRED_KEYS = ("env", "algo", "mode", "obs_mode", "seed")
 LAMBDA_KEYS = ("lambda_vv", "lambda_tt", "lambda_vt", "lambda_tv")
 
@@ -148,7 +144,7 @@ class Run:
     @property
     def in_progress(self) -> bool:
         """Not finished: ``status.json`` missing or its state is not ``done``."""
-        return self.state != "done"
+        return self.state != DONE
 
     @property
     def trained_steps(self) -> int:
@@ -261,7 +257,8 @@ def _load_status(path: Path) -> dict[str, Any] | None:
     except json.JSONDecodeError as err:
         raise ReportError(f"{file} is not valid JSON: {err}") from None
     if not isinstance(status, dict) or not isinstance(status.get("state"), str):
-        raise ReportError(f'{file} must be an object like {{"state": "running" | "done", "timesteps": int, ...}}')
+        states = " | ".join(f'"{s}"' for s in STATES)
+        raise ReportError(f'{file} must be an object like {{"state": {states}, "timesteps": int, ...}}')
     return status
 
 
@@ -317,7 +314,7 @@ def _load_eval(
     ``live``: status.json says ``running``; only then may a torn last row be left out (see :func:`_data_rows`).
     """
     file = path / EVAL_FILE
-    expected = f"a header `{','.join(EVAL_COLUMNS)}` and one row per evaluation"
+    expected = f"a header `{','.join(REQUIRED_EVAL_COLUMNS)}` and one row per evaluation"
     if not file.exists():
         if running:
             return None
@@ -328,7 +325,7 @@ def _load_eval(
             return None
         raise ReportError(f"{file} is empty: expected {expected}")
     header, rows = _data_rows(file, text, live, [] if notes is None else notes)
-    missing = [c for c in EVAL_COLUMNS if c not in header]
+    missing = [c for c in REQUIRED_EVAL_COLUMNS if c not in header]
     if missing:
         raise ReportError(f"{file} has header {','.join(header)!r}, missing column(s) {', '.join(missing)}: "
                           f"expected {expected}")  # fmt: skip
@@ -371,7 +368,7 @@ def load_run(path: str | os.PathLike) -> Run | None:
     status = _load_status(path)
     state = None if status is None else status["state"]
     notes: list[str] = []
-    curve = _load_eval(path, running=status is not None and state != "done", live=state == "running", notes=notes)
+    curve = _load_eval(path, running=status is not None and state != DONE, live=state == RUNNING, notes=notes)
     if curve is None:
         return None
     return Run(

@@ -1,9 +1,10 @@
-"""Deterministic evaluation, ``eval.csv``, ``status.json`` and checkpoints of a run folder."""
+"""Deterministic evaluation and checkpoints of a run folder, kept current while SB3 trains.
+
+The folder's files and their formats (``eval.csv``, ``status.json``) are :mod:`m2r.run_folder`'s.
+"""
 
 from __future__ import annotations
 
-import csv
-import json
 import os
 import time
 from pathlib import Path
@@ -14,15 +15,20 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
-from m2r.config import atomic_write_text
-from m2r.rl.normalize import NORMALIZE_FILE, save_normalization, sync_normalization
+from m2r.rl.normalize import save_normalization, sync_normalization
+from m2r.run_folder import (
+    BUFFER_FILE,
+    DONE,
+    EVAL_FILE,
+    MODEL_FILE,
+    NORMALIZE_FILE,
+    RESULT_COLUMNS,
+    RUNNING,
+    read_eval_csv,
+    write_eval_csv,
+    write_status,
+)
 from m2r.scores import expert_score, format_score
-
-# wall_clock: seconds since the run started (evaluations included, summed over resumes) at each evaluation
-RESULT_COLUMNS = ("mean_return", "std_return", "mean_length", "success_rate", "score")  # what evaluate() measures
-EVAL_COLUMNS = ("timesteps", *RESULT_COLUMNS, "wall_clock")
-MODEL_FILE, BUFFER_FILE, STATUS_FILE, EVAL_FILE = "model.zip", "replay_buffer.npz", "status.json", "eval.csv"
-OLD_BUFFER_FILE = "replay_buffer.pkl"  # SB3's pickle, written by m2r before replay_buffer.npz; never loaded
 
 
 def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id: str | None = None) -> dict[str, Any]:
@@ -48,26 +54,6 @@ def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id
         "mean_length": float(np.mean(lengths)), "success_rate": float(np.mean(successes)),
         "score": float("nan") if score is None else float(score),
     }  # fmt: skip
-
-
-def read_eval_csv(path: Path) -> list[dict[str, float]]:
-    if not path.exists():
-        return []
-    with path.open() as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
-
-
-def write_eval_csv(path: Path, rows: list[dict[str, float]]) -> None:
-    lines = [",".join(EVAL_COLUMNS)] + [",".join(repr(float(r.get(c, "nan"))) for c in EVAL_COLUMNS) for r in rows]
-    atomic_write_text(path, "\n".join(lines) + "\n")
-
-
-def write_status(run_dir: Path, state: str, timesteps: int, total_steps: int) -> None:
-    atomic_write_text(
-        run_dir / STATUS_FILE,
-        json.dumps({"state": state, "timesteps": int(timesteps), "total_steps": int(total_steps),
-                    "updated": time.strftime("%Y-%m-%dT%H:%M:%S")}) + "\n",
-    )  # fmt: skip
 
 
 def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) -> None:
@@ -133,7 +119,7 @@ class RunLogger(BaseCallback):
         self._save_due = False
         if not self.rows:
             self._evaluate()
-        write_status(self.run_dir, "running", self.num_timesteps, self.total_steps)
+        write_status(self.run_dir, RUNNING, self.num_timesteps, self.total_steps)
 
     def _on_step(self) -> bool:
         if self.progress is not None:
@@ -149,11 +135,11 @@ class RunLogger(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         if getattr(self, "_save_due", False):
-            self._checkpoint("running")
+            self._checkpoint(RUNNING)
             self._save_due = False
 
     def finish(self) -> None:
         """Final evaluation (unless one was just made) and checkpoint; marks the run done."""
         if not self.rows or self.rows[-1]["timesteps"] < self.num_timesteps:
             self._evaluate()
-        self._checkpoint("done")
+        self._checkpoint(DONE)

@@ -15,8 +15,6 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from m2r.nn.encoders import MultimodalEncoder
 
-ENCODER_FILE = "encoder.pt"
-
 
 class FrozenFeatures(VecEnvWrapper):
     """Replace the image keys of Dict observations by ``features`` (float32) from a frozen encoder.

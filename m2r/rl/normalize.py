@@ -28,8 +28,7 @@ from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 
 from m2r.config import atomic_write_text
-
-NORMALIZE_FILE = "vecnormalize.json"
+from m2r.run_folder import NORMALIZE_FILE
 
 
 class ScaleReward(VecEnvWrapper):

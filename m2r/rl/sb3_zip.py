@@ -40,11 +40,11 @@ import torch
 
 from m2r.checkpoint import CheckpointError, encoder_from_state, register_loader
 from m2r.nn.encoders import MultimodalEncoder
+from m2r.run_folder import CONFIG_FILE, ENCODER_FILE
 
 M2R_ENTRY = "m2r.json"
 M2R_FORMAT, M2R_FORMAT_VERSION = "m2r-sb3-model", 1
 VARIABLES_ENTRY = "pytorch_variables.pth"
-CONFIG_FILE = "config.yaml"  # m2r.config.CONFIG_FILE, beside every run's model.zip
 # Where the (first) extractor's encoder sits in the policy's state dict: SAC's actor, or PPO's shared one.
 PREFIXES = ("actor.features_extractor.encoder.", "features_extractor.encoder.", "pi_features_extractor.encoder.")
 # Plain values of ``data`` that a rebuilt model takes over: the training progress (whole numbers >= 0).
@@ -343,11 +343,11 @@ def load_encoder_from_sb3_zip(
     if not isinstance(state, Mapping):
         raise CheckpointError(f"{path}: policy.pth is a {type(state).__name__}, expected a state dict")
     prefix = next((p for p in PREFIXES if any(str(k).startswith(p) for k in state)), None)
-    if prefix is None and (path.parent / "encoder.pt").is_file():
+    if prefix is None and (path.parent / ENCODER_FILE).is_file():
         # a frozen run with cached features: the encoder ran in the env, and the run folder keeps it
         from m2r.checkpoint import load_encoder
 
-        return load_encoder(path.parent / "encoder.pt", map_location=map_location)
+        return load_encoder(path.parent / ENCODER_FILE, map_location=map_location)
     if prefix is None:
         raise CheckpointError(
             f"{path}: an SB3 model whose policy has no m2r encoder (was it trained with m2r.rl.M2RExtractor?)"
@@ -383,10 +383,10 @@ def _load_encoder_unpickling(path: Path) -> MultimodalEncoder:
     data, params, _ = load_from_zip_file(path, device="cpu", print_system_info=False)
     state = params.get("policy", {})
     prefix = next((p for p in PREFIXES if any(k.startswith(p) for k in state)), None)
-    if prefix is None and (path.parent / "encoder.pt").is_file():
+    if prefix is None and (path.parent / ENCODER_FILE).is_file():
         from m2r.checkpoint import load_encoder
 
-        return load_encoder(path.parent / "encoder.pt")
+        return load_encoder(path.parent / ENCODER_FILE)
     if prefix is None:
         raise CheckpointError(
             f"{path}: an SB3 model whose policy has no m2r encoder (was it trained with m2r.rl.M2RExtractor?)"

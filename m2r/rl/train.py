@@ -1,14 +1,13 @@
 """``finetune``: one straight-line RL run (envs → model → learn with evaluation → run folder).
 
-A run folder holds ``config.yaml`` (the effective options), ``eval.csv``, ``status.json``,
-``model.zip`` (+ ``replay_buffer.npz`` for SAC) and TensorBoard logs under ``tb/``. A resume rebuilds
+The run folder's layout is :mod:`m2r.run_folder`'s (``config.yaml``, ``eval.csv``, ``status.json``,
+``model.zip``, ...). A resume rebuilds
 the model from ``config.yaml`` and loads only tensors and plain values into it: nothing is unpickled
 (:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`).
 """
 
 from __future__ import annotations
 
-import re
 import shutil
 import warnings
 from pathlib import Path
@@ -20,25 +19,31 @@ import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from m2r.checkpoint import load_encoder, save_encoder
-from m2r.config import CONFIG_FILE, save_effective_config
+from m2r.config import save_effective_config
 from m2r.errors import M2RWarning
 from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
-from m2r.rl.evaluation import (
-    BUFFER_FILE,
-    MODEL_FILE,
-    OLD_BUFFER_FILE,
-    STATUS_FILE,
-    RunLogger,
-    read_eval_csv,
-    write_eval_csv,
-)
+from m2r.rl.evaluation import RunLogger
 from m2r.rl.extractor import M2RExtractor
-from m2r.rl.features import ENCODER_FILE, FrozenFeatures
-from m2r.rl.normalize import NORMALIZE_FILE, load_normalization, uses_normalization, wrap_normalization
+from m2r.rl.features import FrozenFeatures
+from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
 from m2r.rl.options import ALGOS, MODES, family
 from m2r.rl.ppo import M2RPPO
 from m2r.rl.sac import M2RSAC
+from m2r.run_folder import (
+    BUFFER_FILE,
+    CONFIG_FILE,
+    ENCODER_FILE,
+    EVAL_FILE,
+    MODEL_FILE,
+    NORMALIZE_FILE,
+    OLD_BUFFER_FILE,
+    RUN_FILES,
+    TB_DIR,
+    default_run_dir,
+    read_eval_csv,
+    write_eval_csv,
+)
 from m2r.scores import format_score
 
 SAC_KEYS = ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
@@ -74,15 +79,6 @@ def resolve_mode(cfg: dict[str, Any]) -> str:
     if cfg.get("obs_mode") == "state" and (mode != "scratch" or algo not in ("sac", "ppo")):
         raise FinetuneError("state observations have no images: use --algo sac or ppo in mode scratch")
     return mode
-
-
-def default_run_dir(cfg: dict[str, Any]) -> Path:
-    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>`` (what ``m2r report`` groups by)."""
-    task = cfg["env"].replace("/", "-").replace(":", "-")
-    parts = [task, cfg["algo"], cfg["mode"], cfg["obs_mode"]]
-    if cfg.get("variant"):
-        parts.append(re.sub(r"[^A-Za-z0-9.+-]+", "-", cfg["variant"].strip()).strip("-"))
-    return Path(cfg["runs_dir"]) / ("__".join(parts) + f"__s{cfg['seed']}")
 
 
 def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
@@ -195,7 +191,6 @@ def load_pretrained_encoders(model: BaseAlgorithm, state: dict[str, torch.Tensor
 
 # Options that locate a run or say how this command treats it: a resume may see them differ.
 RESUME_FREE = ("steps", "resume", "overwrite", "out", "runs_dir")
-RUN_FILES = (CONFIG_FILE, MODEL_FILE, "eval.csv", STATUS_FILE)
 
 
 def _where(run_dir: Path, cfg: dict[str, Any]) -> str:
@@ -295,13 +290,13 @@ def finetune(cfg: dict[str, Any], given: set[str] | None = None) -> Path:
     if resuming:
         model = load_run_checkpoint(run_dir, cfg, venv)
         # evaluations made after the last checkpoint are redone by the resumed run
-        rows = [r for r in read_eval_csv(run_dir / "eval.csv") if r["timesteps"] <= model.num_timesteps]
-        write_eval_csv(run_dir / "eval.csv", rows)
+        rows = [r for r in read_eval_csv(run_dir / EVAL_FILE) if r["timesteps"] <= model.num_timesteps]
+        write_eval_csv(run_dir / EVAL_FILE, rows)
     else:
         model = build_model(cfg, venv)
     from stable_baselines3.common.logger import configure
 
-    model.set_logger(configure(str(run_dir / "tb"), ["tensorboard", "csv"]))
+    model.set_logger(configure(str(run_dir / TB_DIR), ["tensorboard", "csv"]))
     done = model.num_timesteps
     progress = tqdm(total=cfg["steps"], initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
     logger = RunLogger(
@@ -325,10 +320,3 @@ def finetune(cfg: dict[str, Any], given: set[str] | None = None) -> Path:
         f"score {format_score(last['score'])}"
     )
     return run_dir
-
-
-def run_status(run_dir: Path) -> str:
-    import json
-
-    path = Path(run_dir) / STATUS_FILE
-    return json.loads(path.read_text())["state"] if path.exists() else "missing"

@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from m2r.run_folder import MODEL_FILE, read_config
+
 
 @dataclass
 class Rollout:
@@ -51,27 +53,14 @@ class Rollout:
         return None if score is None else float(score)
 
 
-def run_config(run_dir: str | os.PathLike) -> dict[str, Any]:
-    """The effective config an ``m2r finetune`` run folder saved (``config.yaml``)."""
-    import yaml
-
-    from m2r.config import CONFIG_FILE
-
-    path = Path(run_dir) / CONFIG_FILE
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such file; expected an m2r finetune run folder")
-    return yaml.safe_load(path.read_text())
-
-
 def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "cpu") -> tuple[Any, Any]:
     """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env
     (the run's saved observation normalisation, frozen; raw rewards)."""
-    from m2r.rl.evaluation import MODEL_FILE
     from m2r.rl.sb3_zip import load_model
     from m2r.rl.train import make_run_env
 
     run_dir = Path(run_dir)
-    cfg = run_config(run_dir)
+    cfg = read_config(run_dir)
     if not (run_dir / MODEL_FILE).is_file():
         raise FileNotFoundError(f"{run_dir / MODEL_FILE}: no such file; has the run saved a checkpoint yet?")
     env = make_run_env(cfg, run_dir, 1, seed, subproc=False, training=False)
@@ -135,5 +124,5 @@ def rollout_run(
         result = rollout(model, env, seed, max_steps, deterministic)
     finally:
         env.close()
-    result.env_id = run_config(run_dir)["env"]
+    result.env_id = read_config(run_dir)["env"]
     return result

@@ -1,0 +1,100 @@
+"""The run folder of ``m2r finetune``: its file names, ``eval.csv`` and ``status.json``, its name.
+
+One owner for what a run folder holds, so that training, evaluation, the report, quickstart and the
+benchmarks agree on it; importable without torch or SB3 (``m2r report`` stays light)::
+
+    <runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>/
+        config.yaml         the effective options (rerun with --config)
+        eval.csv            one row per deterministic evaluation (EVAL_COLUMNS), timesteps increasing
+        status.json         {"state": "running" | "done", "timesteps": int, "total_steps": int, "updated": str}
+        model.zip           SB3's zip plus m2r's m2r.json (loaded as tensors only)
+        replay_buffer.npz   SAC's replay buffer (arrays only)
+        vecnormalize.json   observation / reward normalisation statistics
+        encoder.pt          the frozen encoder of a run with cached features
+        tb/                 TensorBoard and CSV logs
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from m2r.config import CONFIG_FILE, atomic_write_text
+
+EVAL_FILE = "eval.csv"
+STATUS_FILE = "status.json"
+MODEL_FILE = "model.zip"
+BUFFER_FILE = "replay_buffer.npz"
+OLD_BUFFER_FILE = "replay_buffer.pkl"  # SB3's pickle, written by m2r before replay_buffer.npz; never loaded
+NORMALIZE_FILE = "vecnormalize.json"
+ENCODER_FILE = "encoder.pt"
+TB_DIR = "tb"
+# Any of these marks a folder as a run (a resume or --overwrite may touch it; other folders are refused).
+RUN_FILES = (CONFIG_FILE, MODEL_FILE, EVAL_FILE, STATUS_FILE)
+
+RESULT_COLUMNS = ("mean_return", "std_return", "mean_length", "success_rate", "score")  # what evaluate() measures
+# wall_clock: seconds since the run started (evaluations included, summed over resumes) at each evaluation
+EVAL_COLUMNS = ("timesteps", *RESULT_COLUMNS, "wall_clock")
+# The columns of every eval.csv m2r has written (score and wall_clock came later): what a reader needs.
+REQUIRED_EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate")
+
+RUNNING, DONE = "running", "done"
+STATES = (RUNNING, DONE)  # status.json "state"
+MISSING = "missing"  # run_state of a folder without status.json
+
+
+def default_run_dir(cfg: Mapping[str, Any]) -> Path:
+    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>`` (what ``m2r report`` groups by)."""
+    task = cfg["env"].replace("/", "-").replace(":", "-")
+    parts = [task, cfg["algo"], cfg["mode"], cfg["obs_mode"]]
+    if cfg.get("variant"):
+        parts.append(re.sub(r"[^A-Za-z0-9.+-]+", "-", cfg["variant"].strip()).strip("-"))
+    return Path(cfg["runs_dir"]) / ("__".join(parts) + f"__s{cfg['seed']}")
+
+
+def read_config(run_dir: str | os.PathLike) -> dict[str, Any]:
+    """The effective config a run folder saved (``config.yaml``); FileNotFoundError when it has none."""
+    import yaml
+
+    path = Path(run_dir) / CONFIG_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such file; expected an m2r finetune run folder")
+    return yaml.safe_load(path.read_text())
+
+
+def read_eval_csv(path: str | os.PathLike) -> list[dict[str, float]]:
+    """The rows of an ``eval.csv`` as floats (``[]`` when there is none); the report validates it strictly."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    with path.open() as fh:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+
+
+def write_eval_csv(path: str | os.PathLike, rows: Sequence[Mapping[str, float]]) -> None:
+    """Write ``rows`` with the :data:`EVAL_COLUMNS` header (atomically; a missing value is ``nan``)."""
+    lines = [",".join(EVAL_COLUMNS)] + [",".join(repr(float(r.get(c, "nan"))) for c in EVAL_COLUMNS) for r in rows]
+    atomic_write_text(Path(path), "\n".join(lines) + "\n")
+
+
+def write_status(run_dir: str | os.PathLike, state: str, timesteps: int, total_steps: int) -> None:
+    """Write ``status.json`` (atomically): ``state`` is one of :data:`STATES`."""
+    if state not in STATES:
+        raise ValueError(f"run state {state!r}: expected one of {STATES}")
+    atomic_write_text(
+        Path(run_dir) / STATUS_FILE,
+        json.dumps({"state": state, "timesteps": int(timesteps), "total_steps": int(total_steps),
+                    "updated": time.strftime("%Y-%m-%dT%H:%M:%S")}) + "\n",
+    )  # fmt: skip
+
+
+def run_state(run_dir: str | os.PathLike) -> str:
+    """``status.json``'s state (``running`` or ``done``), :data:`MISSING` when the run has none yet."""
+    path = Path(run_dir) / STATUS_FILE
+    return json.loads(path.read_text())["state"] if path.exists() else MISSING
