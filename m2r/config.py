@@ -16,6 +16,8 @@ from typing import Any
 
 import yaml
 
+from m2r.settings import upgrade_keys
+
 CONFIG_FILE = "config.yaml"
 
 
@@ -117,7 +119,7 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
         args = parser.parse_args(argv)
         args._given = given_options(sub, argv)
         return args
-    values = load_yaml(preset)
+    values = upgrade_keys(load_yaml(preset))  # a preset or config.yaml may use an option's older name
     known = option_names(sub)
     unknown = sorted(set(values) - known)
     if unknown:

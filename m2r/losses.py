@@ -17,13 +17,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-# term -> (query modality, key modality)
-TERMS: dict[str, tuple[str, str]] = {
-    "vv": ("visual", "visual"),
-    "tt": ("tactile", "tactile"),
-    "vt": ("visual", "tactile"),
-    "tv": ("tactile", "visual"),
-}
+from m2r.settings import TERMS, M2CURLSettings
+
+__all__ = ["TERMS", "M2CURLLoss", "info_nce", "key_head", "retrieval_accuracy", "similarity"]
 
 
 def key_head(term: str) -> str:
@@ -56,26 +52,18 @@ def retrieval_accuracy(query: torch.Tensor, key: torch.Tensor) -> torch.Tensor:
 
 
 class M2CURLLoss(nn.Module):
-    """L_MM from (query, key) pairs per term, with the four λ weights and the temperature τ.
+    """L_MM from (query, key) pairs per term, with the λ of each term and the temperature τ of ``settings``.
 
     ``forward(pairs)`` takes ``{term: (query, key)}`` for every active term (λ ≠ 0) and returns
     ``{"total": L_MM, term: L_term, ...}``. A term with λ = 0 is inactive: it is not computed, has
     no entry in the result and contributes no gradient.
     """
 
-    def __init__(
-        self,
-        lambda_vv: float = 1.0,
-        lambda_tt: float = 1.0,
-        lambda_vt: float = 1.0,
-        lambda_tv: float = 1.0,
-        temperature: float = 0.1,
-    ) -> None:
+    def __init__(self, settings: M2CURLSettings | None = None) -> None:
         super().__init__()
-        if temperature <= 0:
-            raise ValueError(f"temperature must be positive, got {temperature}")
-        self.lambdas = {"vv": lambda_vv, "tt": lambda_tt, "vt": lambda_vt, "tv": lambda_tv}
-        self.temperature = temperature
+        settings = M2CURLSettings() if settings is None else settings
+        self.lambdas = dict(settings.lambdas)
+        self.temperature = settings.temperature
 
     @property
     def active_terms(self) -> tuple[str, ...]:

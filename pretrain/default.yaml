@@ -27,8 +27,8 @@ lambda_vt: 1.0
 lambda_tv: 1.0
 temperature: 0.1           # τ (the paper's SAC value; PPO uses 0.05)
 momentum: 0.99             # α of the EMA θ_m ← α θ_m + (1 − α) θ (CURL / MoCo practice)
-crop_padding: null         # random crop = shifts of up to this many pixels; null: image size / 16
-tactile_crop_padding: null # the tactile images' shift; null: image size / 64 (docs/pretrain.md)
+shift_padding: null        # random crop = shifts of up to this many pixels; null: image size / 16
+tactile_shift_padding: null # the tactile images' shift; null: image size / 64 (docs/pretrain.md)
 
 # optimisation
 lr: 0.001

@@ -29,8 +29,8 @@ shape_reward: true         # potential-based shaping (r_t - r_{t-1}) / (1 - gamm
 reward_scale: 1.0
 normalize_obs: true        # VecNormalize of the state / cached features; the paper: none
 normalize_reward: true     # the paper: none
-aug_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
-tactile_aug_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
+shift_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
+tactile_shift_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
 # M2CURL (m2curl_ppo only): the paper's β and τ for PPO, λ = 1
 beta: 1.0
 temperature: 0.05

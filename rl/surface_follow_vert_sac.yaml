@@ -28,8 +28,8 @@ shape_reward: true         # potential-based shaping (r_t - r_{t-1}) / (1 - gamm
 reward_scale: 10.0         # the paper: 1
 normalize_obs: true        # VecNormalize of the state / cached features; the paper: none
 normalize_reward: false
-aug_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
-tactile_aug_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
+shift_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
+tactile_shift_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
 # M2CURL (m2curl_sac only): the paper's β and τ for SAC, λ = 1
 beta: 0.1
 temperature: 0.1

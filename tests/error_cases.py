@@ -90,7 +90,7 @@ CASES = [
     Case(f"{PRETRAIN} --data edge.h5 --out new --features-dim 1e9", "argument --features-dim: expected a whole number"),
     Case(f"{PRETRAIN} --data edge.h5 --out new --threads 0", "argument --threads"),
     Case(f"{PRETRAIN} --data edge.h5 --out new --batch-size 5000", "--batch-size 5000: expected at most the", "new"),
-    Case(f"{PRETRAIN} --data edge.h5 --out new --crop-padding 500", "--crop-padding 500: expected at most", "new"),
+    Case(f"{PRETRAIN} --data edge.h5 --out new --shift-padding 500", "--shift-padding 500: expected at most", "new"),
     Case(
         f"{PRETRAIN} --data edge.h5 --out new --lambda-vv 0 --lambda-tt 0 --lambda-vt 0 --lambda-tv 0",
         "no M2CURL term is active",

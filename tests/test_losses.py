@@ -5,7 +5,8 @@ import math
 import pytest
 import torch
 
-from m2r.losses import M2CURLLoss, info_nce, retrieval_accuracy, similarity
+from m2r.losses import TERMS, M2CURLLoss, info_nce, retrieval_accuracy, similarity
+from m2r.settings import M2CURLSettings
 
 
 def test_info_nce_matches_hand_computation():
@@ -51,7 +52,7 @@ def _pairs(seed=0, b=6, d=5):
 def test_total_is_the_lambda_weighted_sum_of_terms():
     pairs = _pairs()
     lams = {"vv": 0.5, "tt": 2.0, "vt": 1.5, "tv": 0.25}
-    crit = M2CURLLoss(**{f"lambda_{t}": v for t, v in lams.items()}, temperature=0.2)
+    crit = M2CURLLoss(M2CURLSettings(lambdas=lams, temperature=0.2))
     out = crit(pairs)
     assert set(out) == {"total", "vv", "tt", "vt", "tv"}
     for t in lams:
@@ -62,7 +63,7 @@ def test_total_is_the_lambda_weighted_sum_of_terms():
 
 def test_zero_lambda_removes_the_term_and_its_gradient():
     pairs = {t: (q.requires_grad_(), k) for t, (q, k) in _pairs().items()}
-    crit = M2CURLLoss(lambda_vv=1.0, lambda_tt=1.0, lambda_vt=0.0, lambda_tv=1.0)
+    crit = M2CURLLoss(M2CURLSettings(lambdas={"vt": 0.0}))  # the others: 1
     out = crit(pairs)
     assert "vt" not in out and crit.active_terms == ("vv", "tt", "tv")
     out["total"].backward()
@@ -74,6 +75,8 @@ def test_loss_needs_every_active_pair_and_a_term():
     with pytest.raises(KeyError, match="tv"):
         M2CURLLoss()({t: p for t, p in _pairs().items() if t != "tv"})
     with pytest.raises(ValueError, match="no term"):
-        M2CURLLoss(0, 0, 0, 0)(_pairs())
+        M2CURLLoss(M2CURLSettings(lambdas=dict.fromkeys(TERMS, 0.0)))(_pairs())
     with pytest.raises(ValueError, match="temperature"):
-        M2CURLLoss(temperature=0.0)
+        M2CURLSettings(temperature=0.0)
+    with pytest.raises(ValueError, match="unknown term"):
+        M2CURLSettings(lambdas={"xy": 1.0})

@@ -6,6 +6,7 @@ import torch
 from m2r.augment import RandomCrop
 from m2r.losses import info_nce
 from m2r.nn import M2CURL, MultimodalEncoder
+from m2r.settings import M2CURLSettings
 
 SIZE = 40
 
@@ -15,7 +16,7 @@ def _model(modalities=("visual", "tactile"), **kw):
     channels = {"visual": 3, "tactile": 1}
     spec = {m: {"in_channels": channels[m], "image_size": SIZE} for m in modalities}
     enc = MultimodalEncoder.build(spec, features_dim=16)
-    return M2CURL(enc, proj_dim=8, hidden_dim=32, **kw)
+    return M2CURL(enc, M2CURLSettings.from_flat({"proj_dim": 8, "hidden_dim": 32, **kw}, strict=True))
 
 
 def _views(model, b=8, seed=0):

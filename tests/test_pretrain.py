@@ -17,6 +17,7 @@ import m2r
 import m2r.envs
 from m2r.cli import main
 from m2r.pretrain import M2CURLModule
+from m2r.settings import M2CURLSettings
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = [
@@ -58,7 +59,7 @@ def test_run_folder_has_logs_config_checkpoint_and_export(run):
     assert {"train/loss", "lr-AdamW", "val/retrieval_v2t", "val/retrieval_t2v"} <= columns
     assert list((out / "tensorboard" / "version_0").glob("events.out.tfevents.*"))
     config = (out / "config.yaml").read_text()
-    assert "lambda_vt: 1.0" in config and "crop_padding: 4" in config and "tactile_crop_padding: 1" in config
+    assert "lambda_vt: 1.0" in config and "shift_padding: 4" in config and "tactile_shift_padding: 1" in config
     ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)  # primitives only
     assert ckpt["global_step"] == 60 and ckpt["hyper_parameters"]["temperature"] == 0.1
 
@@ -70,11 +71,15 @@ def test_export_and_lightning_checkpoint_load_to_the_trained_encoder(run, edge_r
     hparams = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"]
     module = M2CURLModule(**hparams)
     # the CLI stores the default shifts it resolved (64 px: visual 64 / 16, tactile 64 / 64)
-    assert (hparams["crop_padding"], hparams["tactile_crop_padding"]) == (4, 1)
+    assert (hparams["shift_padding"], hparams["tactile_shift_padding"]) == (4, 1)
     assert module.augment.padding == {"visual": 4, "tactile": 1}
-    unset = hparams | {"crop_padding": None, "tactile_crop_padding": None}  # the library resolves the same
+    unset = hparams | {"shift_padding": None, "tactile_shift_padding": None}  # the library resolves the same
     assert M2CURLModule(**unset).augment.padding == {"visual": 4, "tactile": 1}
-    assert M2CURLModule(**hparams | {"tactile_crop_padding": 4}).augment.padding == {"visual": 4, "tactile": 4}
+    assert M2CURLModule(**hparams | {"tactile_shift_padding": 4}).augment.padding == {"visual": 4, "tactile": 4}
+    # a checkpoint of an older m2r: the shifts under their old names
+    old = {k: v for k, v in hparams.items() if "shift_padding" not in k} | {"crop_padding": 3, "tactile_crop_padding": 2}
+    assert M2CURLModule(**old).augment.padding == {"visual": 3, "tactile": 2}
+    assert module.model.settings == M2CURLSettings.from_flat(hparams)  # the flat hyperparameters are the settings
     state = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
     module.load_state_dict(state)
     trained = module.model.encoder.eval()

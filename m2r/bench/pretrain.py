@@ -127,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
     from m2r.nn import M2CURL, MultimodalEncoder
     from m2r.pretrain.datamodule import image_spec
     from m2r.runtime import configure_torch, default_threads
+    from m2r.settings import M2CURLSettings
 
     keys = tuple(args.modalities)
     configure_torch()
@@ -160,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
             for fmt, fmt_name in ((torch.contiguous_format, "contiguous"), (torch.channels_last, "channels-last")):
                 torch.manual_seed(0)
                 encoder = MultimodalEncoder.build(spec, args.features_dim, args.architecture)
-                model = M2CURL(encoder, proj_dim=args.proj_dim, hidden_dim=args.hidden_dim)
+                model = M2CURL(encoder, M2CURLSettings(proj_dim=args.proj_dim, hidden_dim=args.hidden_dim))
                 model = model.to(device).to(memory_format=fmt)
                 ms = step_split(model, batches, device, args.steps, args.warmup, fmt)
                 step = sum(ms.values())

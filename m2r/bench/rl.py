@@ -12,9 +12,15 @@ import time
 from pathlib import Path
 
 from m2r.bench.common import machine, markdown_table
+from m2r.rl.algorithms import ALGORITHMS, FAMILIES, find
 
-CONFIGS = [("sac", "scratch"), ("sac", "frozen"), ("rad_sac", "scratch"), ("m2curl_sac", "joint"),
-           ("ppo", "scratch"), ("ppo", "frozen"), ("rad_ppo", "scratch"), ("m2curl_ppo", "joint")]  # fmt: skip
+# Per family: plain (scratch and frozen), then each addition in its default mode (RAD scratch, M2CURL joint).
+CONFIGS = [
+    (a.name, mode)
+    for fam in FAMILIES
+    for a in sorted((a for a in ALGORITHMS.values() if a.family == fam), key=lambda a: -a.kind)
+    for mode in (("scratch", "frozen") if a.kind == 2 else (a.default_mode(),))
+]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,18 +42,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _config(env: str, algo: str, mode: str, size: int, encoder: str | None, args: argparse.Namespace) -> dict:
-    from m2r.cli import build_parser
-    from m2r.config import effective_config
+    from m2r.rl.settings import FinetuneSettings
 
-    argv = ["finetune", "--env", env, "--algo", algo, "--mode", mode, "--image-size", str(size),
-            "--batch-size", str(args.batch_size), "--learning-starts", str(args.batch_size), "--buffer-size", "5000",
-            "--n-steps", "128", "--n-epochs", "1", "--device", args.device]  # fmt: skip
-    if encoder:
-        argv += ["--encoder", encoder]
-    cfg = effective_config(build_parser().parse_args(argv))
-    cfg["beta"] = 0.1 if algo.endswith("sac") else 1.0
-    cfg["temperature"] = 0.1 if algo.endswith("sac") else 0.05
-    return cfg
+    settings = FinetuneSettings(
+        env=env, algo=algo, mode=mode, image_size=size, batch_size=args.batch_size, learning_starts=args.batch_size,
+        buffer_size=5000, n_steps=128, n_epochs=1, device=args.device, encoder=encoder,
+    )  # fmt: skip
+    return settings.resolved().config()
 
 
 def _encoder(size: int, folder: Path) -> str:
@@ -73,7 +74,7 @@ def measure(cfg: dict, steps: int, run_dir: Path) -> tuple[float, float]:
     start = model.num_timesteps
     model.learn(steps, reset_num_timesteps=False)
     env_rate = (model.num_timesteps - start) / (time.perf_counter() - t0)
-    if cfg["algo"].endswith("sac"):
+    if ALGORITHMS[cfg["algo"]].family == "sac":
         n = 32
         t0 = time.perf_counter()
         model.train(gradient_steps=n, batch_size=cfg["batch_size"])
@@ -117,9 +118,11 @@ def run(args: argparse.Namespace) -> int:
                 rows.append([algo, mode, size, env_rate, upd_rate])
     ratios = []
     for size in args.sizes:
-        for fam in ("sac", "ppo"):
-            frozen, joint = rates.get((fam, "frozen", size)), rates.get((f"m2curl_{fam}", "joint", size))
-            rad = rates.get((f"rad_{fam}", "scratch", size))
+        for fam in FAMILIES:
+            plain, rad_algo, m2curl = (find(fam, *adds) for adds in ((False, False), (True, False), (True, True)))
+            frozen = plain and rates.get((plain.name, "frozen", size))
+            joint = m2curl and rates.get((m2curl.name, "joint", size))
+            rad = rad_algo and rates.get((rad_algo.name, "scratch", size))
             if frozen and joint:
                 name = f"{fam.upper()} frozen / M2CURL joint, env steps/s"
                 ratios.append([name, size, f"{frozen[0] / joint[0]:.2f}x"])

@@ -13,6 +13,7 @@ The online encoder (``m2curl.encoder``) is the features extractor of the RL poli
 from __future__ import annotations
 
 import copy
+import dataclasses
 from collections.abc import Iterator, Mapping
 
 import torch
@@ -21,10 +22,12 @@ from torch import nn
 from m2r.losses import TERMS, M2CURLLoss, key_head, retrieval_accuracy
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.nn.heads import ProjectionHead
+from m2r.settings import M2CURLSettings
 
 
 class M2CURL(nn.Module):
-    """Momentum multimodal contrastive learning over a :class:`MultimodalEncoder`.
+    """Momentum multimodal contrastive learning over a :class:`MultimodalEncoder`, as ``settings`` say
+    (:class:`~m2r.settings.M2CURLSettings`: λ per term, τ, momentum α, head sizes; default: the paper's).
 
     Terms whose modalities the encoder lacks are dropped (one modality alone is single-modality
     CURL: only L_VV or L_TT). Heads are built for the active terms and for the heads their keys
@@ -35,27 +38,15 @@ class M2CURL(nn.Module):
     never receives gradients, and follows ``θ_m ← α θ_m + (1 − α) θ`` on :meth:`momentum_update`.
     """
 
-    def __init__(
-        self,
-        encoder: MultimodalEncoder,
-        proj_dim: int = 128,
-        hidden_dim: int = 2048,
-        momentum: float = 0.99,
-        temperature: float = 0.1,
-        lambda_vv: float = 1.0,
-        lambda_tt: float = 1.0,
-        lambda_vt: float = 1.0,
-        lambda_tv: float = 1.0,
-    ) -> None:
+    def __init__(self, encoder: MultimodalEncoder, settings: M2CURLSettings | None = None) -> None:
         super().__init__()
-        if not 0.0 <= momentum <= 1.0:
-            raise ValueError(f"momentum must be in [0, 1], got {momentum}")
-        self.momentum = float(momentum)
+        settings = M2CURLSettings() if settings is None else settings
+        self.settings = settings
+        self.momentum = settings.momentum
         self.encoder = encoder
         available = set(encoder.modalities)
-        lams = {"vv": lambda_vv, "tt": lambda_tt, "vt": lambda_vt, "tv": lambda_tv}
-        lams = {t: (lam if set(TERMS[t]) <= available else 0.0) for t, lam in lams.items()}
-        self.criterion = M2CURLLoss(**{f"lambda_{t}": v for t, v in lams.items()}, temperature=temperature)
+        lams = {t: (lam if set(TERMS[t]) <= available else 0.0) for t, lam in settings.lambdas.items()}
+        self.criterion = M2CURLLoss(dataclasses.replace(settings, lambdas=lams))
         active = self.criterion.active_terms
         if not active:
             raise ValueError(
@@ -64,7 +55,10 @@ class M2CURL(nn.Module):
             )
         needed = sorted(set(active) | {key_head(t) for t in active}, key=list(TERMS).index)
         self.heads = nn.ModuleDict(
-            {h: ProjectionHead(encoder.encoders[TERMS[h][0]].features_dim, hidden_dim, proj_dim) for h in needed}
+            {
+                h: ProjectionHead(encoder.encoders[TERMS[h][0]].features_dim, settings.hidden_dim, settings.proj_dim)
+                for h in needed
+            }
         )
         for h in needed:
             if h not in active:

@@ -19,6 +19,7 @@ from lightning.pytorch.callbacks import Checkpoint
 
 from m2r.augment import RandomCrop, modality_shifts
 from m2r.nn import M2CURL, MultimodalEncoder
+from m2r.settings import M2CURLSettings, upgrade_keys
 
 LR_SCHEDULES = ("constant", "cosine")
 
@@ -80,49 +81,52 @@ class LastCheckpoint(Checkpoint):
             self._saved_step = step
 
 
+def _either(value: Any, stored: Any) -> Any:
+    return stored if value is None else value
+
+
 class M2CURLModule(L.LightningModule):
     """Offline M2CURL pretraining. ``self.model`` is the :class:`m2r.nn.M2CURL` being trained."""
 
     def __init__(
         self,
         encoder_config: dict[str, Any],
-        proj_dim: int = 128,
-        hidden_dim: int = 2048,
-        momentum: float = 0.99,
-        temperature: float = 0.1,
-        lambda_vv: float = 1.0,
-        lambda_tt: float = 1.0,
-        lambda_vt: float = 1.0,
-        lambda_tv: float = 1.0,
-        crop_padding: int | None = None,
-        tactile_crop_padding: int | None = None,
+        m2curl: M2CURLSettings | None = None,
+        shift_padding: int | None = None,
+        tactile_shift_padding: int | None = None,
         lr: float = 1e-3,
         weight_decay: float = 0.0,
         lr_schedule: str = "constant",
         warmup_steps: int = 0,
         seed: int = 0,
         channels_last: bool = True,
+        **stored: Any,
     ) -> None:
+        """``m2curl``: the loss's settings (its β is unused: pretraining has L_MM alone). ``stored``: the
+        same settings as a checkpoint holds them (flat: ``lambda_vv``, ..., ``temperature``, ``momentum``,
+        ``proj_dim``, ``hidden_dim``), older checkpoints' names (``crop_padding``) included."""
         super().__init__()
         if lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule must be one of {LR_SCHEDULES}, got {lr_schedule!r}")
-        self.save_hyperparameters()  # "encoder_config" is m2r.checkpoint.LIGHTNING_CONFIG_KEY
+        stored = upgrade_keys(stored)
+        shift_padding = _either(shift_padding, stored.pop("shift_padding", None))
+        tactile_shift_padding = _either(tactile_shift_padding, stored.pop("tactile_shift_padding", None))
+        if m2curl is not None and stored:
+            raise TypeError(f"M2CURLModule: give the M2CURL settings as m2curl= or as flat keys, not both: {stored}")
+        settings = m2curl if m2curl is not None else M2CURLSettings.from_flat(stored, strict=True)
+        # primitives only (the checkpoint loads with weights_only=True); "encoder_config" is
+        # m2r.checkpoint.LIGHTNING_CONFIG_KEY; the M2CURL settings flat, as they always were
+        self.save_hyperparameters({
+            "encoder_config": encoder_config, **settings.flat(beta=False), "shift_padding": shift_padding,
+            "tactile_shift_padding": tactile_shift_padding, "lr": lr, "weight_decay": weight_decay,
+            "lr_schedule": lr_schedule, "warmup_steps": warmup_steps, "seed": seed, "channels_last": channels_last,
+        })  # fmt: skip
         encoder = MultimodalEncoder.from_config(encoder_config)
-        self.model = M2CURL(
-            encoder,
-            proj_dim=proj_dim,
-            hidden_dim=hidden_dim,
-            momentum=momentum,
-            temperature=temperature,
-            lambda_vv=lambda_vv,
-            lambda_tt=lambda_tt,
-            lambda_vt=lambda_vt,
-            lambda_tv=lambda_tv,
-        )
+        self.model = M2CURL(encoder, settings)
         if channels_last:
             self.model.to(memory_format=torch.channels_last)
         sizes = {m: enc.image_size for m, enc in encoder.encoders.items()}
-        padding = modality_shifts(sizes, visual=crop_padding, tactile=tactile_crop_padding)
+        padding = modality_shifts(sizes, visual=shift_padding, tactile=tactile_shift_padding)
         self.augment = RandomCrop(encoder.modalities, padding=padding)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact

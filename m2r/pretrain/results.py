@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from m2r.settings import TERMS
+
 VARIANTS = {"m2curl": "M2CURL (all four terms)", "intra": "intra only", "inter": "inter only", "random": "random init"}
-TERMS = ("vv", "tt", "vt", "tv")
 
 
 def read_metrics(run: Path) -> list[dict[str, float]]:

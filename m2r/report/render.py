@@ -7,8 +7,8 @@ import io
 import math
 from collections.abc import Mapping
 
-from m2r.report.runs import LAMBDA_KEYS
 from m2r.report.table import Efficiency, MethodResult, MilestoneValue, Report, TaskResult
+from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 CSV_COLUMNS = (
     "env", "method", "algo", "mode", "obs_mode", *LAMBDA_KEYS, "runs", "in_progress", "seeds",
@@ -17,6 +17,7 @@ CSV_COLUMNS = (
     "role", "reference", "reference_return", "reference_at", "steps_to_reach", "reached", "searched_to",
     "steps_provisional",
 )  # fmt: skip
+UNIFORM = tuple(M2CURLSettings().lambdas.values())  # the paper's λ (a method's lambdas is None for them)
 
 
 def fmt_steps(steps: int) -> str:
@@ -180,7 +181,7 @@ def to_csv(report: Report) -> str:
     for task in report.tasks:
         for result in task.methods:
             m = result.method
-            lambdas = ["" for _ in LAMBDA_KEYS] if not m.is_m2curl else [_num(x) for x in (m.lambdas or (1,) * 4)]
+            lambdas = ["" for _ in LAMBDA_KEYS] if not m.is_m2curl else [_num(x) for x in (m.lambdas or UNIFORM)]
             is_ref = task.is_reference(result)
             ref = result if is_ref else task.references.get(m)
             for ms in report.milestones:

@@ -19,21 +19,14 @@ import numpy as np
 import yaml
 
 from m2r.choices import OBS_MODES
+from m2r.rl.algorithms import ALGORITHMS
 from m2r.run_folder import CONFIG_FILE, DONE, EVAL_FILE, REQUIRED_EVAL_COLUMNS, RUNNING, STATES, STATUS_FILE
+from m2r.settings import LAMBDA_KEYS, M2CURLSettings, upgrade_keys
 
 REQUIRED_KEYS = ("env", "algo", "mode", "obs_mode", "seed")
-LAMBDA_KEYS = ("lambda_vv", "lambda_tt", "lambda_vt", "lambda_tv")
 
-ALGOS = ("m2curl_sac", "rad_sac", "sac", "m2curl_ppo", "rad_ppo", "ppo")
-MODES = ("joint", "scratch", "finetune", "frozen")
-_ALGO_NAMES = {
-    "sac": "SAC",
-    "ppo": "PPO",
-    "rad_sac": "RAD-SAC",
-    "rad_ppo": "RAD-PPO",
-    "m2curl_sac": "M2CURL-SAC",
-    "m2curl_ppo": "M2CURL-PPO",
-}
+ALGOS = tuple(sorted(ALGORITHMS, key=lambda name: ALGORITHMS[name].sort_key()))  # the paper's order
+MODES = ("joint", "scratch", "finetune", "frozen")  # the report's order (every mode of m2r.rl.algorithms.MODES)
 # Config keys that are expected to differ between the seeds of one method (not worth a note).
 PER_RUN_KEYS = frozenset(
     {"seed", "out", "out_dir", "run_dir", "name", "run_name", "device", "threads", "resume", "overwrite",
@@ -64,11 +57,11 @@ class Method:
     @property
     def family(self) -> str:
         """``"sac"`` or ``"ppo"``: the RL algorithm underneath."""
-        return self.algo.rsplit("_", 1)[-1]
+        return ALGORITHMS[self.algo].family
 
     @property
     def is_m2curl(self) -> bool:
-        return self.algo.startswith("m2curl_")
+        return ALGORITHMS[self.algo].contrastive
 
     @property
     def label(self) -> str:
@@ -76,10 +69,8 @@ class Method:
 
     def sort_key(self) -> tuple:
         """The paper's column order: SAC family then PPO; M2CURL, RAD, plain; visuotactile ... state."""
-        kind = 0 if self.is_m2curl else 1 if self.algo.startswith("rad_") else 2
         return (
-            ("sac", "ppo").index(self.family),
-            kind,
+            *ALGORITHMS[self.algo].sort_key(),
             OBS_MODES.index(self.obs_mode),
             MODES.index(self.mode),
             self.lambdas is not None,
@@ -100,7 +91,7 @@ def method_label(method: Method) -> str:
     The mode is always shown for M2CURL and only when not ``scratch`` for the others; the observations
     only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``).
     """
-    name = _ALGO_NAMES[method.algo]
+    name = ALGORITHMS[method.algo].display
     if method.obs_mode == "state":
         name += "-state"
     details = []
@@ -216,10 +207,10 @@ def _load_config(path: Path) -> dict[str, Any]:
         raise ReportError(f"{file} is not valid YAML: {err}") from None
     if not isinstance(config, dict):
         raise ReportError(f"{file} must be a YAML mapping, got {type(config).__name__}")
-    config = {str(k).replace("-", "_"): v for k, v in config.items()}
+    config = upgrade_keys({str(k).replace("-", "_"): v for k, v in config.items()})  # older runs' key names
     missing = [k for k in REQUIRED_KEYS if config.get(k) is None]
     algo = config.get("algo")
-    if isinstance(algo, str) and algo.startswith("m2curl_"):
+    if isinstance(algo, str) and algo in ALGORITHMS and ALGORITHMS[algo].contrastive:
         missing += [k for k in LAMBDA_KEYS if config.get(k) is None]
     if missing:
         raise ReportError(f"{file} is missing required key(s) {', '.join(missing)}")
@@ -235,12 +226,12 @@ def _load_config(path: Path) -> dict[str, Any]:
 
 def _method(config: dict[str, Any], file: Path) -> Method:
     lambdas = None
-    if config["algo"].startswith("m2curl_"):
+    if ALGORITHMS[config["algo"]].contrastive:
         try:
             values = tuple(float(config[k]) for k in LAMBDA_KEYS)
         except (TypeError, ValueError):
             raise ReportError(f"{file}: {', '.join(LAMBDA_KEYS)} must be numbers") from None
-        if values != (1.0, 1.0, 1.0, 1.0):
+        if values != tuple(M2CURLSettings().lambdas.values()):
             lambdas = values
     variant = config.get("variant")
     if variant is not None and not (isinstance(variant, str) and variant.strip()):

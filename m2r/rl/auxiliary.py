@@ -12,12 +12,7 @@ import torch
 from m2r.augment import modality_shifts, padding_per_key, random_crop
 from m2r.nn.m2curl import M2CURL
 from m2r.rl.extractor import M2RExtractor, image_keys
-
-# The M2CURL settings an algorithm takes (``contrastive`` kwargs); anything else is an error.
-CONTRASTIVE_DEFAULTS: dict[str, float] = {
-    "beta": 0.1, "temperature": 0.1, "momentum": 0.99, "lambda_vv": 1.0, "lambda_tt": 1.0,
-    "lambda_vt": 1.0, "lambda_tv": 1.0, "proj_dim": 128, "hidden_dim": 2048,
-}  # fmt: skip
+from m2r.settings import M2CURLSettings
 
 
 class ImageShift:
@@ -39,20 +34,9 @@ class ImageShift:
         }
 
 
-def contrastive_settings(settings: Mapping[str, Any] | None) -> dict[str, float]:
-    """The full M2CURL settings from partial ones (unknown keys raise)."""
-    settings = dict(settings or {})
-    unknown = sorted(set(settings) - set(CONTRASTIVE_DEFAULTS))
-    if unknown:
-        raise ValueError(f"unknown M2CURL setting(s) {unknown}; known: {sorted(CONTRASTIVE_DEFAULTS)}")
-    return {**CONTRASTIVE_DEFAULTS, **settings}
-
-
-def build_m2curl(encoder: torch.nn.Module, settings: Mapping[str, float], device: torch.device) -> M2CURL:
+def build_m2curl(encoder: torch.nn.Module, settings: M2CURLSettings, device: torch.device) -> M2CURL:
     """An :class:`M2CURL` whose online encoder *is* ``encoder`` (the policy's), with its own heads."""
-    kw = {k: v for k, v in settings.items() if k != "beta"}
-    kw["proj_dim"], kw["hidden_dim"] = int(kw["proj_dim"]), int(kw["hidden_dim"])
-    return M2CURL(encoder, **kw).to(device)
+    return M2CURL(encoder, settings).to(device)
 
 
 def as_unit_float(obs: Mapping[str, torch.Tensor], keys: tuple[str, ...]) -> dict[str, torch.Tensor]:
@@ -80,11 +64,12 @@ class AuxiliaryLosses:
     """What :class:`~m2r.rl.sac.M2RSAC` and :class:`~m2r.rl.ppo.M2RPPO` share: options, setup, saving.
 
     A mixin in front of an SB3 algorithm: ``augment`` turns on random shifts of every batch,
-    ``contrastive`` (M2CURL settings) adds L_MM over the policy's online encoder with heads and
-    momentum copies of its own, saved in the model zip next to the policy (``m2curl.pth``: online
-    and momentum encoders and heads). The augmentation's generator is not saved: it restarts from the
-    seed when a model is rebuilt (as SB3's own load did). ``save`` adds m2r's ``m2r.json`` to the zip
-    (:mod:`m2r.rl.sb3_zip`), with which m2r loads the zip without unpickling it.
+    ``contrastive`` (:class:`~m2r.settings.M2CURLSettings`, or their flat keys) adds L_MM over the
+    policy's online encoder with heads and momentum copies of its own, saved in the model zip next to
+    the policy (``m2curl.pth``: online and momentum encoders and heads). The augmentation's generator
+    is not saved: it restarts from the seed when a model is rebuilt (as SB3's own load did). ``save``
+    adds m2r's ``m2r.json`` to the zip (:mod:`m2r.rl.sb3_zip`), with which m2r loads the zip without
+    unpickling it.
     """
 
     def _init_auxiliary(
@@ -92,12 +77,14 @@ class AuxiliaryLosses:
         augment: bool,
         aug_padding: int | None,
         tactile_aug_padding: int | None,
-        contrastive: Mapping[str, float] | None,
+        contrastive: M2CURLSettings | Mapping[str, float] | None,
     ) -> None:
         self.augment = bool(augment or contrastive is not None)
         self.aug_padding = None if aug_padding is None else int(aug_padding)
         self.tactile_aug_padding = None if tactile_aug_padding is None else int(tactile_aug_padding)
-        self.contrastive = None if contrastive is None else contrastive_settings(contrastive)
+        # the settings object, and its flat form: a plain value SB3 saves in the zip (m2r compares it on load)
+        self.m2curl_settings = None if contrastive is None else M2CURLSettings.coerce(contrastive)
+        self.contrastive = None if self.m2curl_settings is None else self.m2curl_settings.flat()
 
     def _setup_auxiliary(self, extractor: M2RExtractor, optimizer: torch.optim.Optimizer) -> None:
         """Build the augmentation and M2CURL (call after SB3's ``_setup_model``)."""
@@ -112,11 +99,11 @@ class AuxiliaryLosses:
         if self.contrastive is not None:
             if extractor.encoder is None:
                 raise ValueError("M2CURL needs image observations (visual and/or tactile), got a state-only space")
-            self.m2curl = build_m2curl(extractor.encoder, self.contrastive, self.device)
+            self.m2curl = build_m2curl(extractor.encoder, self.m2curl_settings, self.device)
             optimizer.add_param_group({"params": [p for p in self.m2curl.heads.parameters() if p.requires_grad]})
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "m2curl", "augmentation", "image_keys"]
+        return [*super()._excluded_save_params(), "m2curl", "m2curl_settings", "augmentation", "image_keys"]
 
     def save(self, path: Any, exclude: Iterable[str] | None = None, include: Iterable[str] | None = None) -> None:
         """SB3's ``save``, plus ``m2r.json`` (the policy's encoder config, the logs' episode statistics)."""

@@ -11,6 +11,7 @@ from typing import Any
 
 from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number, check_values
 from m2r.errors import InputError, env_error
+from m2r.rl.algorithms import ALGORITHMS
 
 WIDTH = Number(int, 1, 65_536)
 NUMBERS: dict[str, Number] = {
@@ -20,7 +21,7 @@ NUMBERS: dict[str, Number] = {
     "gamma": UNIT, "buffer_size": POSITIVE_INT, "learning_starts": COUNT, "tau": UNIT, "train_freq": POSITIVE_INT,
     "target_update_interval": POSITIVE_INT, "n_steps": POSITIVE_INT, "n_epochs": POSITIVE_INT, "gae_lambda": UNIT,
     "clip_range": POSITIVE, "vf_coef": NON_NEGATIVE, "max_grad_norm": POSITIVE, "target_kl": POSITIVE,
-    "reward_scale": POSITIVE, "aug_padding": COUNT, "tactile_aug_padding": COUNT, "beta": NON_NEGATIVE,
+    "reward_scale": POSITIVE, "shift_padding": COUNT, "tactile_shift_padding": COUNT, "beta": NON_NEGATIVE,
     "temperature": POSITIVE, "momentum": UNIT, "lambda_vv": NON_NEGATIVE, "lambda_tt": NON_NEGATIVE,
     "lambda_vt": NON_NEGATIVE, "lambda_tv": NON_NEGATIVE, "proj_dim": WIDTH, "hidden_dim": WIDTH,
     "critic_encoder_copy_interval": POSITIVE_INT,
@@ -44,7 +45,7 @@ def check_numbers(cfg: Mapping[str, Any]) -> None:
     variant = cfg.get("variant")
     if variant is not None and not (isinstance(variant, str) and variant.strip()):
         raise InputError(f"--variant: expected a short non-empty text such as 'random-data encoder', got {variant!r}")
-    if cfg.get("algo", "").endswith("ppo"):
+    if cfg.get("algo") in ALGORITHMS and ALGORITHMS[cfg["algo"]].family == "ppo":
         n_steps, n_envs = cfg.get("n_steps") or 2048, cfg.get("n_envs") or 1
         if n_steps * n_envs < 2:
             raise InputError(f"--n-steps {n_steps} x --n-envs {n_envs}: PPO needs a rollout of 2 or more steps")

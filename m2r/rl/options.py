@@ -1,13 +1,6 @@
-"""Names of the RL algorithms and modes (light: the CLI imports this to build its parser)."""
+"""Names of the RL algorithms and modes: the registry's (:mod:`m2r.rl.algorithms`), under their old import path."""
 
 from m2r.choices import OBS_MODES
+from m2r.rl.algorithms import ALGOS, MODES, family
 
 __all__ = ["ALGOS", "MODES", "OBS_MODES", "family"]
-
-ALGOS = ("sac", "ppo", "rad_sac", "rad_ppo", "m2curl_sac", "m2curl_ppo")
-MODES = ("scratch", "frozen", "finetune", "joint")
-
-
-def family(algo: str) -> str:
-    """``sac`` or ``ppo``: the base algorithm an m2r algorithm extends."""
-    return "sac" if algo.endswith("sac") else "ppo"

@@ -22,6 +22,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.utils import explained_variance
 
 from m2r.rl.auxiliary import AuxiliaryLosses, contrastive_loss
+from m2r.settings import M2CURLSettings
 
 
 class M2RPPO(AuxiliaryLosses, PPO):
@@ -34,7 +35,7 @@ class M2RPPO(AuxiliaryLosses, PPO):
         augment: bool = False,
         aug_padding: int | None = 4,
         tactile_aug_padding: int | None = None,
-        contrastive: dict[str, float] | None = None,
+        contrastive: M2CURLSettings | dict[str, float] | None = None,
         **kwargs: Any,
     ) -> None:
         self._init_auxiliary(augment, aug_padding, tactile_aug_padding, contrastive)
@@ -127,7 +128,7 @@ class M2RPPO(AuxiliaryLosses, PPO):
         if self.m2curl is not None:
             online = self.policy.pi_features_extractor.split_image_features(pi_features)
             terms = contrastive_loss(self.m2curl, None, view2, self.image_keys, online_features=online)
-            loss = loss + self.contrastive["beta"] * terms["total"]
+            loss = loss + self.m2curl_settings.beta * terms["total"]
             for name, value in terms.items():
                 metrics[f"m2curl/{name}"].append(value.item())
         metrics["train/loss"].append(loss.item())

@@ -24,6 +24,7 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.sac.policies import LOG_STD_MAX, LOG_STD_MIN
 
 from m2r.rl.auxiliary import AuxiliaryLosses, contrastive_loss
+from m2r.settings import M2CURLSettings
 
 
 class M2RSAC(AuxiliaryLosses, SAC):
@@ -36,7 +37,7 @@ class M2RSAC(AuxiliaryLosses, SAC):
         augment: bool = False,
         aug_padding: int | None = 4,
         tactile_aug_padding: int | None = None,
-        contrastive: dict[str, float] | None = None,
+        contrastive: M2CURLSettings | dict[str, float] | None = None,
         critic_encoder_copy_interval: int = 1000,
         **kwargs: Any,
     ) -> None:
@@ -135,7 +136,7 @@ class M2RSAC(AuxiliaryLosses, SAC):
         if self.m2curl is not None:
             online = self.actor.features_extractor.split_image_features(f_actor)
             terms = contrastive_loss(self.m2curl, None, view2, self.image_keys, online_features=online)
-            actor_loss = actor_loss + self.contrastive["beta"] * terms["total"]
+            actor_loss = actor_loss + self.m2curl_settings.beta * terms["total"]
             for name, value in terms.items():
                 metrics[f"m2curl/{name}"].append(value.item())
         self.actor.optimizer.zero_grad()

@@ -1,0 +1,122 @@
+"""The registry of m2r's RL algorithms: one entry per ``--algo``, which everything else reads.
+
+Light to import (the SB3 classes are imported on first use of :attr:`Family.cls`), so the CLI can build
+its parser from it. A new algorithm is one entry of :data:`ALGORITHMS` (and, for a new base algorithm,
+one of :data:`FAMILIES`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import Any
+
+MODES = ("scratch", "frozen", "finetune", "joint")
+
+
+@dataclass(frozen=True)
+class Family:
+    """A base algorithm (SB3's SAC or PPO) as m2r extends it."""
+
+    name: str  # "sac" | "ppo"
+    display: str  # "SAC"
+    class_path: str  # "module:Class" of m2r's subclass
+    hyperparameters: tuple[str, ...]  # the SB3 arguments a preset or flag may set (unset: SB3's default)
+    beta: float  # the paper's weight of L_MM in joint training
+    temperature: float  # the paper's InfoNCE τ in joint training
+    contrastive_options: tuple[str, ...] = ()  # run options its M2CURL variant takes besides the M2CURL settings
+
+    @property
+    def cls(self) -> type:
+        """m2r's SB3 algorithm class (imports SB3 and torch)."""
+        module, name = self.class_path.split(":")
+        return getattr(importlib.import_module(module), name)
+
+
+FAMILIES: dict[str, Family] = {
+    "sac": Family("sac", "SAC", "m2r.rl.sac:M2RSAC",
+                  ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
+                   "gradient_steps", "ent_coef", "target_update_interval"), beta=0.1, temperature=0.1,
+                  contrastive_options=("critic_encoder_copy_interval",)),
+    "ppo": Family("ppo", "PPO", "m2r.rl.ppo:M2RPPO",
+                  ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
+                   "ent_coef", "vf_coef", "max_grad_norm", "target_kl"), beta=1.0, temperature=0.05),
+}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """One ``--algo``: its base algorithm and what m2r adds to it.
+
+    ``augment``: random shifts of every batch's images (RAD, and M2CURL's two views); ``contrastive``: the
+    online M2CURL loss (runs in ``joint`` mode only).
+    """
+
+    name: str
+    family: str
+    display: str
+    augment: bool = False
+    contrastive: bool = False
+
+    @property
+    def base(self) -> Family:
+        return FAMILIES[self.family]
+
+    @property
+    def cls(self) -> type:
+        return self.base.cls
+
+    @property
+    def kind(self) -> int:
+        """0 M2CURL, 1 augmentation only (RAD), 2 plain: the paper's order within a family."""
+        return 0 if self.contrastive else 1 if self.augment else 2
+
+    @property
+    def modes(self) -> tuple[str, ...]:
+        """The modes it runs in: joint for the contrastive ones, the others for the rest."""
+        return ("joint",) if self.contrastive else tuple(m for m in MODES if m != "joint")
+
+    @property
+    def image_only(self) -> bool:
+        """It needs image observations (it augments them or learns from them)."""
+        return self.augment or self.contrastive
+
+    def default_mode(self, encoder: Any = None) -> str:
+        """``joint`` for M2CURL; otherwise ``finetune`` with a pretrained encoder, else ``scratch``."""
+        return "joint" if self.contrastive else "finetune" if encoder else "scratch"
+
+    def sort_key(self) -> tuple[int, int]:
+        return list(FAMILIES).index(self.family), self.kind
+
+
+ALGORITHMS: dict[str, Algorithm] = {
+    a.name: a
+    for a in (
+        Algorithm("sac", "sac", "SAC"),
+        Algorithm("ppo", "ppo", "PPO"),
+        Algorithm("rad_sac", "sac", "RAD-SAC", augment=True),
+        Algorithm("rad_ppo", "ppo", "RAD-PPO", augment=True),
+        Algorithm("m2curl_sac", "sac", "M2CURL-SAC", augment=True, contrastive=True),
+        Algorithm("m2curl_ppo", "ppo", "M2CURL-PPO", augment=True, contrastive=True),
+    )
+}
+ALGOS = tuple(ALGORITHMS)  # the --algo choices
+
+
+def algorithm(name: str) -> Algorithm:
+    """The registry entry of ``name``; an unknown name raises a ``ValueError`` listing the known ones."""
+    try:
+        return ALGORITHMS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown algo {name!r}; expected one of {ALGOS}") from None
+
+
+def family(name: str) -> str:
+    """``sac`` or ``ppo``: the base algorithm ``name`` extends."""
+    return algorithm(name).family
+
+
+def find(base: str, augment: bool = False, contrastive: bool = False) -> Algorithm | None:
+    """The algorithm of family ``base`` with the given additions (``None`` when there is none)."""
+    wanted = (base, augment, contrastive)
+    return next((a for a in ALGORITHMS.values() if (a.family, a.augment, a.contrastive) == wanted), None)

@@ -1,0 +1,128 @@
+"""The M2CURL settings, and what every stage's settings share; light to import (no torch).
+
+:class:`M2CURLSettings` is the one object the loss's settings travel in, from the command line to
+:class:`m2r.pretrain.M2CURLModule` or an RL algorithm, to :class:`m2r.nn.M2CURL` and
+:class:`m2r.losses.M2CURLLoss`. Files store it flat (``lambda_vv``, ..., ``temperature``, ``beta``: see
+:meth:`M2CURLSettings.flat`), as config.yaml, presets and checkpoints always have.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+from m2r.errors import InputError
+
+# term -> (query modality, key modality); see m2r.losses
+TERMS: dict[str, tuple[str, str]] = {
+    "vv": ("visual", "visual"),
+    "tt": ("tactile", "tactile"),
+    "vt": ("visual", "tactile"),
+    "tv": ("tactile", "visual"),
+}
+LAMBDA_KEYS = tuple(f"lambda_{t}" for t in TERMS)  # how files store the λ of each term
+
+# Options renamed since files were written: old key -> today's (presets, config.yaml, checkpoints).
+RENAMED = {
+    "crop_padding": "shift_padding",  # m2r pretrain
+    "tactile_crop_padding": "tactile_shift_padding",
+    "aug_padding": "shift_padding",  # m2r finetune
+    "tactile_aug_padding": "tactile_shift_padding",
+}
+
+
+def upgrade_keys(values: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` with keys of :data:`RENAMED` under today's names (a today's key, when both are there, wins)."""
+    out = dict(values)
+    for old, new in RENAMED.items():
+        if old in out:
+            value = out.pop(old)
+            out.setdefault(new, value)
+    return out
+
+
+@dataclass(frozen=True)
+class M2CURLSettings:
+    """The loss L_MM and its model: λ per term of :data:`TERMS`, InfoNCE τ, EMA α, head sizes, and β.
+
+    ``beta`` weighs L_MM against the RL loss (joint RL only; pretraining has L_MM alone). The defaults
+    are the paper's SAC settings; :data:`m2r.rl.algorithms.FAMILIES` holds PPO's β and τ.
+    """
+
+    lambdas: Mapping[str, float] = field(default_factory=lambda: dict.fromkeys(TERMS, 1.0))
+    temperature: float = 0.1
+    momentum: float = 0.99
+    proj_dim: int = 128
+    hidden_dim: int = 2048
+    beta: float = 0.1
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.lambdas) - set(TERMS))
+        if unknown:
+            raise InputError(f"M2CURL λ of unknown term(s) {unknown}; the terms are {list(TERMS)}")
+        lambdas = {t: float(self.lambdas.get(t, 1.0)) for t in TERMS}
+        object.__setattr__(self, "lambdas", lambdas)
+        for name, kind in (("temperature", float), ("momentum", float), ("beta", float), ("proj_dim", int),
+                           ("hidden_dim", int)):  # fmt: skip
+            object.__setattr__(self, name, kind(getattr(self, name)))
+        if self.temperature <= 0:
+            raise InputError(f"temperature must be positive, got {self.temperature}")
+        if not 0.0 <= self.momentum <= 1.0:
+            raise InputError(f"momentum must be in [0, 1], got {self.momentum}")
+
+    def flat(self, beta: bool = True) -> dict[str, Any]:
+        """The settings as files store them: ``lambda_vv`` ... ``lambda_tv``, ``temperature``, ``momentum``,
+        ``proj_dim``, ``hidden_dim`` and (``beta=True``) ``beta``."""
+        out: dict[str, Any] = {"beta": self.beta} if beta else {}
+        out |= {"temperature": self.temperature, "momentum": self.momentum}
+        out |= {key: self.lambdas[t] for key, t in zip(LAMBDA_KEYS, TERMS)}
+        return out | {"proj_dim": self.proj_dim, "hidden_dim": self.hidden_dim}
+
+    @classmethod
+    def from_flat(cls, values: Mapping[str, Any], strict: bool = False, **defaults: Any) -> M2CURLSettings:
+        """The settings from flat keys (config.yaml, checkpoint hyperparameters); missing or ``None`` ones
+        take ``defaults``, then the class defaults. ``strict``: a key that is no setting raises."""
+        known = {"beta", "temperature", "momentum", "proj_dim", "hidden_dim", *LAMBDA_KEYS}
+        unknown = sorted(set(values) - known)
+        if strict and unknown:
+            raise InputError(f"unknown M2CURL setting(s) {unknown}; known: {sorted(known)}")
+        given = {k: v for k, v in values.items() if k in known and v is not None}
+        lambdas = {t: given.pop(key) for key, t in zip(LAMBDA_KEYS, TERMS) if key in given}
+        plain = {**{k: v for k, v in defaults.items() if v is not None}, **given}
+        return cls(lambdas={**dict.fromkeys(TERMS, 1.0), **lambdas}, **plain)
+
+    @classmethod
+    def coerce(cls, value: M2CURLSettings | Mapping[str, Any] | None) -> M2CURLSettings:
+        """Settings from settings, flat keys (unknown ones raise) or ``None`` (the defaults)."""
+        if isinstance(value, cls):
+            return value
+        return cls.from_flat(value or {}, strict=True)
+
+
+T = TypeVar("T")
+
+
+def settings_from(cls: type[T], values: Mapping[str, Any], what: str) -> T:
+    """A stage's settings dataclass from option values (old key names upgraded); unknown or missing
+    required options raise :class:`~m2r.errors.InputError` naming them."""
+    values = upgrade_keys({str(k).replace("-", "_"): v for k, v in values.items()})
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - names)
+    if unknown:
+        raise InputError(f"unknown {what} option(s) {', '.join(unknown)}; known: {', '.join(sorted(names))}")
+    required = [f.name for f in dataclasses.fields(cls) if _required(f) and f.name not in values]
+    if required:
+        raise InputError(f"{what} needs option(s) {', '.join(required)}")
+    return cls(**values)
+
+
+def _required(f: dataclasses.Field) -> bool:
+    return f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+
+
+def default(cls: type, name: str) -> Any:
+    """The default of option ``name`` of a settings dataclass (what the CLI's flag defaults to)."""
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    return f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
