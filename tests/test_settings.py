@@ -1,0 +1,175 @@
+"""The settings objects and the algorithm registry: the CLI, files and Python calls agree on them."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+import yaml
+
+from m2r.cli import build_parser
+from m2r.config import apply_preset, effective_config
+from m2r.errors import InputError
+from m2r.pretrain.settings import PretrainSettings
+from m2r.rl.algorithms import ALGORITHMS, FAMILIES, algorithm, find
+from m2r.rl.settings import FinetuneSettings
+from m2r.settings import LAMBDA_KEYS, TERMS, M2CURLSettings, upgrade_keys
+
+ROOT = Path(__file__).resolve().parents[1]
+ENV = "m2r/EdgeFollow-v0"
+COMMITTED_RUNS = sorted((ROOT / "docs" / "results").glob("rl*/**/config.yaml"))
+
+
+def _subparser(command: str):
+    return next(a for a in build_parser()._actions if a.dest == "command").choices[command]
+
+
+def _parse(*argv: str) -> dict:
+    return effective_config(apply_preset(build_parser(), list(argv)))
+
+
+# --- the registry ------------------------------------------------------------------------------------------------
+def test_every_cli_algo_is_in_the_registry_and_back() -> None:
+    from m2r.bench.rl import CONFIGS
+    from m2r.report.runs import ALGOS as REPORTED
+
+    assert set(next(a for a in _subparser("finetune")._actions if a.dest == "algo").choices) == set(ALGORITHMS)
+    assert set(REPORTED) == set(ALGORITHMS)
+    assert {a for a, _ in CONFIGS} == set(ALGORITHMS)
+    assert len({a.display for a in ALGORITHMS.values()}) == len(ALGORITHMS)
+    for name, algo in ALGORITHMS.items():
+        assert algo.name == name and algo.family in FAMILIES
+        assert find(algo.family, algo.augment, algo.contrastive) is algo
+        assert algo.default_mode() in algo.modes
+
+
+def test_registry_classes_and_family_defaults() -> None:
+    from stable_baselines3 import PPO, SAC
+
+    from m2r.rl import M2RPPO, M2RSAC
+
+    assert algorithm("m2curl_sac").cls is M2RSAC and issubclass(M2RSAC, SAC)
+    assert algorithm("rad_ppo").cls is M2RPPO and issubclass(M2RPPO, PPO)
+    # the paper's β and τ per family (docs/DESIGN): SAC 0.1, 0.1; PPO 1, 0.05
+    assert (FAMILIES["sac"].beta, FAMILIES["sac"].temperature) == (0.1, 0.1)
+    assert (FAMILIES["ppo"].beta, FAMILIES["ppo"].temperature) == (1.0, 0.05)
+    ppo = FinetuneSettings(env=ENV, algo="m2curl_ppo").m2curl()
+    assert (ppo.beta, ppo.temperature) == (1.0, 0.05)
+    with pytest.raises(ValueError, match="unknown algo 'td3'"):
+        algorithm("td3")
+
+
+# --- M2CURL settings ---------------------------------------------------------------------------------------------
+def test_m2curl_settings_flat_round_trip() -> None:
+    settings = M2CURLSettings(lambdas={"vv": 1, "tt": 0.5, "vt": 0, "tv": 2}, temperature=0.05, beta=1, proj_dim=16)
+    flat = settings.flat()
+    assert [flat[k] for k in LAMBDA_KEYS] == [1.0, 0.5, 0.0, 2.0] and list(settings.lambdas) == list(TERMS)
+    assert M2CURLSettings.from_flat(flat, strict=True) == settings
+    assert M2CURLSettings.from_flat({"lambda_vt": 0}).lambdas == {"vv": 1.0, "tt": 1.0, "vt": 0.0, "tv": 1.0}
+    with pytest.raises(InputError, match="unknown M2CURL setting"):
+        M2CURLSettings.from_flat({"lambda_xy": 1.0}, strict=True)
+
+
+# --- the CLI's defaults are the settings' -------------------------------------------------------------------------
+def test_finetune_flags_default_to_the_settings() -> None:
+    cfg = _parse("finetune", "--env", ENV, "--algo", "sac")
+    assert cfg == FinetuneSettings(env=ENV, algo="sac").config()
+
+
+def test_pretrain_flags_default_to_the_settings() -> None:
+    cfg = _parse("pretrain", "--data", "d.h5", "--out", "o")
+    assert cfg == PretrainSettings(data="d.h5", out="o").config()
+
+
+# --- old files: config.yaml, presets ----------------------------------------------------------------------------
+@pytest.mark.parametrize("path", COMMITTED_RUNS, ids=lambda p: p.parent.name)
+def test_committed_run_configs_load_as_settings(path: Path) -> None:
+    saved = yaml.safe_load(path.read_text())
+    assert "aug_padding" in saved and "shift_padding" not in saved  # written before the rename
+    settings = FinetuneSettings.from_config(saved)
+    assert (settings.shift_padding, settings.tactile_shift_padding) == (saved["aug_padding"],
+                                                                        saved["tactile_aug_padding"])  # fmt: skip
+    m2curl = settings.m2curl()
+    assert [m2curl.lambdas[t] for t in TERMS] == [saved[k] for k in LAMBDA_KEYS]
+    assert (m2curl.beta, m2curl.temperature, m2curl.momentum) == (
+        saved["beta"],
+        saved["temperature"],
+        saved["momentum"],
+    )
+    assert FinetuneSettings.from_config(settings.config()) == settings  # config.yaml <-> settings
+    config = settings.config()
+    assert {k: config[k] for k in upgrade_keys(saved)} == upgrade_keys(saved)  # every saved value kept
+
+
+def test_committed_runs_exist() -> None:
+    assert len(COMMITTED_RUNS) >= 20
+
+
+def test_settings_refuse_unknown_and_missing_options() -> None:
+    with pytest.raises(InputError, match=r"unknown finetune option.*stepz"):
+        FinetuneSettings.from_config({"env": ENV, "algo": "sac", "stepz": 10})
+    with pytest.raises(InputError, match=r"needs option.*algo"):
+        FinetuneSettings.from_config({"env": ENV})
+    with pytest.raises(InputError, match=r"needs option.*out"):
+        PretrainSettings.from_config({"data": "d.h5"})
+
+
+# --- one name for the shift ----------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("command", "old", "required"),
+    [("finetune", "aug", ["--env", ENV, "--algo", "rad_sac"]), ("pretrain", "crop", ["--data", "d", "--out", "o"])],
+)
+def test_old_shift_flags_and_keys_still_work(tmp_path, capsys, command, old, required) -> None:
+    new = _parse(command, *required, "--shift-padding", "3", "--tactile-shift-padding", "2")
+    aliased = _parse(command, *required, f"--{old}-padding", "3", f"--tactile-{old}-padding", "2")
+    assert (new["shift_padding"], new["tactile_shift_padding"]) == (3, 2) and aliased == new
+    assert f"--{old}-padding is now called --shift-padding" in capsys.readouterr().err
+    assert f"{old}_padding" not in aliased
+    preset = tmp_path / "old.yaml"
+    preset.write_text(f"{old}_padding: 3\ntactile_{old}_padding: 2\n")  # a preset or config.yaml of before
+    assert _parse(command, *required, "--config", str(preset)) == new
+    helptext = _subparser(command).format_help()
+    assert "--shift-padding" in helptext and f"--{old}-padding" not in helptext
+
+
+def test_each_stage_keeps_its_shift_default() -> None:
+    assert FinetuneSettings(env=ENV, algo="rad_sac").shift_padding == 4
+    assert PretrainSettings(data="d", out="o").shift_padding is None  # image size / 16
+
+
+def test_old_config_rebuilds_its_model() -> None:
+    """A config.yaml with the old key names (and without options added since) builds the run's model."""
+    from m2r.rl.train import build_model, make_run_env
+
+    cfg = FinetuneSettings(env=ENV, algo="m2curl_ppo", features_dim=16, proj_dim=8, hidden_dim=16, n_steps=8,
+                           batch_size=8, lambda_tv=0.0, shift_padding=3, tactile_shift_padding=2).config()  # fmt: skip
+    old = {k: v for k, v in cfg.items() if k not in ("shift_padding", "tactile_shift_padding", "stop_at_score")}
+    old |= {"aug_padding": 3, "tactile_aug_padding": 2}
+    venv = make_run_env(old, Path("unused"), 1, 0, subproc=False)
+    try:
+        model = build_model(old, venv)
+    finally:
+        venv.close()
+    assert model.augmentation.padding == {"visual": 3, "tactile": 2}
+    assert model.m2curl.settings == FinetuneSettings.from_config(cfg).m2curl()
+    assert model.m2curl.active_terms == ("vv", "tt", "vt") and model.m2curl_settings.beta == 1.0
+
+
+# --- Python entry points --------------------------------------------------------------------------------------------
+def test_finetune_from_python_with_keyword_arguments(tmp_path) -> None:
+    from m2r.rl.train import finetune
+
+    options = {"obs_mode": "state", "steps": 32, "n_steps": 16, "batch_size": 16, "n_epochs": 1, "eval_freq": 32,
+               "eval_episodes": 1, "env_kwargs": {"max_episode_steps": 20}, "runs_dir": str(tmp_path)}  # fmt: skip
+    run = finetune(env=ENV, algo="ppo", **options)  # every other option: its default
+    saved = yaml.safe_load((run / "config.yaml").read_text())
+    expected = FinetuneSettings(env=ENV, algo="ppo", mode="scratch", beta=1.0, temperature=0.05, **options).config()
+    assert saved == {k: v for k, v in expected.items() if k not in ("resume", "overwrite")}
+    assert (run / "model.zip").is_file() and (run / "eval.csv").read_text().splitlines()[-1].startswith("32.0,")
+
+
+def test_settings_fields_have_no_mutable_shared_defaults() -> None:
+    a, b = FinetuneSettings(env=ENV, algo="sac"), FinetuneSettings(env=ENV, algo="sac")
+    a.net_arch.append(1)
+    assert b.net_arch == [256, 256] and dataclasses.replace(a).net_arch == [256, 256, 1]
