@@ -9,8 +9,10 @@ An m2r export (``save_encoder``) is a ``torch.save`` of primitives and tensors o
      "features_dim": int, "state_dict": {...}, "metadata": {...}}
 
 :func:`load_encoder` dispatches on the file: an m2r export, a Lightning ``.ckpt`` written by
-``m2r pretrain`` (the encoder config is in its hyperparameters), or an SB3 model zip (handled by a
-loader that ``m2r.rl`` registers with :func:`register_loader`).
+``m2r pretrain`` (the encoder config is in its hyperparameters), or an SB3 model zip, whose loader
+(:func:`m2r.rl.zip_encoder.load_encoder_from_sb3_zip`) is named here as ``"module:function"`` and
+imported on the first zip, like a Gymnasium entry point: this module imports nothing of ``m2r.rl``,
+which builds on it. :func:`register_loader` adds file types.
 
 Nothing is unpickled: exports and Lightning checkpoints are read with ``torch.load(...,
 weights_only=True)``; an SB3 zip's ``.pth`` entries the same way, its architecture from m2r's own
@@ -21,7 +23,7 @@ file holds, so only for files trusted as much as a program.
 
 from __future__ import annotations
 
-import contextlib
+import importlib
 import os
 import zipfile
 from collections.abc import Callable, Mapping
@@ -110,36 +112,39 @@ def _from_lightning(obj: dict[str, Any], source: str) -> MultimodalEncoder:
     return encoder_from_state(config, state, source)
 
 
-def _is_sb3_zip(path: Path) -> bool:
+def is_sb3_zip(path: Path) -> bool:
+    """A zip with SB3's ``policy.pth`` entry."""
     if not zipfile.is_zipfile(path):
         return False
     with zipfile.ZipFile(path) as zf:
         return "policy.pth" in zf.namelist()
 
 
-def _sb3_not_available(path: Path, **kwargs: Any) -> MultimodalEncoder:
-    raise CheckpointError(
-        f"{path}: an SB3 model zip; loading its encoder needs m2r.rl (which registers the SB3 loader "
-        "with m2r.checkpoint.register_loader), and it is not available in this installation"
-    )
+Loader = Callable[..., torch.nn.Module]
 
-
-# name -> (sniff(path) -> bool, load(path, **kwargs) -> module). Tried in order before the torch-file
-# formats; m2r.rl registers "sb3" (its import replaces the placeholder below).
-_LOADERS: dict[str, tuple[Callable[[Path], bool], Callable[..., torch.nn.Module]]] = {
-    "sb3": (_is_sb3_zip, _sb3_not_available),
+# name -> (sniff(path) -> bool, load(path, **kwargs) -> module, or its "module:function"). Tried in
+# order before the torch-file formats.
+_LOADERS: dict[str, tuple[Callable[[Path], bool], Loader | str]] = {
+    "sb3": (is_sb3_zip, "m2r.rl.zip_encoder:load_encoder_from_sb3_zip"),
 }
 
 
-def register_loader(name: str, sniff: Callable[[Path], bool], load: Callable[..., torch.nn.Module]) -> None:
-    """Teach :func:`load_encoder` a file type: ``sniff(path)`` spots it, ``load(path, **kw)`` loads it."""
+def register_loader(name: str, sniff: Callable[[Path], bool], load: Loader | str) -> None:
+    """Teach :func:`load_encoder` a file type: ``sniff(path)`` spots it, ``load(path, **kw)`` loads it
+    (``load`` may be the ``"module:function"`` of one, imported when a file needs it)."""
     _LOADERS[name] = (sniff, load)
 
 
-def _ensure_rl_loaders() -> None:
-    # m2r.rl.sb3_zip registers its SB3 loader on import; absent until that stage is installed.
-    with contextlib.suppress(ImportError):
-        import m2r.rl.sb3_zip  # noqa: F401
+def _loader(path: Path, load: Loader | str) -> Loader:
+    if callable(load):
+        return load
+    module, _, name = load.partition(":")
+    try:
+        return getattr(importlib.import_module(module), name)
+    except ImportError as err:
+        raise CheckpointError(
+            f"{path}: its loader {load} is not available in this installation ({err.__class__.__name__}: {err})"
+        ) from None
 
 
 def load_encoder(
@@ -159,11 +164,11 @@ def load_encoder(
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file; expected {EXPECTED}")
-    _ensure_rl_loaders()
     encoder: torch.nn.Module | None = None
     for sniff, load in _LOADERS.values():
         if sniff(path):
-            encoder = load(path, map_location=map_location, **({"allow_pickle": True} if allow_pickle else {}))
+            options = {"allow_pickle": True} if allow_pickle else {}
+            encoder = _loader(path, load)(path, map_location=map_location, **options)
             break
     if encoder is None:
         encoder = _load_torch_file(path, map_location)
@@ -196,7 +201,7 @@ def pretraining_split(path: str | os.PathLike) -> dict[str, Any] | None:
     other files (an SB3 zip, an export made elsewhere), which carry no pretraining split.
     """
     path = Path(path)
-    if _is_sb3_zip(path):
+    if is_sb3_zip(path):
         return None
     try:
         obj = torch.load(path, map_location="cpu", weights_only=True)

@@ -1,16 +1,19 @@
-"""Checked numbers: the argparse types of m2r's flags, and the same checks on config values.
+"""Checked values: the argparse types of m2r's flags, and the same checks on config values.
 
 ``Number(int, 1)`` is a whole number >= 1; as an argparse ``type`` it parses and checks a flag,
 and :meth:`Number.check` checks a value from a preset or a saved config. Errors say the value
-and what was expected.
+and what was expected. :func:`parse_env_kwargs` reads ``--env-kwargs`` (``m2r collect``, ``m2r bench``).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from dataclasses import dataclass
 from typing import Any
+
+import yaml
 
 from m2r.errors import InputError
 
@@ -106,3 +109,37 @@ def check_values(values: dict[str, Any], spec: dict[str, Number], flag_style: bo
         if value is not None:
             name = f"--{key.replace('_', '-')}" if flag_style else key
             number.check(value, name)
+
+
+def parse_env_kwargs(value: Any) -> dict[str, Any]:
+    """``--env-kwargs``: a mapping (from a preset), a JSON object, or ``key=value`` pairs (YAML values)."""
+    if value is None or value == "":
+        return {}
+    if isinstance(value, dict):
+        return dict(value)
+    text = str(value).strip()
+    if text.startswith("{"):
+        try:
+            out = json.loads(text)
+        except json.JSONDecodeError as err:
+            raise InputError(f"--env-kwargs is not valid JSON: {err}") from None
+        if not isinstance(out, dict):
+            raise InputError(f"--env-kwargs: expected a JSON object, got {type(out).__name__} {text!r}")
+        return out
+    out = {}
+    for item in text.replace(",", " ").split():
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"--env-kwargs: {item!r} is not key=value")
+        out[key] = yaml.safe_load(raw)
+    return out
+
+
+def env_kwargs_of(args: argparse.Namespace) -> dict[str, Any]:
+    """The env kwargs of ``--env-kwargs``, ``--obs-mode`` and ``--image-size`` (the last two win)."""
+    kwargs = parse_env_kwargs(args.env_kwargs)
+    if args.obs_mode is not None:
+        kwargs["obs_mode"] = args.obs_mode
+    if args.image_size is not None:
+        kwargs["image_size"] = args.image_size
+    return kwargs

@@ -1,7 +1,5 @@
 """m2r encoder exports: save → load gives identical features; wrong files give clear errors."""
 
-import zipfile
-
 import pytest
 import torch
 
@@ -100,16 +98,13 @@ def test_registered_loaders_are_dispatched_by_file_type(tmp_path):
         _LOADERS.pop("custom-test")
 
 
-def test_sb3_zip_without_m2r_rl_says_what_is_missing(tmp_path):
+def test_a_loader_named_by_module_is_imported_when_a_file_needs_it(tmp_path):
+    # how m2r.checkpoint names the SB3 zip loader of m2r.rl without importing m2r.rl
+    path = tmp_path / "weights.lazy"
+    path.write_bytes(b"lazy")
+    register_loader("lazy-test", lambda p: p.suffix == ".lazy", "m2r_no_such_module:load")
     try:
-        import m2r.rl  # noqa: F401
-    except ImportError:
-        pass
-    else:
-        pytest.skip("m2r.rl is installed: its own tests cover the SB3 loader")
-    path = tmp_path / "model.zip"
-    with zipfile.ZipFile(path, "w") as zf:
-        zf.writestr("policy.pth", b"")
-        zf.writestr("data", "{}")
-    with pytest.raises(CheckpointError, match=r"model\.zip: an SB3 model zip.*m2r\.rl"):
-        load_encoder(path)
+        with pytest.raises(CheckpointError, match=r"weights\.lazy: its loader m2r_no_such_module:load is not"):
+            load_encoder(path)
+    finally:
+        _LOADERS.pop("lazy-test")

@@ -10,7 +10,7 @@ import pytest
 import yaml
 from data_helpers import TOY, assert_same_episode, episodes_by_index, run_m2r
 
-from m2r.cli.collect import parse_env_kwargs
+from m2r.checks import parse_env_kwargs
 from m2r.data import CollectError, collect, read_info, summarize
 
 PRESETS = sorted((Path(__file__).resolve().parents[1] / "collect").glob("*.yaml"))

@@ -23,8 +23,7 @@ from m2r.cli import main
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
-from m2r.rl.sb3_zip import load_model
-from m2r.rl.train import extractors, load_run_checkpoint, make_run_env
+from m2r.rl.train import extractors, load_model, load_run_checkpoint, make_run_env
 from m2r.scores import expert_score
 
 ENV = "m2r/EdgeFollow-v0"

@@ -27,8 +27,8 @@ from m2r.checkpoint import CheckpointError
 from m2r.cli import main
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.replay import load_replay_buffer, save_replay_buffer
-from m2r.rl.sb3_zip import M2R_ENTRY, load_model, read_model_zip
-from m2r.rl.train import extractors, load_run_checkpoint, make_run_env
+from m2r.rl.sb3_zip import M2R_ENTRY, read_model_zip
+from m2r.rl.train import extractors, load_model, load_run_checkpoint, make_run_env
 
 ENV = "m2r/EdgeFollow-v0"
 TINY = ["--image-size", "64", "--features-dim", "32", "--net-arch", "32 32", "--hidden-dim", "64", "--proj-dim", "16",

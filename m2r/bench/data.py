@@ -212,7 +212,7 @@ def reading(paths: dict[str, Path], args: argparse.Namespace) -> list[list]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from m2r.cli.collect import env_kwargs_of
+    from m2r.checks import env_kwargs_of
 
     env_kwargs = env_kwargs_of(args)
     unwritten = [c for c in args.read_compressions if c not in args.compressions]

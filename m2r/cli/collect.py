@@ -3,15 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import shlex
 import sys
 from pathlib import Path
-from typing import Any
 
-import yaml
-
-from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE_INT, SEED, Number
+from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE_INT, SEED, Number, env_kwargs_of
 from m2r.choices import COMPRESSIONS, DEFAULT_COMPRESSION, OBS_MODES
 from m2r.errors import InputError
 
@@ -51,39 +47,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", action="store_true", help="continue an existing dataset (same options)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing dataset")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-
-
-def parse_env_kwargs(value: Any) -> dict[str, Any]:
-    """``--env-kwargs``: a mapping (from a preset), a JSON object, or ``key=value`` pairs (YAML values)."""
-    if value is None or value == "":
-        return {}
-    if isinstance(value, dict):
-        return dict(value)
-    text = str(value).strip()
-    if text.startswith("{"):
-        try:
-            out = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise InputError(f"--env-kwargs is not valid JSON: {err}") from None
-        if not isinstance(out, dict):
-            raise InputError(f"--env-kwargs: expected a JSON object, got {type(out).__name__} {text!r}")
-        return out
-    out = {}
-    for item in text.replace(",", " ").split():
-        key, sep, raw = item.partition("=")
-        if not sep or not key:
-            raise InputError(f"--env-kwargs: {item!r} is not key=value")
-        out[key] = yaml.safe_load(raw)
-    return out
-
-
-def env_kwargs_of(args: argparse.Namespace) -> dict[str, Any]:
-    kwargs = parse_env_kwargs(args.env_kwargs)
-    if args.obs_mode is not None:
-        kwargs["obs_mode"] = args.obs_mode
-    if args.image_size is not None:
-        kwargs["image_size"] = args.image_size
-    return kwargs
 
 
 def outputs(args: argparse.Namespace) -> list[Path]:

@@ -22,8 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from m2r.config import CONFIG_FILE
     from m2r.rl.evaluation import evaluate
-    from m2r.rl.sb3_zip import load_model
-    from m2r.rl.train import make_run_env
+    from m2r.rl.train import load_model, make_run_env
     from m2r.scores import format_score
 
     cfg_path = args.model.parent / CONFIG_FILE

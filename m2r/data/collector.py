@@ -187,8 +187,8 @@ class SB3Policy:
 
 def _m2r_model(path: Path) -> Any:
     """The model of an ``m2r finetune`` run (``config.yaml`` beside ``path``), without unpickling."""
-    from m2r.rl.sb3_zip import load_model, run_config
-    from m2r.rl.train import make_run_env
+    from m2r.rl.sb3_zip import run_config
+    from m2r.rl.train import load_model, make_run_env
 
     cfg = run_config(path)
     env = make_run_env(cfg, path.parent, 1, 0, subproc=False, training=False)

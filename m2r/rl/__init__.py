@@ -2,7 +2,8 @@
 
 ``M2RExtractor`` plugs the encoders into any SB3 policy; ``M2RSAC`` / ``M2RPPO`` add augmentation
 and the contrastive loss; :func:`m2r.rl.train.finetune` is what ``m2r finetune`` runs.
-:mod:`m2r.rl.sb3_zip` teaches :func:`m2r.load_encoder` to read SB3 model zips.
+:mod:`m2r.rl.sb3_zip` reads and writes SB3 model zips without unpickling; :mod:`m2r.rl.zip_encoder`
+gives :func:`m2r.load_encoder` the encoder of one.
 
 Attributes are imported on first use, so that ``m2r.rl.options`` stays light for the CLI.
 """

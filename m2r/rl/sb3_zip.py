@@ -14,8 +14,12 @@ its author put in it, so m2r never calls them on a file it reads. Instead:
 - ``m2r.json`` is m2r's own entry (plain JSON, added by :meth:`AuxiliaryLosses.save
   <m2r.rl.auxiliary.AuxiliaryLosses.save>`): the policy's encoder config and the episode statistics
   of the logs -- what the pickles would otherwise have given;
-- the model itself is rebuilt from the run's ``config.yaml`` (:func:`m2r.rl.train.build_model`) and
-  the tensors are loaded into it strictly: every entry the model has, of its shapes, and no other.
+- the model itself is rebuilt from the run's ``config.yaml`` (:func:`m2r.rl.train.load_model`) and
+  the tensors are loaded into it strictly (:func:`restore`): every entry the model has, of its
+  shapes, and no other.
+
+This module reads and writes the file; it builds nothing, so it imports no other part of ``m2r.rl``
+(the model of a zip is :func:`m2r.rl.train.load_model`'s, its encoder :mod:`m2r.rl.zip_encoder`'s).
 
 A zip that cannot be read that way is refused with a :class:`~m2r.checkpoint.CheckpointError` naming
 it. Loading a foreign SB3 zip the SB3 way takes an explicit opt-in (``allow_pickle=True`` of
@@ -38,15 +42,13 @@ from typing import Any
 
 import torch
 
-from m2r.checkpoint import CheckpointError, encoder_from_state, register_loader
+from m2r.checkpoint import CheckpointError
 from m2r.nn.encoders import MultimodalEncoder
-from m2r.run_folder import CONFIG_FILE, ENCODER_FILE
+from m2r.run_folder import CONFIG_FILE
 
 M2R_ENTRY = "m2r.json"
 M2R_FORMAT, M2R_FORMAT_VERSION = "m2r-sb3-model", 1
 VARIABLES_ENTRY = "pytorch_variables.pth"
-# Where the (first) extractor's encoder sits in the policy's state dict: SAC's actor, or PPO's shared one.
-PREFIXES = ("actor.features_extractor.encoder.", "features_extractor.encoder.", "pi_features_extractor.encoder.")
 # Plain values of ``data`` that a rebuilt model takes over: the training progress (whole numbers >= 0).
 RESTORED = ("num_timesteps", "_n_updates", "_episode_num")
 # Plain values of ``data`` that must equal the rebuilt model's: a config.yaml that is not the zip's is refused.
@@ -54,10 +56,6 @@ COMPARED = ("seed", "learning_rate", "gamma", "batch_size", "tau", "learning_sta
             "target_update_interval", "ent_coef", "n_steps", "n_epochs", "gae_lambda", "vf_coef", "max_grad_norm",
             "target_kl", "augment", "aug_padding", "tactile_aug_padding", "contrastive",
             "critic_encoder_copy_interval")  # fmt: skip
-PICKLE_RISK = (
-    "unpickling runs any code the file's author put in it: opt in only for a file you trust as much as a "
-    "program (m2r.load_encoder(path, allow_pickle=True), m2r probe --trust-pickle)"
-)
 
 
 @dataclass
@@ -70,13 +68,6 @@ class ModelZip:
     params: dict[str, Any]  # ``<name>.pth`` -> state dict
     variables: dict[str, Any] | None  # ``pytorch_variables.pth``
     m2r: dict[str, Any] | None  # ``m2r.json``
-
-
-def is_sb3_zip(path: Path) -> bool:
-    if not zipfile.is_zipfile(path):
-        return False
-    with zipfile.ZipFile(path) as zf:
-        return "policy.pth" in zf.namelist()
 
 
 def _json_entry(archive: zipfile.ZipFile, name: str, path: Path) -> Any:
@@ -287,120 +278,3 @@ def run_config(path: str | os.PathLike) -> dict[str, Any]:
     if not isinstance(cfg, dict) or not {"algo", "env", "obs_mode"} <= set(cfg):
         raise CheckpointError(f"{cfg_path}: not the config of an m2r finetune run (no algo, env, obs_mode)")
     return cfg
-
-
-def load_model(
-    path: str | os.PathLike,
-    env: Any,
-    cfg: Mapping[str, Any] | None = None,
-    device: str | torch.device = "auto",
-    training: bool = False,
-) -> Any:
-    """The :class:`~m2r.rl.M2RSAC` / :class:`~m2r.rl.M2RPPO` of an m2r run's ``model.zip``, on ``env``.
-
-    Rebuilt with :func:`m2r.rl.train.build_model` from ``cfg`` (default: the run's ``config.yaml``
-    beside the zip), then given the zip's tensors and training progress (:func:`restore`); nothing in
-    the zip is unpickled. ``training=False`` (evaluation) gives SAC a one-transition replay buffer;
-    ``m2r finetune --resume`` loads the saved one with :func:`m2r.rl.replay.load_replay_buffer`.
-    """
-    from m2r.errors import one_line
-    from m2r.rl.options import family
-    from m2r.rl.train import build_model, caches_features
-
-    path = Path(path)
-    cfg = dict(run_config(path) if cfg is None else cfg)
-    z = read_model_zip(path)
-    build = {**cfg, "device": device}
-    if not training and family(cfg["algo"]) == "sac":
-        build["buffer_size"] = 1
-    encoder_config = None
-    if cfg.get("encoder") and not caches_features(cfg) and z.m2r is not None:
-        encoder_config = z.m2r.get("encoder_config")  # the pretraining file itself is not needed any more
-    try:
-        model = build_model(build, env, encoder_config=encoder_config)
-    except (ValueError, KeyError, FileNotFoundError) as err:  # FinetuneError, CheckpointError, InputError
-        what = f"no option {err}" if isinstance(err, KeyError) else one_line(err)
-        raise CheckpointError(f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {what}") from None
-    return restore(model, z)
-
-
-# --- the encoder of a zip (m2r.load_encoder) -------------------------------------------------------------------
-def load_encoder_from_sb3_zip(
-    path: Path, map_location: str | torch.device = "cpu", allow_pickle: bool = False, **_: Any
-) -> MultimodalEncoder:
-    """The policy's (actor's) image encoder of an SB3 model trained with :class:`M2RExtractor`.
-
-    Read with tensors only: its architecture comes from the zip's ``m2r.json`` (m2r writes it), else
-    from the model rebuilt from ``config.yaml`` beside the zip; a frozen run with cached features
-    (no encoder in the policy) gives the run's ``encoder.pt``. ``allow_pickle=True`` reads a foreign
-    SB3 zip the SB3 way instead, unpickling its ``data`` (see :data:`PICKLE_RISK`).
-    """
-    path = Path(path)
-    if allow_pickle:
-        return _load_encoder_unpickling(path)
-    z = read_model_zip(path)
-    state = z.params.get("policy")
-    if not isinstance(state, Mapping):
-        raise CheckpointError(f"{path}: policy.pth is a {type(state).__name__}, expected a state dict")
-    prefix = next((p for p in PREFIXES if any(str(k).startswith(p) for k in state)), None)
-    if prefix is None and (path.parent / ENCODER_FILE).is_file():
-        # a frozen run with cached features: the encoder ran in the env, and the run folder keeps it
-        from m2r.checkpoint import load_encoder
-
-        return load_encoder(path.parent / ENCODER_FILE, map_location=map_location)
-    if prefix is None:
-        raise CheckpointError(
-            f"{path}: an SB3 model whose policy has no m2r encoder (was it trained with m2r.rl.M2RExtractor?)"
-        )
-    config = None if z.m2r is None else z.m2r.get("encoder_config")
-    if config is not None:
-        weights = {k[len(prefix) :]: v for k, v in state.items() if k.startswith(prefix)}
-        return encoder_from_state(config, weights, str(path))
-    if not (path.parent / CONFIG_FILE).is_file():
-        raise CheckpointError(
-            f"{path}: an SB3 zip with neither m2r's {M2R_ENTRY} entry nor a {CONFIG_FILE} beside it, so its "
-            f"encoder's architecture is only in the zip's pickles, which m2r does not load; {PICKLE_RISK}"
-        )
-    # a model.zip of an m2r run from before m2r.json: rebuild the model from the run's config
-    from m2r.rl.train import make_run_env
-
-    cfg = run_config(path)
-    env = make_run_env(cfg, path.parent, 1, int(cfg.get("seed") or 0), subproc=False, training=False)
-    try:
-        model = load_model(path, env, cfg, device="cpu")
-    finally:
-        env.close()
-    encoder = policy_extractor(model).encoder
-    return encoder_from_state(encoder.config(), encoder.state_dict(), str(path))
-
-
-def _load_encoder_unpickling(path: Path) -> MultimodalEncoder:
-    """SB3's own reading of the zip (``load_from_zip_file`` unpickles ``data``): trusted files only."""
-    from stable_baselines3.common.save_util import load_from_zip_file
-
-    from m2r.rl.extractor import encoder_spec_from_space
-
-    data, params, _ = load_from_zip_file(path, device="cpu", print_system_info=False)
-    state = params.get("policy", {})
-    prefix = next((p for p in PREFIXES if any(k.startswith(p) for k in state)), None)
-    if prefix is None and (path.parent / ENCODER_FILE).is_file():
-        from m2r.checkpoint import load_encoder
-
-        return load_encoder(path.parent / ENCODER_FILE)
-    if prefix is None:
-        raise CheckpointError(
-            f"{path}: an SB3 model whose policy has no m2r encoder (was it trained with m2r.rl.M2RExtractor?)"
-        )
-    weights = {k[len(prefix) :]: v for k, v in state.items() if k.startswith(prefix)}
-    kwargs = ((data or {}).get("policy_kwargs") or {}).get("features_extractor_kwargs") or {}
-    config = kwargs.get("encoder_config")
-    if config is None:  # built from scratch: the architecture follows from the space and the kwargs
-        spec = encoder_spec_from_space(data["observation_space"])
-        fresh = MultimodalEncoder.build(
-            spec, features_dim=kwargs.get("features_dim", 512), architecture=kwargs.get("architecture", "nature")
-        )
-        config = fresh.config()
-    return encoder_from_state(config, weights, str(path))
-
-
-register_loader("sb3", is_sb3_zip, load_encoder_from_sb3_zip)

@@ -8,6 +8,7 @@ the model from ``config.yaml`` and loads only tensors and plain values into it: 
 
 from __future__ import annotations
 
+import os
 import shutil
 import warnings
 from pathlib import Path
@@ -18,9 +19,9 @@ import torch
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 
-from m2r.checkpoint import load_encoder, save_encoder
+from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
 from m2r.config import save_effective_config
-from m2r.errors import M2RWarning
+from m2r.errors import M2RWarning, one_line
 from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import RunLogger
@@ -30,6 +31,7 @@ from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normal
 from m2r.rl.options import ALGOS, MODES, family
 from m2r.rl.ppo import M2RPPO
 from m2r.rl.sac import M2RSAC
+from m2r.rl.sb3_zip import read_model_zip, restore, run_config
 from m2r.run_folder import (
     BUFFER_FILE,
     CONFIG_FILE,
@@ -247,6 +249,37 @@ def _prepare_run_dir(cfg: dict[str, Any], given: set[str] | None = None) -> tupl
     return run_dir, cfg, False
 
 
+def load_model(
+    path: str | os.PathLike,
+    env: Any,
+    cfg: dict[str, Any] | None = None,
+    device: str | torch.device = "auto",
+    training: bool = False,
+) -> BaseAlgorithm:
+    """The :class:`~m2r.rl.M2RSAC` / :class:`~m2r.rl.M2RPPO` of an m2r run's ``model.zip``, on ``env``.
+
+    Rebuilt with :func:`build_model` from ``cfg`` (default: the run's ``config.yaml`` beside the zip),
+    then given the zip's tensors and training progress (:func:`m2r.rl.sb3_zip.restore`); nothing in
+    the zip is unpickled. ``training=False`` (evaluation) gives SAC a one-transition replay buffer;
+    ``m2r finetune --resume`` loads the saved one with :func:`m2r.rl.replay.load_replay_buffer`.
+    """
+    path = Path(path)
+    cfg = dict(run_config(path) if cfg is None else cfg)
+    z = read_model_zip(path)
+    build = {**cfg, "device": device}
+    if not training:
+        build["buffer_size"] = 1  # evaluation stores no transitions (PPO has no replay buffer to size)
+    encoder_config = None
+    if cfg.get("encoder") and not caches_features(cfg) and z.m2r is not None:
+        encoder_config = z.m2r.get("encoder_config")  # the pretraining file itself is not needed any more
+    try:
+        model = build_model(build, env, encoder_config=encoder_config)
+    except (ValueError, KeyError, FileNotFoundError) as err:  # FinetuneError, CheckpointError, InputError
+        what = f"no option {err}" if isinstance(err, KeyError) else one_line(err)
+        raise CheckpointError(f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {what}") from None
+    return restore(model, z)
+
+
 def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
     """The model of an interrupted run, as its last checkpoint left it, without unpickling anything.
 
@@ -254,7 +287,6 @@ def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAl
     encoders, the entropy coefficient), step and update counts, and ``replay_buffer.npz``, loaded in.
     """
     from m2r.rl.replay import load_replay_buffer
-    from m2r.rl.sb3_zip import load_model
 
     if (run_dir / OLD_BUFFER_FILE).exists() and not (run_dir / BUFFER_FILE).exists():
         raise FinetuneError(

@@ -56,8 +56,7 @@ class Rollout:
 def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "cpu") -> tuple[Any, Any]:
     """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env
     (the run's saved observation normalisation, frozen; raw rewards)."""
-    from m2r.rl.sb3_zip import load_model
-    from m2r.rl.train import make_run_env
+    from m2r.rl.train import load_model, make_run_env
 
     run_dir = Path(run_dir)
     cfg = read_config(run_dir)
