@@ -9,7 +9,7 @@ import yaml
 
 from m2r.cli import build_parser, main
 from m2r.config import apply_preset, effective_config
-from m2r.rl.options import ALGOS, family
+from m2r.rl.algorithms import ALGORITHMS, FAMILIES
 from m2r.rl.train import resolve_mode
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,11 +17,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize("preset", sorted((ROOT / "rl").glob("*.yaml")), ids=lambda p: p.name)
 def test_rl_presets_parse_for_every_algorithm_of_their_family(preset: Path) -> None:
-    fam = preset.stem.rsplit("_", 1)[1]
-    for algo in [a for a in ALGOS if family(a) == fam]:
+    fam = preset.stem.rsplit("_", 1)[1]  # rl/<task>_<family>.yaml
+    assert fam in FAMILIES
+    for algo in [name for name, a in ALGORITHMS.items() if a.family == fam]:
         args = apply_preset(build_parser(), ["finetune", "--config", str(preset), "--algo", algo])
         cfg = effective_config(args)
-        assert resolve_mode(cfg) == ("joint" if algo.startswith("m2curl") else "scratch")
+        assert resolve_mode(cfg) == ("joint" if ALGORITHMS[algo].contrastive else "scratch")
         preset_values = yaml.safe_load(preset.read_text())
         for key, value in preset_values.items():  # every preset key is a flag, and reaches the run's config
             assert cfg[key] == value, key
