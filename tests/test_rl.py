@@ -93,14 +93,14 @@ def _check_run(run: Path, steps: int = 160) -> None:
 def test_scratch_baselines_train_save_load_evaluate(runs, algo) -> None:
     run = finetune(runs, algo)
     _check_run(run)
-    if algo.startswith("rad"):  # the default shifts at 64 px: visual 4 (--aug-padding), tactile 64 / 64
+    if algo.startswith("rad"):  # the default shifts at 64 px: visual 4 (--shift-padding), tactile 64 / 64
         assert _load(run)[0].augmentation.padding == {"visual": 4, "tactile": 1}
 
 
 def test_tactile_shift_is_its_own_option(runs) -> None:
-    run = finetune(runs, "m2curl_ppo", "--aug-padding", "3", "--tactile-aug-padding", "2", seed=3, steps=64)
+    run = finetune(runs, "m2curl_ppo", "--shift-padding", "3", "--tactile-shift-padding", "2", seed=3, steps=64)
     model, cfg = _load(run)
-    assert cfg["tactile_aug_padding"] == 2 and model.augmentation.padding == {"visual": 3, "tactile": 2}
+    assert cfg["tactile_shift_padding"] == 2 and model.augmentation.padding == {"visual": 3, "tactile": 2}
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])

@@ -5,7 +5,8 @@ and the contrastive loss; :func:`m2r.rl.train.finetune` is what ``m2r finetune``
 :mod:`m2r.rl.sb3_zip` reads and writes SB3 model zips without unpickling; :mod:`m2r.rl.zip_encoder`
 gives :func:`m2r.load_encoder` the encoder of one.
 
-Attributes are imported on first use, so that ``m2r.rl.options`` stays light for the CLI.
+:mod:`m2r.rl.algorithms` is the registry of the ``--algo`` names and :mod:`m2r.rl.settings` a run's
+options with their defaults. Attributes are imported on first use, so that both stay light for the CLI.
 """
 
 from __future__ import annotations
@@ -13,9 +14,15 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-_LAZY = {"M2RExtractor": "m2r.rl.extractor", "M2RSAC": "m2r.rl.sac", "M2RPPO": "m2r.rl.ppo"}
+_LAZY = {
+    "M2RExtractor": "m2r.rl.extractor",
+    "M2RSAC": "m2r.rl.sac",
+    "M2RPPO": "m2r.rl.ppo",
+    "FinetuneSettings": "m2r.rl.settings",
+    "finetune": "m2r.rl.train",
+}
 
-__all__ = ["M2RPPO", "M2RSAC", "M2RExtractor"]
+__all__ = ["M2RPPO", "M2RSAC", "FinetuneSettings", "M2RExtractor", "finetune"]
 
 
 def __getattr__(name: str) -> Any:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import shutil
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -18,20 +19,20 @@ import numpy as np
 import torch
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
 from m2r.config import save_effective_config
 from m2r.errors import M2RWarning, one_line
+from m2r.rl.algorithms import ALGOS, MODES, algorithm
 from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import RunLogger
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import FrozenFeatures
 from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
-from m2r.rl.options import ALGOS, MODES, family
-from m2r.rl.ppo import M2RPPO
-from m2r.rl.sac import M2RSAC
 from m2r.rl.sb3_zip import read_model_zip, restore, run_config
+from m2r.rl.settings import FinetuneSettings, complete_config
 from m2r.run_folder import (
     BUFFER_FILE,
     CONFIG_FILE,
@@ -48,13 +49,6 @@ from m2r.run_folder import (
 )
 from m2r.scores import format_score
 
-SAC_KEYS = ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
-            "gradient_steps", "ent_coef", "target_update_interval")  # fmt: skip
-PPO_KEYS = ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
-            "ent_coef", "vf_coef", "max_grad_norm", "target_kl")  # fmt: skip
-M2CURL_KEYS = ("beta", "temperature", "momentum", "lambda_vv", "lambda_tt", "lambda_vt", "lambda_tv",
-               "proj_dim", "hidden_dim")  # fmt: skip
-
 
 class FinetuneError(ValueError):
     """Options that do not make a valid run."""
@@ -62,39 +56,41 @@ class FinetuneError(ValueError):
 
 def resolve_mode(cfg: dict[str, Any]) -> str:
     """The run's mode, checked against the algorithm, the encoder and the observation mode."""
-    algo, mode, encoder = cfg["algo"], cfg.get("mode"), cfg.get("encoder")
-    if algo not in ALGOS:
-        raise FinetuneError(f"unknown algo {algo!r}; expected one of {ALGOS}")
+    name, mode, encoder = cfg["algo"], cfg.get("mode"), cfg.get("encoder")
+    if name not in ALGOS:
+        raise FinetuneError(f"unknown algo {name!r}; expected one of {ALGOS}")
+    algo = algorithm(name)
     if mode is None:
-        mode = "joint" if algo.startswith("m2curl") else ("finetune" if encoder else "scratch")
+        mode = algo.default_mode(encoder)
     if mode not in MODES:
         raise FinetuneError(f"unknown mode {mode!r}; expected one of {MODES}")
-    if algo.startswith("m2curl") != (mode == "joint"):
+    if algo.contrastive != (mode == "joint"):
+        joint = " / ".join(a for a in ALGOS if algorithm(a).contrastive)
         raise FinetuneError(
-            f"mode {mode!r} with algo {algo!r}: joint mode (L_MM trained online with the RL loss) is what "
-            "m2curl_sac / m2curl_ppo do, and they only run in it"
+            f"mode {mode!r} with algo {name!r}: joint mode (L_MM trained online with the RL loss) is what "
+            f"{joint} do, and they only run in it"
         )
     if mode in ("frozen", "finetune") and not encoder:
         raise FinetuneError(f"mode {mode!r} needs --encoder PATH (an m2r pretrain export or checkpoint)")
     if mode == "scratch" and encoder:
         raise FinetuneError("--encoder given with mode 'scratch'; use --mode frozen or finetune")
-    if cfg.get("obs_mode") == "state" and (mode != "scratch" or algo not in ("sac", "ppo")):
-        raise FinetuneError("state observations have no images: use --algo sac or ppo in mode scratch")
+    if cfg.get("obs_mode") == "state" and (mode != "scratch" or algo.image_only):
+        plain = " or ".join(a for a in ALGOS if not algorithm(a).image_only)
+        raise FinetuneError(f"state observations have no images: use --algo {plain} in mode scratch")
     return mode
 
 
 def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
-    keys = SAC_KEYS if family(cfg["algo"]) == "sac" else PPO_KEYS
-    kwargs = {k: cfg[k] for k in keys if cfg.get(k) is not None}
-    if cfg["algo"].startswith("rad"):
+    """The arguments of the run's SB3 algorithm (those of its family that are set, and m2r's additions)."""
+    algo = algorithm(cfg["algo"])
+    kwargs = {k: cfg[k] for k in algo.base.hyperparameters if cfg.get(k) is not None}
+    if algo.augment:
         kwargs["augment"] = True
-    if cfg["algo"].startswith(("rad", "m2curl")):
-        kwargs["aug_padding"] = cfg["aug_padding"]
-        kwargs["tactile_aug_padding"] = cfg.get("tactile_aug_padding")
-    if cfg["algo"].startswith("m2curl"):
-        kwargs["contrastive"] = {k: cfg[k] for k in M2CURL_KEYS if cfg.get(k) is not None}
-        if family(cfg["algo"]) == "sac":
-            kwargs["critic_encoder_copy_interval"] = cfg["critic_encoder_copy_interval"]
+        kwargs["aug_padding"] = cfg["shift_padding"]
+        kwargs["tactile_aug_padding"] = cfg.get("tactile_shift_padding")
+    if algo.contrastive:
+        kwargs["contrastive"] = FinetuneSettings.from_config(cfg).m2curl()
+        kwargs |= {k: cfg[k] for k in algo.base.contrastive_options}
     return kwargs
 
 
@@ -143,6 +139,7 @@ def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] |
     ``encoder_config``: the pretrained encoder's architecture, when a saved model is rebuilt (its
     weights come from the model's own file, so the pretraining file is not read).
     """
+    cfg = complete_config(cfg)  # an older run's config.yaml: today's option names, defaults for newer ones
     mode = resolve_mode(cfg)
     pretrained = bool(cfg.get("encoder")) and not caches_features(cfg)
     encoder = load_encoder(cfg["encoder"]) if pretrained and encoder_config is None else None
@@ -161,8 +158,8 @@ def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] |
         # fused Adam: one kernel over all parameters; measured 1.2-1.4x faster updates on CPU (docs/benchmarks.md)
         "optimizer_kwargs": {"fused": True},
     }
-    cls = M2RSAC if family(cfg["algo"]) == "sac" else M2RPPO
-    if cls is M2RSAC:
+    cls = algorithm(cfg["algo"]).cls
+    if issubclass(cls, OffPolicyAlgorithm):  # SAC: its replay buffer is held in memory
         warn_replay_memory(venv, cfg["buffer_size"])
     model = cls(
         "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=cfg["seed"], device=cfg["device"],
@@ -232,6 +229,7 @@ def _prepare_run_dir(cfg: dict[str, Any], given: set[str] | None = None) -> tupl
         prev = yaml.safe_load(saved.read_text())
         if not isinstance(prev, dict) or "steps" not in prev:
             raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
+        prev = complete_config(prev)
         return run_dir, _resumed_config(cfg, prev, run_dir, given), True
     if run_dir.exists() and not run_dir.is_dir():
         raise FinetuneError(f"--out {run_dir} is a file; expected a run folder")
@@ -300,14 +298,22 @@ def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAl
     return model
 
 
-def finetune(cfg: dict[str, Any], given: set[str] | None = None) -> Path:
-    """Train one run as configured (see ``m2r finetune --help``); returns its folder. ``given``: the
-    options the user set (a resume warns about those it ignores; all differing ones when ``None``)."""
+def finetune(
+    cfg: FinetuneSettings | Mapping[str, Any] | None = None, /, *, given: set[str] | None = None, **options: Any
+) -> Path:
+    """Train one run (see ``m2r finetune --help``); returns its folder.
+
+    ``finetune(env="m2r/EdgeFollow-v0", algo="sac", obs_mode="state", steps=2000)``: the options of
+    :class:`~m2r.rl.settings.FinetuneSettings`, as settings, a dict (``cfg``) and/or keyword arguments
+    (which win); unset ones take its defaults. ``given``: the options the user set (a resume warns about
+    those it ignores; all differing ones when ``None``).
+    """
     from tqdm import tqdm
 
     from m2r.runtime import configure_torch
 
-    cfg = dict(cfg)
+    values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
+    cfg = FinetuneSettings.from_config({**values, **options}).resolved().config()
     cfg["mode"] = resolve_mode(cfg)
     check_config(cfg)  # numbers, env kwargs, encoder against the env: before anything is written
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
