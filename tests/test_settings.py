@@ -173,3 +173,21 @@ def test_settings_fields_have_no_mutable_shared_defaults() -> None:
     a, b = FinetuneSettings(env=ENV, algo="sac"), FinetuneSettings(env=ENV, algo="sac")
     a.net_arch.append(1)
     assert b.net_arch == [256, 256] and dataclasses.replace(a).net_arch == [256, 256, 1]
+
+
+def test_pretrain_from_python_with_keyword_arguments(tmp_path, edge_rollouts) -> None:
+    import torch
+
+    from m2r.pretrain import pretrain
+
+    options = {"features_dim": 16, "hidden_dim": 32, "proj_dim": 16, "batch_size": 16, "val_batch_size": 16,
+               "max_steps": 2, "val_every": 2, "ckpt_every": 2, "log_every_n_steps": 1, "progress_bar": False,
+               "lambda_tv": 0.0}  # fmt: skip
+    out = pretrain(data=str(edge_rollouts), out=str(tmp_path / "run"), **options)  # every other option: its default
+    saved = yaml.safe_load((out / "config.yaml").read_text())
+    expected = PretrainSettings(data=str(edge_rollouts), out=str(out), **options).config()
+    expected |= {"shift_padding": 4, "tactile_shift_padding": 1}  # resolved from the 64 px images
+    assert saved == {k: v for k, v in expected.items() if k not in ("resume", "overwrite")}
+    hparams = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"]
+    assert M2CURLSettings.from_flat(hparams) == PretrainSettings(data="d", out="o", **options).m2curl()
+    assert (out / "encoder.pt").is_file()
