@@ -20,8 +20,6 @@ from m2r.errors import InputError, M2RWarning
 from m2r.pretrain.settings import MODALITIES, PretrainSettings
 from m2r.settings import upgrade_keys
 
-# What a run folder of m2r pretrain holds (and --overwrite replaces).
-RUN_ENTRIES = ("config.yaml", "encoder.pt", "summary.json", "checkpoints", "csv", "tensorboard")
 # Options a resume takes from the checkpoint: they define the model, its loss and the data it sees.
 MODEL_OPTIONS = ("proj_dim", "hidden_dim", "momentum", "temperature", "lambda_vv", "lambda_tt", "lambda_vt",
                  "lambda_tv", "shift_padding", "tactile_shift_padding", "lr", "weight_decay", "lr_schedule",
