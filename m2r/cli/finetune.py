@@ -14,7 +14,7 @@ import json
 
 from m2r.choices import ARCHITECTURES, OBS_MODES
 from m2r.cli.flags import add_shift_arguments
-from m2r.rl.algorithms import ALGOS, MODES
+from m2r.rl.algorithms import ALGOS, FAMILIES, MODES
 from m2r.rl.settings import FinetuneSettings
 from m2r.settings import LAMBDA_KEYS, default
 
@@ -113,8 +113,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_shift_arguments(a, "aug", D, "of RAD and M2CURL", int)
 
     m = parser.add_argument_group("M2CURL (m2curl_* algos)")
-    m.add_argument("--beta", type=float, default=D.beta, help="weight of L_MM (paper: SAC 0.1, PPO 1)")
-    m.add_argument("--temperature", type=float, default=D.temperature, help="InfoNCE τ (paper: SAC 0.1, PPO 0.05)")
+    per_family = {
+        k: ", ".join(f"{f.display} {getattr(f, k):g}" for f in FAMILIES.values()) for k in ("beta", "temperature")
+    }
+    m.add_argument(
+        "--beta", type=float, default=D.beta, help=f"weight of L_MM (default, the paper's: {per_family['beta']})"
+    )
+    m.add_argument("--temperature", type=float, default=D.temperature,
+                   help=f"InfoNCE τ (default, the paper's: {per_family['temperature']})")  # fmt: skip
     m.add_argument("--momentum", type=float, default=D.momentum, help="EMA coefficient α")
     for key in LAMBDA_KEYS:
         m.add_argument(f"--{key.replace('_', '-')}", type=float, default=default(D, key))
