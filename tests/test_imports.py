@@ -1,4 +1,4 @@
-"""m2r's import graph points one way: no module imports itself back.
+"""m2r's import graph points one way: no module imports itself back, and nothing below the CLI imports it.
 
 Read statically with ``ast`` (every ``import`` statement, also those inside functions, which m2r uses to
 stay light), so a cycle fails here whether or not Python would trip over it at import time.
@@ -98,6 +98,12 @@ def test_no_module_imports_itself_back() -> None:
 
 def test_no_part_of_m2r_imports_itself_back() -> None:
     assert _cycle(_packages(import_graph())) is None
+
+
+def test_the_cli_is_the_top_layer() -> None:
+    """Only the command line (and ``python -m m2r``) imports ``m2r.cli``: the library never needs it."""
+    users = {name for name, targets in import_graph().items() if any(t.startswith("m2r.cli") for t in targets)}
+    assert {u for u in users if not u.startswith("m2r.cli") and u != "m2r.__main__"} == set()
 
 
 def test_the_checkpoint_layer_does_not_import_rl() -> None:

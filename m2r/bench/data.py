@@ -70,7 +70,7 @@ class _Discard:
 
 def _play(env: Any, policy: Any, recorder: Any, index: int) -> tuple[Any, int]:
     """Play global episode ``index`` the way the collector does; its Episode (or None) and step count."""
-    from m2r.data.collector import run_episode
+    from m2r.data.episodes import run_episode
 
     steps = [0]
 
@@ -86,10 +86,12 @@ def collection(args: argparse.Namespace, env_kwargs: dict, folder: Path) -> tupl
     Each episode is played bare and then recorded + written, back to back, ``--repeats`` times;
     each arm's time is the sum over episodes of its best repeat (robust to a noisy machine).
     """
-    from m2r.data.collector import env_spec, make_env, make_policy, stored_spaces
+    from m2r.data.episodes import stored_spaces
+    from m2r.data.policies import make_policy
     from m2r.data.writer import DatasetMeta, EpisodeRecorder, ShardWriter, create_shard
+    from m2r.tasks import make_env
 
-    env = make_env(env_spec(args.env), env_kwargs, args.max_episode_steps)
+    env = make_env(args.env, env_kwargs, args.max_episode_steps)
     obs, info = env.reset(seed=0)
     obs_space, _ = stored_spaces(env, obs, info)
     meta = DatasetMeta(args.env, env_kwargs, obs_space, env.action_space, list(env.observation_space.spaces))

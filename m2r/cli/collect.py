@@ -51,8 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def outputs(args: argparse.Namespace) -> list[Path]:
     """What a collection writes: the dataset file and the files beside it, or the shard folder."""
-    from m2r.data.collector import Layout
     from m2r.data.journal import journal_path
+    from m2r.data.layout import Layout
 
     layout = Layout.of(args.out, args.workers, args.shard_index, args.num_shards)
     if not layout.single_file:
@@ -62,7 +62,7 @@ def outputs(args: argparse.Namespace) -> list[Path]:
 
 def check_resumable(args: argparse.Namespace) -> None:
     """``--resume`` needs a collection to continue: its shards, or the config it saved when it started."""
-    from m2r.data.collector import Layout
+    from m2r.data.layout import Layout
 
     layout = Layout.of(args.out, args.workers, args.shard_index, args.num_shards)
     if layout.existing() or layout.config_path().is_file():
@@ -86,7 +86,8 @@ def check_workers(workers: int) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from m2r.config import effective_config
-    from m2r.data.collector import collect, summary
+    from m2r.data.collector import collect
+    from m2r.data.progress import summary
 
     check_workers(args.workers)
     if args.resume and not args.overwrite:

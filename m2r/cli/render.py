@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import gymnasium as gym
-
 from m2r.checks import NON_NEGATIVE, POSITIVE_INT, SEED, Number
-from m2r.errors import InputError, env_error
+from m2r.errors import InputError
+from m2r.tasks import make_env
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -41,22 +40,12 @@ def _check_suffixes(args: argparse.Namespace) -> None:
             raise InputError(f"{path} is a folder; expected a file name")
 
 
-def _make_env(args: argparse.Namespace) -> gym.Env:
-    import m2r.envs  # noqa: F401  (registers the tasks)
-
-    kwargs = {"obs_mode": "visuotactile", "image_size": args.image_size}
-    try:
-        return gym.make(args.env, **kwargs)
-    except (TypeError, ValueError, gym.error.Error) as err:
-        raise InputError(env_error(args.env, kwargs, err)) from None
-
-
 def run(args: argparse.Namespace) -> int:
     import m2r.envs
     from m2r.envs.viz import contact_sheet, record_episode, write_gif
 
     _check_suffixes(args)
-    env = _make_env(args)
+    env = make_env(args.env, {"obs_mode": "visuotactile", "image_size": args.image_size})
     try:
         policy = m2r.envs.expert_policy(env, noise=args.noise, seed=args.seed)
     except (TypeError, ValueError, KeyError) as err:

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from m2r.data.collector import CollectError, CollectResult, collect, episode_seeds
-from m2r.data.format import COMPRESSIONS, FORMAT, FORMAT_VERSION, DatasetError
+from m2r.data.collector import collect
+from m2r.data.episodes import episode_seeds
+from m2r.data.format import COMPRESSIONS, FORMAT, FORMAT_VERSION, CollectError, DatasetError
 from m2r.data.journal import JournalError, recover
+from m2r.data.progress import CollectResult
 from m2r.data.reader import (
     DatasetInfo,
     EpisodeRef,

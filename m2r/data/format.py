@@ -60,6 +60,10 @@ class DatasetError(ValueError):
     """A dataset that cannot be read or written as asked; the message names the file and the key."""
 
 
+class CollectError(RuntimeError):
+    """Collection cannot start or a worker failed."""
+
+
 def fail(path: str | Path, key: str | None, problem: str, expected: Any = None, actual: Any = None) -> DatasetError:
     """A :class:`DatasetError` with a uniform message: ``file [key]: problem (expected .., got ..)``."""
     where = f"{path}" + (f" [{key}]" if key else "")

@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number, check_values
-from m2r.errors import InputError, env_error
+from m2r.errors import InputError
 from m2r.rl.algorithms import ALGORITHMS
 
 WIDTH = Number(int, 1, 65_536)
@@ -55,18 +55,12 @@ def check_numbers(cfg: Mapping[str, Any]) -> None:
 
 def observation_space(cfg: Mapping[str, Any]) -> Any:
     """The run's env observation space, from one env built and closed (errors name the env kwargs)."""
-    import gymnasium as gym
-
-    from m2r.rl.envs import make_env
+    from m2r.tasks import make_env
 
     kwargs = cfg.get("env_kwargs") or {}
     if not isinstance(kwargs, Mapping):
         raise InputError(f"--env-kwargs: expected a JSON object, got {type(kwargs).__name__} {kwargs!r}")
-    kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **kwargs}
-    try:
-        env = make_env(cfg["env"], kwargs)
-    except (TypeError, ValueError, gym.error.Error) as err:
-        raise InputError(env_error(cfg["env"], kwargs, err)) from None
+    env = make_env(cfg["env"], {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **kwargs})
     try:
         return env.observation_space
     finally:

@@ -5,15 +5,9 @@ from __future__ import annotations
 from functools import partial
 from typing import Any
 
-import gymnasium as gym
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecFrameStack, VecMonitor
 
-
-def make_env(env_id: str, env_kwargs: dict[str, Any]) -> gym.Env:
-    """One env; importing ``m2r.envs`` registers m2r's tasks (also inside worker processes)."""
-    import m2r.envs  # noqa: F401
-
-    return gym.make(env_id, **env_kwargs)
+from m2r.tasks import make_env
 
 
 def make_vec_env(
