@@ -9,17 +9,20 @@ import gymnasium as gym
 import numpy as np
 from PIL import Image, ImageDraw
 
+from m2r.images import IMAGE_KEYS, frame_indices, image_grid
+
+
+def _image_keys(obs: dict[str, np.ndarray]) -> list[str]:
+    keys = [k for k in IMAGE_KEYS if k in obs]
+    if not keys:
+        raise ValueError(f"the observation has no image (keys: {sorted(obs)}); use obs_mode visuotactile")
+    return keys
+
 
 def side_by_side(obs: dict[str, np.ndarray], size: int = 192) -> np.ndarray:
     """One RGB panel per image modality of an observation (tactile in grey), scaled to ``size``."""
-    panels = []
-    for key in ("visual", "tactile"):
-        if key in obs:
-            img = obs[key] if obs[key].shape[-1] == 3 else np.repeat(obs[key], 3, axis=-1)
-            panels.append(np.asarray(Image.fromarray(img).resize((size, size), Image.NEAREST)))
-    if not panels:
-        raise ValueError(f"the observation has no image (keys: {sorted(obs)}); use obs_mode visuotactile")
-    return np.concatenate(panels, axis=1)
+    keys = _image_keys(obs)
+    return image_grid([obs[k] for k in keys], len(keys), size)
 
 
 def record_episode(
@@ -39,15 +42,16 @@ def record_episode(
 
 def contact_sheet(frames: Sequence[dict[str, np.ndarray]], n: int = 6, size: int = 192) -> Image.Image:
     """``n`` evenly spaced frames, one row each (visual | tactile), labelled with the step."""
-    picks = np.unique(np.linspace(0, len(frames) - 1, n).round().astype(int))
-    rows = []
-    for i in picks:
-        row = Image.fromarray(side_by_side(frames[i], size))
-        ImageDraw.Draw(row).text((6, 4), f"step {i}", fill=(255, 255, 255))
-        rows.append(np.asarray(row))
-    return Image.fromarray(np.concatenate(rows, axis=0))
+    picks = frame_indices(len(frames), n)
+    keys = _image_keys(frames[0])
+    sheet = Image.fromarray(image_grid([frames[i][k] for i in picks for k in keys], len(keys), size))
+    draw = ImageDraw.Draw(sheet)
+    for row, i in enumerate(picks):
+        draw.text((6, 4 + row * size), f"step {i}", fill=(255, 255, 255))
+    return sheet
 
 
 def write_gif(frames: Sequence[dict[str, np.ndarray]], path: str | Path, size: int = 192, fps: int = 10) -> None:
+    """The frames (visual | tactile each) as an animated GIF, looping."""
     images = [Image.fromarray(side_by_side(f, size)) for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)

@@ -3,7 +3,7 @@
 An episode is given either as a dict of stacked frames (``{"visual": (T, H, W, 3), "tactile": (T, H, W, 1)}``,
 what :func:`m2r.data.load_episode` returns under ``"observations"``) or as a list of per-step observation
 dicts (what :func:`m2r.envs.viz.record_episode` and :func:`m2r.viz.rollout` return). The grid is laid out
-by :func:`torchvision.utils.make_grid`.
+by :func:`m2r.images.image_grid` (torchvision's ``make_grid``), as ``m2r render``'s contact sheets are.
 """
 
 from __future__ import annotations
@@ -13,23 +13,11 @@ from typing import Any
 
 import numpy as np
 
-IMAGE_KEYS = ("visual", "tactile")
+from m2r.images import IMAGE_KEYS, frame_indices, image_grid, to_rgb
+
+__all__ = ["IMAGE_KEYS", "Frames", "frame_indices", "frame_strip", "plot_frame_strip", "stack_frames", "to_rgb"]
+
 Frames = Mapping[str, np.ndarray] | Sequence[Mapping[str, np.ndarray]]
-
-
-def to_rgb(image: np.ndarray) -> np.ndarray:
-    """An ``(H, W, 1)`` or ``(H, W, 3)`` uint8 frame as ``(H, W, 3)`` RGB (one channel becomes grey)."""
-    image = np.asarray(image)
-    if image.ndim != 3 or image.shape[-1] not in (1, 3):
-        raise ValueError(f"expected an (H, W, 1) or (H, W, 3) image, got shape {image.shape}")
-    return np.repeat(image, 3, axis=-1) if image.shape[-1] == 1 else image
-
-
-def frame_indices(num_frames: int, n: int) -> np.ndarray:
-    """``n`` evenly spaced indices from the first frame to the last (all of them when there are fewer)."""
-    if num_frames < 1 or n < 1:
-        raise ValueError(f"need at least one frame and one pick, got num_frames={num_frames}, n={n}")
-    return np.unique(np.linspace(0, num_frames - 1, min(n, num_frames)).round().astype(int))
 
 
 def stack_frames(frames: Frames, keys: Sequence[str] | None = None) -> dict[str, np.ndarray]:
@@ -64,19 +52,11 @@ def frame_strip(
     column. Every frame is scaled (nearest neighbour) to ``size`` x ``size`` pixels, by default the largest
     image side among the keys, so that 128 px visual and 64 px tactile frames line up.
     """
-    import torch
-    import torch.nn.functional as F
-    from torchvision.utils import make_grid
-
     stacks = stack_frames(frames, keys)
     picks = frame_indices(len(next(iter(stacks.values()))), n)
     side = size or max(max(v.shape[1:3]) for v in stacks.values())
-    tiles = []
-    for stack in stacks.values():
-        rgb = torch.from_numpy(np.stack([to_rgb(stack[i]) for i in picks])).permute(0, 3, 1, 2)
-        tiles.append(F.interpolate(rgb.float(), size=(side, side), mode="nearest"))
-    grid = make_grid(torch.cat(tiles), nrow=len(picks), padding=padding, pad_value=float(pad_value))
-    return grid.round().clamp(0, 255).to(torch.uint8).permute(1, 2, 0).numpy(), picks
+    tiles = [stack[i] for stack in stacks.values() for i in picks]
+    return image_grid(tiles, len(picks), side, padding, pad_value), picks
 
 
 def plot_frame_strip(
