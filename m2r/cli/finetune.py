@@ -142,6 +142,7 @@ def run(args: argparse.Namespace) -> int:
 
 def outputs(args: argparse.Namespace) -> list:
     """The run folder (removed again if the run fails on bad input before it was made)."""
-    from m2r.rl.train import default_run_dir, resolve_mode
+    from m2r.rl.train import resolve_mode
+    from m2r.run_folder import default_run_dir
 
     return [args.out or default_run_dir({**vars(args), "mode": resolve_mode(vars(args))})]
