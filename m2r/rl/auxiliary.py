@@ -82,9 +82,8 @@ class AuxiliaryLosses:
         self.augment = bool(augment or contrastive is not None)
         self.aug_padding = None if aug_padding is None else int(aug_padding)
         self.tactile_aug_padding = None if tactile_aug_padding is None else int(tactile_aug_padding)
-        # the settings object, and its flat form: a plain value SB3 saves in the zip (m2r compares it on load)
-        self.m2curl_settings = None if contrastive is None else M2CURLSettings.coerce(contrastive)
-        self.contrastive = None if self.m2curl_settings is None else self.m2curl_settings.flat()
+        # flat: a plain value that SB3 saves in the zip (and m2r compares on load); the object is made from it
+        self.contrastive = None if contrastive is None else M2CURLSettings.coerce(contrastive).flat()
 
     def _setup_auxiliary(self, extractor: M2RExtractor, optimizer: torch.optim.Optimizer) -> None:
         """Build the augmentation and M2CURL (call after SB3's ``_setup_model``)."""
@@ -96,6 +95,7 @@ class AuxiliaryLosses:
             shifts = modality_shifts(sizes, visual=self.aug_padding, tactile=self.tactile_aug_padding)
             self.augmentation = ImageShift(self.image_keys, shifts, seed)
         self.m2curl = None
+        self.m2curl_settings = None if self.contrastive is None else M2CURLSettings.from_flat(self.contrastive, True)
         if self.contrastive is not None:
             if extractor.encoder is None:
                 raise ValueError("M2CURL needs image observations (visual and/or tactile), got a state-only space")
