@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from m2r.checks import POSITIVE_INT, SEED
 
@@ -20,18 +19,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from m2r.config import CONFIG_FILE
     from m2r.rl.evaluation import evaluate
-    from m2r.rl.train import load_model, make_run_env
+    from m2r.rl.train import load_run_model
+    from m2r.run_folder import CONFIG_FILE, read_config
     from m2r.scores import format_score
 
     cfg_path = args.model.parent / CONFIG_FILE
     if not args.model.is_file() or not cfg_path.is_file():
         print(f"m2r eval: error: {args.model} must be a model.zip with {CONFIG_FILE} beside it (an m2r finetune run)")
         return 2
-    cfg = yaml.safe_load(cfg_path.read_text())
-    env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False, training=False)
-    model = load_model(args.model, env, cfg, device=args.device)  # rebuilt from cfg, tensors only: no pickle
+    cfg = read_config(args.model.parent)
+    model, env = load_run_model(args.model, args.seed, args.device, cfg)  # rebuilt from cfg, tensors only: no pickle
     result = evaluate(model, env, args.episodes, args.seed, cfg["env"])
     r = np.asarray(result["returns"])
     print(

@@ -7,9 +7,9 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from m2r.config import CONFIG_FILE
 from m2r.data.format import CollectError
 from m2r.data.reader import SHARD_SUFFIXES
-from m2r.run_folder import CONFIG_FILE
 
 SHARD_NAME = re.compile(r"^shard-\d{3,}-w\d{2,}\.h5$")  # Layout.shard's names
 

@@ -98,15 +98,11 @@ class SB3Policy:
 
 def _m2r_model(path: Path) -> Any:
     """The model of an ``m2r finetune`` run (``config.yaml`` beside ``path``), without unpickling."""
-    from m2r.rl.sb3_zip import run_config
-    from m2r.rl.train import load_model, make_run_env
+    from m2r.rl.train import load_run_model
 
-    cfg = run_config(path)
-    env = make_run_env(cfg, path.parent, 1, 0, subproc=False, training=False)
-    try:
-        return load_model(path, env, cfg, device="cpu")
-    finally:
-        env.close()
+    model, env = load_run_model(path)
+    env.close()
+    return model
 
 
 def make_policy(

@@ -278,6 +278,21 @@ def load_model(
     return restore(model, z)
 
 
+def load_run_model(
+    path: str | os.PathLike, seed: int = 0, device: str | torch.device = "cpu", cfg: dict[str, Any] | None = None
+) -> tuple[BaseAlgorithm, Any]:
+    """``(model, env)``: a run's ``model.zip`` (:func:`load_model`) on a one-env VecEnv built like its
+    evaluation env (the run's observation normalisation, frozen; raw rewards). Close the env when done."""
+    path = Path(path)
+    cfg = dict(run_config(path) if cfg is None else cfg)
+    env = make_run_env(cfg, path.parent, 1, seed, subproc=False, training=False)
+    try:
+        return load_model(path, env, cfg, device=device), env
+    except BaseException:
+        env.close()
+        raise
+
+
 def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
     """The model of an interrupted run, as its last checkpoint left it, without unpickling anything.
 

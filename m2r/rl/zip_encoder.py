@@ -18,7 +18,7 @@ from m2r.checkpoint import CheckpointError, encoder_from_state, load_encoder
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl.extractor import encoder_spec_from_space
 from m2r.rl.sb3_zip import M2R_ENTRY, policy_extractor, read_model_zip, run_config
-from m2r.rl.train import load_model, make_run_env
+from m2r.rl.train import load_run_model
 from m2r.run_folder import CONFIG_FILE, ENCODER_FILE
 
 # Where the (first) extractor's encoder sits in the policy's state dict: SAC's actor, or PPO's shared one.
@@ -74,11 +74,8 @@ def load_encoder_from_sb3_zip(
         )
     # a model.zip of an m2r run from before m2r.json: rebuild the model from the run's config
     cfg = run_config(path)
-    env = make_run_env(cfg, path.parent, 1, int(cfg.get("seed") or 0), subproc=False, training=False)
-    try:
-        model = load_model(path, env, cfg, device="cpu")
-    finally:
-        env.close()
+    model, env = load_run_model(path, int(cfg.get("seed") or 0), "cpu", cfg)
+    env.close()
     encoder = policy_extractor(model).encoder
     return encoder_from_state(encoder.config(), encoder.state_dict(), str(path))
 

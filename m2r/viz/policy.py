@@ -56,14 +56,13 @@ class Rollout:
 def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "cpu") -> tuple[Any, Any]:
     """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env
     (the run's saved observation normalisation, frozen; raw rewards)."""
-    from m2r.rl.train import load_model, make_run_env
+    from m2r.rl.train import load_run_model
 
     run_dir = Path(run_dir)
     cfg = read_config(run_dir)
     if not (run_dir / MODEL_FILE).is_file():
         raise FileNotFoundError(f"{run_dir / MODEL_FILE}: no such file; has the run saved a checkpoint yet?")
-    env = make_run_env(cfg, run_dir, 1, seed, subproc=False, training=False)
-    return load_model(run_dir / MODEL_FILE, env, cfg, device=device), env  # tensors only, no pickle
+    return load_run_model(run_dir / MODEL_FILE, seed, device, cfg)  # tensors only, no pickle
 
 
 def task_of(venv: Any) -> Any:
