@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
@@ -81,17 +82,16 @@ class M2CURLSettings:
         return out | {"proj_dim": self.proj_dim, "hidden_dim": self.hidden_dim}
 
     @classmethod
-    def from_flat(cls, values: Mapping[str, Any], strict: bool = False, **defaults: Any) -> M2CURLSettings:
+    def from_flat(cls, values: Mapping[str, Any], strict: bool = False) -> M2CURLSettings:
         """The settings from flat keys (config.yaml, checkpoint hyperparameters); missing or ``None`` ones
-        take ``defaults``, then the class defaults. ``strict``: a key that is no setting raises."""
+        take the defaults. ``strict``: a key that is no setting raises (else it is ignored)."""
         known = {"beta", "temperature", "momentum", "proj_dim", "hidden_dim", *LAMBDA_KEYS}
         unknown = sorted(set(values) - known)
         if strict and unknown:
             raise InputError(f"unknown M2CURL setting(s) {unknown}; known: {sorted(known)}")
         given = {k: v for k, v in values.items() if k in known and v is not None}
         lambdas = {t: given.pop(key) for key, t in zip(LAMBDA_KEYS, TERMS) if key in given}
-        plain = {**{k: v for k, v in defaults.items() if v is not None}, **given}
-        return cls(lambdas={**dict.fromkeys(TERMS, 1.0), **lambdas}, **plain)
+        return cls(lambdas=lambdas, **given)
 
     @classmethod
     def coerce(cls, value: M2CURLSettings | Mapping[str, Any] | None) -> M2CURLSettings:
@@ -120,6 +120,14 @@ def settings_from(cls: type[T], values: Mapping[str, Any], what: str) -> T:
 
 def _required(f: dataclasses.Field) -> bool:
     return f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+
+
+def as_text(settings: Any, *names: str) -> None:
+    """Path options of a settings dataclass as text (config.yaml and weights-only checkpoints hold them)."""
+    for name in names:
+        value = getattr(settings, name)
+        if isinstance(value, os.PathLike):
+            setattr(settings, name, os.fspath(value))
 
 
 def default(cls: type, name: str) -> Any:

@@ -183,7 +183,7 @@ def test_pretrain_from_python_with_keyword_arguments(tmp_path, edge_rollouts) ->
     options = {"features_dim": 16, "hidden_dim": 32, "proj_dim": 16, "batch_size": 16, "val_batch_size": 16,
                "max_steps": 2, "val_every": 2, "ckpt_every": 2, "log_every_n_steps": 1, "progress_bar": False,
                "lambda_tv": 0.0}  # fmt: skip
-    out = pretrain(data=str(edge_rollouts), out=str(tmp_path / "run"), **options)  # every other option: its default
+    out = pretrain(data=edge_rollouts, out=tmp_path / "run", **options)  # paths or text; other options: defaults
     saved = yaml.safe_load((out / "config.yaml").read_text())
     expected = PretrainSettings(data=str(edge_rollouts), out=str(out), **options).config()
     expected |= {"shift_padding": 4, "tactile_shift_padding": 1}  # resolved from the 64 px images

@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from m2r.settings import LAMBDA_KEYS, M2CURLSettings, settings_from
+from m2r.settings import LAMBDA_KEYS, M2CURLSettings, as_text, settings_from
 
 MODALITIES = ("visual", "tactile")
 _M2CURL = M2CURLSettings()
@@ -71,6 +71,9 @@ class PretrainSettings:
     progress_bar: bool = True
     resume: str | None = None  # "last": <out>/checkpoints/last.ckpt, or a .ckpt path
     overwrite: bool = False
+
+    def __post_init__(self) -> None:
+        as_text(self, "data", "out", "resume")
 
     @classmethod
     def from_config(cls, values: Mapping[str, Any]) -> PretrainSettings:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from m2r.rl.algorithms import algorithm
-from m2r.settings import M2CURLSettings, settings_from
+from m2r.settings import M2CURLSettings, as_text, settings_from
 
 _M2CURL = M2CURLSettings()
 
@@ -88,6 +88,9 @@ class FinetuneSettings:
     proj_dim: int = _M2CURL.proj_dim
     hidden_dim: int = _M2CURL.hidden_dim
     critic_encoder_copy_interval: int = 1000
+
+    def __post_init__(self) -> None:
+        as_text(self, "encoder", "runs_dir", "out")
 
     @classmethod
     def from_config(cls, values: Mapping[str, Any]) -> FinetuneSettings:
