@@ -77,7 +77,8 @@ def test_export_and_lightning_checkpoint_load_to_the_trained_encoder(run, edge_r
     assert M2CURLModule(**unset).augment.padding == {"visual": 4, "tactile": 1}
     assert M2CURLModule(**hparams | {"tactile_shift_padding": 4}).augment.padding == {"visual": 4, "tactile": 4}
     # a checkpoint of an older m2r: the shifts under their old names
-    old = {k: v for k, v in hparams.items() if "shift_padding" not in k} | {"crop_padding": 3, "tactile_crop_padding": 2}
+    old = {k: v for k, v in hparams.items() if "shift_padding" not in k}
+    old |= {"crop_padding": 3, "tactile_crop_padding": 2}
     assert M2CURLModule(**old).augment.padding == {"visual": 3, "tactile": 2}
     assert module.model.settings == M2CURLSettings.from_flat(hparams)  # the flat hyperparameters are the settings
     state = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
