@@ -129,6 +129,11 @@ class TactileEnv(gym.Env):
         self.arm = Arm(self.client, self.mount, tip_collision=self.tip_collision)
         self._build_task()
 
+    def _place_goal_marker(self) -> None:
+        """Move the task's goal marker body (``self.goal_marker``) to ``self.goal`` (workframe)."""
+        point = self.workframe.point_to_world(self.goal).tolist()
+        p.resetBasePositionAndOrientation(self.goal_marker, point, [0, 0, 0, 1], physicsClientId=self.client)
+
     # --- hooks for tasks ------------------------------------------------------------------------
     def _build_task(self) -> None:
         """Create the task's bodies (at construction and each reset, after the world and the arm)."""

@@ -76,12 +76,7 @@ class EdgeFollowEnv(TactileEnv):
         pos, quat = self.workframe.pose_to_world(centre_wf, (0.0, 0.0, self.heading))
         p.resetBasePositionAndOrientation(self.edge, pos.tolist(), quat.tolist(), physicsClientId=self.client)
         self.goal = self.direction * GOAL_DISTANCE
-        p.resetBasePositionAndOrientation(
-            self.goal_marker,
-            self.workframe.point_to_world(self.goal).tolist(),
-            [0, 0, 0, 1],
-            physicsClientId=self.client,
-        )
+        self._place_goal_marker()
 
     def _start_pose(self):
         return np.array([0.0, 0.0, self.embed]), np.zeros(3)

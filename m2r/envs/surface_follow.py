@@ -16,7 +16,6 @@ import math
 from typing import ClassVar
 
 import numpy as np
-import pybullet as p
 from opensimplex import OpenSimplex
 
 from m2r.envs.base import HELD_AXIS, MAX_ANG_SPEED, MAX_LIN_SPEED, TactileEnv
@@ -91,12 +90,7 @@ class SurfaceFollowVertEnv(TactileEnv):
         self.sensor.add_stimulus(self.client, self.wall, lambda c: mesh_body(c, verts, idx, rgba=WALL_RGBA))
         side = 1.0 if self.np_random.random() < 0.5 else -1.0
         self.goal = np.array([float(self.surface_x(side * GOAL_OFFSET)), side * GOAL_OFFSET, 0.0])
-        p.resetBasePositionAndOrientation(
-            self.goal_marker,
-            self.workframe.point_to_world(self.goal).tolist(),
-            [0, 0, 0, 1],
-            physicsClientId=self.client,
-        )
+        self._place_goal_marker()
 
     def _start_pose(self):
         return np.array([float(self.surface_x(0.0)) + EMBED, 0.0, 0.0]), np.zeros(3)
