@@ -86,10 +86,12 @@ def test_pretrain_flags_default_to_the_settings() -> None:
 @pytest.mark.parametrize("path", COMMITTED_RUNS, ids=lambda p: p.parent.name)
 def test_committed_run_configs_load_as_settings(path: Path) -> None:
     saved = yaml.safe_load(path.read_text())
-    assert "aug_padding" in saved and "shift_padding" not in saved  # written before the rename
+    # written before the rename (aug_padding) or after it (shift_padding), never both
+    prefix = "aug" if "aug_padding" in saved else "shift"
+    assert ("aug_padding" in saved) != ("shift_padding" in saved)
     settings = FinetuneSettings.from_config(saved)
-    assert (settings.shift_padding, settings.tactile_shift_padding) == (saved["aug_padding"],
-                                                                        saved["tactile_aug_padding"])  # fmt: skip
+    assert (settings.shift_padding, settings.tactile_shift_padding) == (saved[f"{prefix}_padding"],
+                                                                        saved[f"tactile_{prefix}_padding"])  # fmt: skip
     m2curl = settings.m2curl()
     assert [m2curl.lambdas[t] for t in TERMS] == [saved[k] for k in LAMBDA_KEYS]
     assert (m2curl.beta, m2curl.temperature, m2curl.momentum) == (
