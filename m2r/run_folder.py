@@ -49,6 +49,11 @@ STATES = (RUNNING, DONE)  # status.json "state"
 MISSING = "missing"  # run_state of a folder without status.json
 
 
+def is_variant(value: Any) -> bool:
+    """Whether ``value`` can be a run's ``variant`` (``--variant``): ``None`` or a non-blank text."""
+    return value is None or (isinstance(value, str) and bool(value.strip()))
+
+
 def default_run_dir(cfg: Mapping[str, Any]) -> Path:
     """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>`` (what ``m2r report`` groups by)."""
     task = cfg["env"].replace("/", "-").replace(":", "-")

@@ -20,7 +20,16 @@ import yaml
 
 from m2r.choices import OBS_MODES
 from m2r.rl.algorithms import ALGORITHMS
-from m2r.run_folder import CONFIG_FILE, DONE, EVAL_FILE, REQUIRED_EVAL_COLUMNS, RUNNING, STATES, STATUS_FILE
+from m2r.run_folder import (
+    CONFIG_FILE,
+    DONE,
+    EVAL_FILE,
+    REQUIRED_EVAL_COLUMNS,
+    RUNNING,
+    STATES,
+    STATUS_FILE,
+    is_variant,
+)
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings, upgrade_keys
 
 REQUIRED_KEYS = ("env", "algo", "mode", "obs_mode", "seed")
@@ -234,7 +243,7 @@ def _method(config: dict[str, Any], file: Path) -> Method:
         if values != tuple(M2CURLSettings().lambdas.values()):
             lambdas = values
     variant = config.get("variant")
-    if variant is not None and not (isinstance(variant, str) and variant.strip()):
+    if not is_variant(variant):
         raise ReportError(f"{file}: variant must be a non-empty string, got {variant!r}")
     return Method(config["algo"], config["mode"], config["obs_mode"], lambdas, variant.strip() if variant else None)
 

@@ -12,6 +12,7 @@ from typing import Any
 from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number, check_values
 from m2r.errors import InputError
 from m2r.rl.algorithms import ALGORITHMS
+from m2r.run_folder import is_variant
 
 WIDTH = Number(int, 1, 65_536)
 NUMBERS: dict[str, Number] = {
@@ -42,9 +43,10 @@ def check_numbers(cfg: Mapping[str, Any]) -> None:
         raise InputError(f"--net-arch: expected layer sizes, whole numbers from 1 to 65536, got {arch!r}")
     if cfg.get("shape_reward") and cfg.get("gamma") == 1:
         raise InputError("--shape-reward with --gamma 1: the potential is -cost / (1 - gamma); expected gamma < 1")
-    variant = cfg.get("variant")
-    if variant is not None and not (isinstance(variant, str) and variant.strip()):
-        raise InputError(f"--variant: expected a short non-empty text such as 'random-data encoder', got {variant!r}")
+    if not is_variant(cfg.get("variant")):
+        raise InputError(
+            f"--variant: expected a short non-empty text such as 'random-data encoder', got {cfg['variant']!r}"
+        )
     if cfg.get("algo") in ALGORITHMS and ALGORITHMS[cfg["algo"]].family == "ppo":
         n_steps, n_envs = cfg.get("n_steps") or 2048, cfg.get("n_envs") or 1
         if n_steps * n_envs < 2:
