@@ -182,6 +182,39 @@ def test_finetune_resume_keeps_the_runs_config_and_warns_about_flags_it_ignores(
     assert code == 0 and "ignored" not in err
 
 
+def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_not_given(tmp_path, capsys) -> None:
+    out = tmp_path / "run"
+    argv = ["finetune", "--env", "m2r/EdgeFollow-v0", "--algo", "sac", "--obs-mode", "state", "--out", out,
+            "--eval-freq", "10", "--eval-episodes", "1", "--learning-starts", "5", "--batch-size", "8",
+            "--buffer-size", "100", "--net-arch", "16", "--env-kwargs", '{"max_episode_steps": 10}']  # fmt: skip
+    assert cli(capsys, *argv, "--steps", "10")[0] == 0
+    status, config = out / "status.json", out / "config.yaml"
+    # as if a 40-step run had stopped after its checkpoint at 10
+    status.write_text(status.read_text().replace('"done"', '"running"'))
+    config.write_text(config.read_text().replace("steps: 10\n", "steps: 40\n"))
+    resume = [
+        "finetune",
+        "--env",
+        "m2r/EdgeFollow-v0",
+        "--algo",
+        "sac",
+        "--obs-mode",
+        "state",
+        "--out",
+        out,
+        "--resume",
+    ]
+    code, err = cli(capsys, *resume, "--steps", "20")  # the user lowers the target: 20, not 40
+    assert code == 0 and "ignored" not in err
+    assert yaml.safe_load(config.read_text())["steps"] == 20
+    assert json.loads(status.read_text()) | {"updated": None} == {
+        "state": "done", "timesteps": 20, "total_steps": 20, "updated": None}  # fmt: skip
+    assert [r.split(",")[0] for r in (out / "eval.csv").read_text().splitlines()[1:]] == ["0.0", "10.0", "20.0"]
+    # without --steps the run keeps its own target (20), not the library default (100000)
+    assert cli(capsys, *resume)[0] == 0
+    assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
+
+
 # --- --resume with nothing to resume ----------------------------------------------------------------
 
 

@@ -140,6 +140,7 @@ class RunLogger(BaseCallback):
 
     def finish(self) -> None:
         """Final evaluation (unless one was just made) and checkpoint; marks the run done."""
+        self.num_timesteps = self.model.num_timesteps  # also when nothing was left to learn (no step ran)
         if not self.rows or self.rows[-1]["timesteps"] < self.num_timesteps:
             self._evaluate()
         self._checkpoint(DONE)

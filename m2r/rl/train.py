@@ -203,13 +203,17 @@ def _resumed_config(
     cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, given: set[str] | None = None
 ) -> dict[str, Any]:
     """The run's saved config with the new step count; warns about the options a resume ignores (of
-    those in ``given``, the ones the user set, when known)."""
+    those in ``given``, the ones the user set, when known). A ``steps`` in ``given`` is the new target,
+    even below the saved one; with ``given`` known and no ``steps`` in it, the saved one; else the larger."""
     keys = sorted((set(cfg) & set(prev)) if given is None else (set(given) & set(cfg) & set(prev)))
     ignored = [f"--{k.replace('_', '-')} {cfg[k]!r} (the run has {prev[k]!r})" for k in keys
                if k not in RESUME_FREE and cfg[k] != prev[k]]  # fmt: skip
-    steps = max(int(cfg["steps"]), int(prev["steps"]))
-    if int(cfg["steps"]) < int(prev["steps"]):
-        ignored.append(f"--steps {cfg['steps']} (below the run's {prev['steps']}, which it keeps)")
+    # --steps, when the user set it, is the run's new target, higher or lower (a run past a lower one
+    # stops at once); when the user did not, the run keeps its own, not the default
+    if given is None:
+        steps = max(int(cfg["steps"]), int(prev["steps"]))
+    else:
+        steps = int(cfg["steps"] if "steps" in given else prev["steps"])
     if ignored:
         warnings.warn(f"--resume continues {run_dir} with its saved config; ignored: {'; '.join(ignored)}",
                       M2RWarning, stacklevel=3)  # fmt: skip
