@@ -210,8 +210,12 @@ def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_
     assert json.loads(status.read_text()) | {"updated": None} == {
         "state": "done", "timesteps": 20, "total_steps": 20, "updated": None}  # fmt: skip
     assert [r.split(",")[0] for r in (out / "eval.csv").read_text().splitlines()[1:]] == ["0.0", "10.0", "20.0"]
-    # without --steps the run keeps its own target (20), not the library default (100000)
+    # without --steps the run keeps its own target (20), not the library default (100000); so does the API
     assert cli(capsys, *resume)[0] == 0
+    assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
+    from m2r.rl import finetune
+
+    finetune(env="m2r/EdgeFollow-v0", algo="sac", obs_mode="state", out=str(out), resume=True)
     assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
 
 

@@ -199,28 +199,22 @@ def _where(run_dir: Path, cfg: dict[str, Any]) -> str:
     return f"{run_dir.absolute()}{note}"
 
 
-def _resumed_config(
-    cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, given: set[str] | None = None
-) -> dict[str, Any]:
+def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, given: set[str]) -> dict[str, Any]:
     """The run's saved config with the new step count; warns about the options a resume ignores (of
-    those in ``given``, the ones the user set, when known). A ``steps`` in ``given`` is the new target,
-    even below the saved one; with ``given`` known and no ``steps`` in it, the saved one; else the larger."""
-    keys = sorted((set(cfg) & set(prev)) if given is None else (set(given) & set(cfg) & set(prev)))
+    those in ``given``, the ones the user set). A ``steps`` in ``given`` is the new target, even below
+    the saved one; without one the run keeps its own."""
+    keys = sorted(set(given) & set(cfg) & set(prev))
     ignored = [f"--{k.replace('_', '-')} {cfg[k]!r} (the run has {prev[k]!r})" for k in keys
                if k not in RESUME_FREE and cfg[k] != prev[k]]  # fmt: skip
-    # --steps, when the user set it, is the run's new target, higher or lower (a run past a lower one
-    # stops at once); when the user did not, the run keeps its own, not the default
-    if given is None:
-        steps = max(int(cfg["steps"]), int(prev["steps"]))
-    else:
-        steps = int(cfg["steps"] if "steps" in given else prev["steps"])
+    # a run already past a lowered target stops at once; one not given keeps the run's own, not the default
+    steps = int(cfg["steps"] if "steps" in given else prev["steps"])
     if ignored:
         warnings.warn(f"--resume continues {run_dir} with its saved config; ignored: {'; '.join(ignored)}",
                       M2RWarning, stacklevel=3)  # fmt: skip
     return {**prev, "steps": steps, "resume": True}
 
 
-def _prepare_run_dir(cfg: dict[str, Any], given: set[str] | None = None) -> tuple[Path, dict[str, Any], bool]:
+def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[str, Any], bool]:
     """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
     run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
     saved = run_dir / CONFIG_FILE
@@ -325,13 +319,16 @@ def finetune(
     ``finetune(env="m2r/EdgeFollow-v0", algo="sac", obs_mode="state", steps=2000)``: the options of
     :class:`~m2r.rl.settings.FinetuneSettings`, as settings, a dict (``cfg``) and/or keyword arguments
     (which win); unset ones take its defaults. ``given``: the options the user set (a resume warns about
-    those it ignores; all differing ones when ``None``).
+    those it ignores, and takes ``steps`` only from them); by default the keys of ``cfg`` (all of them
+    for settings) and the keywords.
     """
     from tqdm import tqdm
 
     from m2r.runtime import configure_torch
 
     values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
+    if given is None:  # what the caller set: the keys of cfg and the keywords
+        given = set(values) | set(options)
     cfg = FinetuneSettings.from_config({**values, **options}).resolved().config()
     cfg["mode"] = resolve_mode(cfg)
     check_config(cfg)  # numbers, env kwargs, encoder against the env: before anything is written
