@@ -123,7 +123,7 @@ def test_columns_beyond_the_required_ones_are_read(tmp_path) -> None:
 # --- data: an episode held twice ----------------------------------------------------------------
 
 
-def test_an_episode_held_twice_is_refused_naming_both_files(tmp_path) -> None:
+def test_an_episode_held_twice_is_refused_naming_both_files_and_two_collections_mix(tmp_path) -> None:
     toy(tmp_path / "a.h5", seed=1)
     toy(tmp_path / "b.h5", seed=2)
     twice = tmp_path / "twice"
@@ -137,9 +137,15 @@ def test_an_episode_held_twice_is_refused_naming_both_files(tmp_path) -> None:
             read(twice)
     with pytest.raises(DatasetError, match=r"the same episode .* in the same file twice"):
         read_info([tmp_path / "a.h5", tmp_path / "." / ".." / tmp_path.name / "a.h5"])
-    with pytest.raises(DatasetError, match=r"different episodes \(seeds \d+ and \d+\): two collections mixed"):
-        read_info([tmp_path / "a.h5", tmp_path / "b.h5"])
     assert len(read_info(tmp_path / "a.h5").episodes) == 3
+    # two collections (here: two seeds) hold different episodes under the same indices: one dataset
+    mixed = [tmp_path / "a.h5", tmp_path / "b.h5"]
+    episodes = read_info(mixed).episodes
+    assert sorted((e.path.name, e.index) for e in episodes) == [(f, i) for f in ("a.h5", "b.h5") for i in range(3)]
+    train, val = split_episodes(mixed, val_fraction=0.34)
+    assert len(train) == 4 and len(val) == 2
+    assert not {(e.path, e.index) for e in train} & {(e.path, e.index) for e in val}
+    assert len(FrameDataset(mixed)) == sum(e.num_frames for e in episodes)
 
 
 # --- collect: a resume records the dataset it continues -----------------------------------------

@@ -233,26 +233,40 @@ def check_compatible(shards: Iterable[tuple[Path, DatasetMeta]]) -> None:
                 )
 
 
+# The collector settings that decide what episode i of a collection holds (its env and policy seeds are
+# a function of seed and i). Two collections that differ in one of them hold different episodes under
+# the same indices (expert and random rollouts, two seeds), so they may share a dataset.
+EPISODE_DEFINING_KEYS = ("policy", "seed", "expert_noise", "deterministic", "max_episode_steps")
+
+
+def collection_of(meta: DatasetMeta) -> str:
+    """What defines a shard's episodes (:data:`EPISODE_DEFINING_KEYS`), as one comparable string."""
+    return json.dumps([meta.collector.get(k) for k in EPISODE_DEFINING_KEYS])
+
+
 def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
-    """Raise when two shards (or one shard twice) hold the same episode index: one collection never
-    reuses an index, so it is the same episode twice, or episodes of two collections mixed, and one
-    of them could land in both the training and the validation split."""
-    seen: dict[int, tuple[Path, EpisodeRef]] = {}
+    """Raise when two shards (or one shard twice) of the same collection hold the same episode index:
+    one collection never reuses an index, so it is the same episode twice (a shard copied or given
+    twice), which could land in both the training and the validation split. Shards of different
+    collections (another policy, seed, expert noise, ...) may hold the same indices."""
+    seen: dict[tuple[str, int], tuple[Path, EpisodeRef]] = {}
     for shard in shards:
+        collection = collection_of(shard.meta)
         for e in shard.episodes:
-            if e.index not in seen:
-                seen[e.index] = (shard.path, e)
+            key = (collection, e.index)
+            if key not in seen:
+                seen[key] = (shard.path, e)
                 continue
-            first, other = seen[e.index]
+            first, other = seen[key]
             same = "the same file twice" if first.resolve() == shard.path.resolve() else "two files"
             what = (
                 f"the same episode (seed {e.seed}) in {same}: a shard copied or given twice?"
                 if other.seed == e.seed
-                else f"different episodes (seeds {other.seed} and {e.seed}): two collections mixed in one dataset?"
+                else f"different episodes (seeds {other.seed} and {e.seed}) of one collection's settings?"
             )
             raise DatasetError(
                 f"episode {e.index} is in both {first} and {shard.path}: {what} Each episode index must occur "
-                "once in a dataset; remove one of the files"
+                "once per collection in a dataset; remove one of the files"
             )
 
 
