@@ -262,7 +262,7 @@ def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
             what = (
                 f"the same episode (seed {e.seed}) in {same}: a shard copied or given twice?"
                 if other.seed == e.seed
-                else f"different episodes (seeds {other.seed} and {e.seed}) of one collection's settings?"
+                else f"different episodes (seeds {other.seed} and {e.seed}) with the same collector settings?"
             )
             raise DatasetError(
                 f"episode {e.index} is in both {first} and {shard.path}: {what} Each episode index must occur "
