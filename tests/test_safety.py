@@ -168,11 +168,16 @@ def test_collect_resume_records_the_datasets_episode_count(tmp_path, capsys) -> 
 # --- finetune: a resume keeps the run's config ----------------------------------------------------
 
 
-def test_finetune_resume_keeps_the_runs_config_and_warns_about_flags_it_ignores(tmp_path, capsys) -> None:
-    out = tmp_path / "run"
-    argv = ["finetune", "--env", "m2r/EdgeFollow-v0", "--algo", "sac", "--obs-mode", "state", "--out", out,
+def tiny_state_sac(out: Path) -> list[object]:
+    """``m2r finetune`` argv of a SAC-state run on 10-step EdgeFollow episodes, without --steps."""
+    return ["finetune", "--env", "m2r/EdgeFollow-v0", "--algo", "sac", "--obs-mode", "state", "--out", out,
             "--eval-freq", "10", "--eval-episodes", "1", "--learning-starts", "5", "--batch-size", "8",
             "--buffer-size", "100", "--net-arch", "16", "--env-kwargs", '{"max_episode_steps": 10}']  # fmt: skip
+
+
+def test_finetune_resume_keeps_the_runs_config_and_warns_about_flags_it_ignores(tmp_path, capsys) -> None:
+    out = tmp_path / "run"
+    argv = tiny_state_sac(out)
     assert cli(capsys, *argv, "--steps", "10")[0] == 0
     code, err = cli(capsys, *argv, "--steps", "20", "--resume", "--gamma", "0.5")
     assert code == 0 and f"m2r finetune: warning: --resume continues {out} with its saved config; ignored: " in err
@@ -190,9 +195,7 @@ def test_finetune_resume_keeps_the_runs_config_and_warns_about_flags_it_ignores(
 
 def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_not_given(tmp_path, capsys) -> None:
     out = tmp_path / "run"
-    argv = ["finetune", "--env", "m2r/EdgeFollow-v0", "--algo", "sac", "--obs-mode", "state", "--out", out,
-            "--eval-freq", "10", "--eval-episodes", "1", "--learning-starts", "5", "--batch-size", "8",
-            "--buffer-size", "100", "--net-arch", "16", "--env-kwargs", '{"max_episode_steps": 10}']  # fmt: skip
+    argv = tiny_state_sac(out)
     assert cli(capsys, *argv, "--steps", "10")[0] == 0
     status, config = out / "status.json", out / "config.yaml"
     # as if a 40-step run had stopped after its checkpoint at 10
