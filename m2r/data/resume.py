@@ -7,14 +7,13 @@ from pathlib import Path
 
 from m2r.data.format import CollectError, DatasetError
 from m2r.data.journal import writer_pid
-from m2r.data.reader import open_h5, read_meta
+from m2r.data.reader import EPISODE_DEFINING_KEYS, open_h5, read_meta
 from m2r.data.writer import DatasetMeta
 from m2r.errors import M2RWarning
 
-# collector attrs a resume must share with the dataset (one dataset, one compression: m2r info, sizes
-# and read speed stay uniform)
-RESUME_KEYS = ("policy", "seed", "num_shards", "shard_index", "expert_noise", "deterministic", "max_episode_steps",
-               "compression")  # fmt: skip
+# collector attrs a resume must share with the dataset: what its episodes are, this machine's slice of
+# them, and one compression (m2r info, sizes and read speed stay uniform)
+RESUME_KEYS = (*EPISODE_DEFINING_KEYS, "num_shards", "shard_index", "compression")
 
 
 def check_resumable(path: Path, meta: DatasetMeta) -> None:
