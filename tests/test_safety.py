@@ -201,18 +201,7 @@ def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_
     # as if a 40-step run had stopped after its checkpoint at 10
     status.write_text(status.read_text().replace('"done"', '"running"'))
     config.write_text(config.read_text().replace("steps: 10\n", "steps: 40\n"))
-    resume = [
-        "finetune",
-        "--env",
-        "m2r/EdgeFollow-v0",
-        "--algo",
-        "sac",
-        "--obs-mode",
-        "state",
-        "--out",
-        out,
-        "--resume",
-    ]
+    resume = ["finetune", "--out", out, "--resume"]  # the run folder is enough: env, algo, ... from its config
     code, err = cli(capsys, *resume, "--steps", "20")  # the user lowers the target: 20, not 40
     assert code == 0 and "ignored" not in err
     assert yaml.safe_load(config.read_text())["steps"] == 20
@@ -224,8 +213,16 @@ def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_
     assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
     from m2r.rl import finetune
 
-    finetune(env="m2r/EdgeFollow-v0", algo="sac", obs_mode="state", out=str(out), resume=True)
+    finetune(out=str(out), resume=True)
     assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
+
+
+def test_finetune_without_env_or_algo_says_what_it_needs_and_makes_no_folder(tmp_path, capsys) -> None:
+    code, err = cli(capsys, "finetune", "--algo", "sac", "--obs-mode", "state", "--out", tmp_path / "run")
+    assert code == 2 and "needs --env (a resume of a run folder, --resume --out RUN, takes them" in err
+    code, err = cli(capsys, "finetune", "--obs-mode", "state", "--runs-dir", tmp_path, "--resume")
+    assert code == 2 and "needs --env and --algo" in err
+    assert not (tmp_path / "run").exists()
 
 
 # --- --resume with nothing to resume ----------------------------------------------------------------

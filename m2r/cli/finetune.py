@@ -31,8 +31,9 @@ def _net_arch(text: str) -> list[int]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     D = FinetuneSettings
     g = parser.add_argument_group("run")
-    g.add_argument("--env", required=True, help="task id, e.g. m2r/EdgeFollow-v0 (or module:EnvId)")
-    g.add_argument("--algo", required=True, choices=ALGOS)
+    g.add_argument("--env", help="task id, e.g. m2r/EdgeFollow-v0 (or module:EnvId); required, except on "
+                   "--resume --out RUN, which takes it and --algo from the run's config.yaml")  # fmt: skip
+    g.add_argument("--algo", choices=ALGOS, help="required (except on --resume --out RUN)")
     g.add_argument("--mode", choices=MODES, help="default: joint for m2curl_*, finetune with --encoder, else scratch")
     g.add_argument("--encoder", help="pretrained encoder (m2r export, Lightning .ckpt or SB3 zip)")
     g.add_argument("--obs-mode", default=D.obs_mode, choices=OBS_MODES)
@@ -145,4 +146,6 @@ def outputs(args: argparse.Namespace) -> list:
     from m2r.rl.train import resolve_mode
     from m2r.run_folder import default_run_dir
 
-    return [args.out or default_run_dir({**vars(args), "mode": resolve_mode(vars(args))})]
+    if args.out or not (args.env and args.algo):  # without --env or --algo the run fails before making a folder
+        return [args.out] if args.out else []
+    return [default_run_dir({**vars(args), "mode": resolve_mode(vars(args))})]

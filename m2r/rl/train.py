@@ -214,6 +214,16 @@ def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, gi
     return {**prev, "steps": steps, "resume": True}
 
 
+def _with_saved_options(values: dict[str, Any], given: set[str]) -> dict[str, Any]:
+    """On ``--resume --out RUN``, the options the user did not set (``--env`` and ``--algo`` too) from
+    the run's ``config.yaml``, so that the run is checked as what it is; other values unchanged."""
+    saved = Path(values["out"]) / CONFIG_FILE if values.get("resume") and values.get("out") else None
+    prev = yaml.safe_load(saved.read_text()) if saved is not None and saved.is_file() else None
+    if not isinstance(prev, dict):  # nothing to resume, or not a run's config: _prepare_run_dir says which
+        return values
+    return {**values, **{k: v for k, v in prev.items() if k not in given}}
+
+
 def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[str, Any], bool]:
     """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
     run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
@@ -329,7 +339,14 @@ def finetune(
     values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
     if given is None:  # what the caller set: the keys of cfg and the keywords
         given = set(values) | set(options)
-    cfg = FinetuneSettings.from_config({**values, **options}).resolved().config()
+    values = _with_saved_options({**values, **options}, given)
+    missing = [f"--{k}" for k in ("env", "algo") if not values.get(k)]
+    if missing and values.get("resume") and values.get("out"):
+        _prepare_run_dir(values, given)  # no run to take them from there: say so and where it looked
+    if missing:
+        raise FinetuneError(f"needs {' and '.join(missing)} (a resume of a run folder, --resume --out RUN, "
+                            "takes them from the run's config.yaml)")  # fmt: skip
+    cfg = FinetuneSettings.from_config(values).resolved().config()
     cfg["mode"] = resolve_mode(cfg)
     check_config(cfg)  # numbers, env kwargs, encoder against the env: before anything is written
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
