@@ -152,7 +152,7 @@ CASES = [
     ),
     Case(f"{FINETUNE} --out new --resume", "--resume: nothing to resume at", "new"),
     Case("finetune --out new --resume", "--resume: nothing to resume at", "new"),
-    Case(f"finetune --env {ENV} --steps 20 --out new", "needs --algo (a resume of a run folder", "new"),
+    Case(f"finetune --env {ENV} --steps 20 --out new", "needs --algo (or --resume --out RUN, which takes", "new"),
     Case(f"{FINETUNE} --out mixed --overwrite", "mixed holds files that are not an m2r finetune run"),
     # probe
     Case(

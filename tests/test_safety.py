@@ -219,7 +219,7 @@ def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_
 
 def test_finetune_without_env_or_algo_says_what_it_needs_and_makes_no_folder(tmp_path, capsys) -> None:
     code, err = cli(capsys, "finetune", "--algo", "sac", "--obs-mode", "state", "--out", tmp_path / "run")
-    assert code == 2 and "needs --env (a resume of a run folder, --resume --out RUN, takes them" in err
+    assert code == 2 and "needs --env (or --resume --out RUN, which takes --env and --algo from" in err
     code, err = cli(capsys, "finetune", "--obs-mode", "state", "--runs-dir", tmp_path, "--resume")
     assert code == 2 and "needs --env and --algo" in err
     assert not (tmp_path / "run").exists()

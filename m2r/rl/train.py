@@ -344,8 +344,8 @@ def finetune(
     if missing and values.get("resume") and values.get("out"):
         _prepare_run_dir(values, given)  # no run to take them from there: say so and where it looked
     if missing:
-        raise FinetuneError(f"needs {' and '.join(missing)} (a resume of a run folder, --resume --out RUN, "
-                            "takes them from the run's config.yaml)")  # fmt: skip
+        raise FinetuneError(f"needs {' and '.join(missing)} (or --resume --out RUN, which takes --env and --algo "
+                            "from the run's config.yaml)")  # fmt: skip
     cfg = FinetuneSettings.from_config(values).resolved().config()
     cfg["mode"] = resolve_mode(cfg)
     check_config(cfg)  # numbers, env kwargs, encoder against the env: before anything is written
