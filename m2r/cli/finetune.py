@@ -146,6 +146,8 @@ def outputs(args: argparse.Namespace) -> list:
     from m2r.rl.train import resolve_mode
     from m2r.run_folder import default_run_dir
 
-    if args.out or not (args.env and args.algo):  # without --env or --algo the run fails before making a folder
-        return [args.out] if args.out else []
+    if args.out:
+        return [args.out]
+    if not (args.env and args.algo):  # the run fails before it makes a folder
+        return []
     return [default_run_dir({**vars(args), "mode": resolve_mode(vars(args))})]

@@ -44,6 +44,7 @@ from m2r.run_folder import (
     RUN_FILES,
     TB_DIR,
     default_run_dir,
+    read_config,
     read_eval_csv,
     write_eval_csv,
 )
@@ -217,9 +218,13 @@ def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, gi
 def _with_saved_options(values: dict[str, Any], given: set[str]) -> dict[str, Any]:
     """On ``--resume --out RUN``, the options the user did not set (``--env`` and ``--algo`` too) from
     the run's ``config.yaml``, so that the run is checked as what it is; other values unchanged."""
-    saved = Path(values["out"]) / CONFIG_FILE if values.get("resume") and values.get("out") else None
-    prev = yaml.safe_load(saved.read_text()) if saved is not None and saved.is_file() else None
-    if not isinstance(prev, dict):  # nothing to resume, or not a run's config: _prepare_run_dir says which
+    if not (values.get("resume") and values.get("out")):
+        return values
+    try:
+        prev = read_config(values["out"])
+    except FileNotFoundError:  # nothing to resume: _prepare_run_dir says so
+        return values
+    if not isinstance(prev, dict):  # not a run's config: _prepare_run_dir says so
         return values
     return {**values, **{k: v for k, v in prev.items() if k not in given}}
 
