@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import registry
 
-from m2r.envs.base import OBS_MODES, REWARD_MODES, TactileEnv, modalities
+from m2r.envs.base import FEATURE_KEY, OBS_MODES, REWARD_MODES, TactileEnv, modalities
 from m2r.envs.experts import expert_policy
 from m2r.tasks import TASKS, register_tasks
 
@@ -28,4 +28,6 @@ def unscored_state(env_id: str) -> dict[str, str]:
     return dict(getattr(env_class, "unscored_state", {}))
 
 
-__all__ = ["OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "expert_policy", "modalities", "unscored_state"]
+__all__ = [
+    "FEATURE_KEY", "OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "expert_policy", "modalities", "unscored_state",
+]  # fmt: skip

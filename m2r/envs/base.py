@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as p
 from gymnasium import spaces
 
-from m2r.choices import OBS_MODES
+from m2r.choices import FEATURE_SUFFIX, OBS_MODES
 from m2r.envs.arm import Arm
 from m2r.envs.geometry import Frame, quat_from_rot, rot_from_quat
 from m2r.envs.scene import CameraSpec, VisualCamera, build_world
@@ -30,6 +30,7 @@ MAX_LIN_SPEED = 0.01  # m/s at |action| = 1
 MAX_ANG_SPEED = math.radians(5.0)  # rad/s at |action| = 1
 HOLD_GAIN = 5.0  # 1/s: proportional correction that keeps uncommanded axes at their start value
 HELD_AXIS = "held by the controller: an axis the task does not drive"  # reasons for unscored_state
+FEATURE_KEY = "extended_feature"  # Tactile Gym 2's name for the pose vector of the *_and_feature modes
 
 
 def _wrap(angle: np.ndarray | float) -> np.ndarray | float:
@@ -38,6 +39,8 @@ def _wrap(angle: np.ndarray | float) -> np.ndarray | float:
 
 def modalities(obs_mode: str) -> tuple[str, ...]:
     """Observation keys of a mode."""
+    if obs_mode.endswith(FEATURE_SUFFIX):
+        return (*modalities(obs_mode.removesuffix(FEATURE_SUFFIX)), FEATURE_KEY)
     return {
         "visuotactile": ("tactile", "visual"),
         "visual": ("visual",),
@@ -60,6 +63,9 @@ class TactileEnv(gym.Env):
     driven_axes: ClassVar[tuple[bool, ...]]
     camera_spec: ClassVar[CameraSpec]
     state_names: ClassVar[tuple[str, ...]]
+    # The state fields of Tactile Gym 2's ``extended_feature`` (the ``*_and_feature`` modes); empty
+    # where Tactile Gym 2's is, and then those modes are refused.
+    feature_names: ClassVar[tuple[str, ...]] = ()
     # State fields a linear probe reports but leaves out of its mean R², with the reason: ones the
     # task holds fixed (only solver jitter, 1e-6..1e-4 in SI units, moves them) and angles that
     # wrap at ±π (a linear read-out cannot follow the jump; their sin/cos fields are scored).
@@ -92,6 +98,12 @@ class TactileEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             modes = self.metadata["render_modes"]
             raise ValueError(f"unsupported render_mode {render_mode!r}; expected one of {modes}")
+        if obs_mode.endswith(FEATURE_SUFFIX) and not self.feature_names:
+            offered = [m for m in OBS_MODES if not m.endswith(FEATURE_SUFFIX)]
+            raise ValueError(
+                f"{type(self).__name__}: obs_mode {obs_mode!r} adds the task's extended feature, and this task has "
+                f"none (Tactile Gym 2's is empty); expected one of {offered}"
+            )
         self.obs_mode, self.image_size, self.reward_mode = obs_mode, int(image_size), reward_mode
         self.render_mode, self.render_size = render_mode, int(render_size)
         self.keys = modalities(obs_mode)
@@ -110,6 +122,9 @@ class TactileEnv(gym.Env):
             space["visual"] = spaces.Box(0, 255, (n, n, 3), np.uint8)
         if "state" in self.keys:
             space["state"] = spaces.Box(-np.inf, np.inf, (len(self.state_names),), np.float32)
+        if FEATURE_KEY in self.keys:
+            space[FEATURE_KEY] = spaces.Box(-np.inf, np.inf, (len(self.feature_names),), np.float32)
+        self._feature_index = [self.state_names.index(name) for name in self.feature_names]
         self.observation_space = spaces.Dict(space)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self._hold = np.zeros(6)
@@ -224,6 +239,8 @@ class TactileEnv(gym.Env):
                 obs[key] = self.tactile_image()
             elif key == "visual":
                 obs[key] = self.camera.image()
+            elif key == FEATURE_KEY:
+                obs[key] = self._state()[self._feature_index].astype(np.float32)
             else:
                 obs[key] = self._state().astype(np.float32)
         return obs

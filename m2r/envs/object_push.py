@@ -53,6 +53,11 @@ class ObjectPushEnv(TactileEnv):
         "cube_vx", "cube_vy", "cube_vz", "cube_wx", "cube_wy", "cube_wz",
         "goal_x", "goal_y", "goal_z", "goal_roll", "goal_pitch", "goal_yaw",
     )  # fmt: skip
+    # Tactile Gym 2's extended feature (12): TCP pose and goal pose in the workframe.
+    feature_names = (
+        "tcp_x", "tcp_y", "tcp_z", "tcp_roll", "tcp_pitch", "tcp_yaw",
+        "goal_x", "goal_y", "goal_z", "goal_roll", "goal_pitch", "goal_yaw",
+    )  # fmt: skip
     unscored_state: ClassVar[dict[str, str]] = {
         **dict.fromkeys(("tcp_z", "tcp_roll", "tcp_pitch", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS),
         **dict.fromkeys(("cube_z", "cube_roll", "cube_pitch", "cube_vz", "cube_wx", "cube_wy"), HELD_BY_TABLE),

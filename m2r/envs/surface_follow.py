@@ -59,6 +59,8 @@ class SurfaceFollowVertEnv(TactileEnv):
         "tcp_vx", "tcp_vy", "tcp_vz", "tcp_wx", "tcp_wy", "tcp_wz", "goal_x", "goal_y", "goal_z",
         "surface_x", "surface_normal_x", "surface_normal_y", "surface_normal_z", "press_depth",
     )  # fmt: skip
+    # Tactile Gym 2's extended feature (6): TCP and goal positions in the workframe.
+    feature_names = ("tcp_x", "tcp_y", "tcp_z", "goal_x", "goal_y", "goal_z")
     unscored_state: ClassVar[dict[str, str]] = dict.fromkeys(
         ("tcp_z", "tcp_qx", "tcp_qy", "tcp_vz", "tcp_wx", "tcp_wy"), HELD_AXIS
     )
