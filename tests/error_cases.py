@@ -140,6 +140,11 @@ CASES = [
         "runs",
     ),
     Case(
+        f"{FINETUNE} --obs-mode visuotactile_and_feature",
+        "EdgeFollowEnv: obs_mode 'visuotactile_and_feature' adds the task's extended feature, and this task has none",
+        "runs",
+    ),
+    Case(
         f"{FINETUNE} --mode frozen --encoder enc64.pt --frame-stack 2",
         "takes 1 tactile channels, the env gives 1 x",
         "runs",

@@ -11,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import m2r.envs
-from m2r.envs import OBS_MODES, TASKS, expert_policy
+from m2r.envs import FEATURE_KEY, TASKS, expert_policy
 
 TASK_IDS = list(TASKS)
 
@@ -20,8 +20,14 @@ def make(env_id: str, **kwargs) -> gym.Env:
     return gym.make(env_id, **{"image_size": 64, **kwargs})
 
 
-@pytest.mark.parametrize("env_id", TASK_IDS)
-@pytest.mark.parametrize("obs_mode", OBS_MODES)
+def task_class(env_id: str) -> type[m2r.envs.TactileEnv]:
+    return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
+
+
+MODES_OFFERED = [(env_id, mode) for env_id in TASK_IDS for mode in task_class(env_id).obs_modes()]
+
+
+@pytest.mark.parametrize(("env_id", "obs_mode"), MODES_OFFERED)
 def test_check_env_and_spaces(env_id: str, obs_mode: str) -> None:
     env = make(env_id, obs_mode=obs_mode)
     check_env(env.unwrapped, skip_render_check=True)
@@ -38,7 +44,25 @@ def test_check_env_and_spaces(env_id: str, obs_mode: str) -> None:
     assert isinstance(reward, float) and info["state"].dtype == np.float32
     if obs_mode == "state":
         np.testing.assert_array_equal(obs["state"], info["state"])
+    if FEATURE_KEY in obs:  # Tactile Gym 2's extended feature: the named state fields, in order
+        fields = [names.index(n) for n in env.unwrapped.feature_names]
+        np.testing.assert_array_equal(obs[FEATURE_KEY], info["state"][fields])
     env.close()
+
+
+def test_feature_modes_follow_tactile_gym_2() -> None:
+    """ObjectPush: TCP pose + goal pose (12); SurfaceFollowVert: TCP + goal position (6); EdgeFollow: none."""
+    assert len(task_class("m2r/ObjectPush-v0").feature_names) == 12
+    surface = ("tcp_x", "tcp_y", "tcp_z", "goal_x", "goal_y", "goal_z")
+    assert task_class("m2r/SurfaceFollowVert-v0").feature_names == surface
+    assert "visuotactile_and_feature" not in task_class("m2r/EdgeFollow-v0").obs_modes()
+    with pytest.raises(ValueError, match=r"EdgeFollowEnv: obs_mode 'visuotactile_and_feature' .* has none"):
+        make("m2r/EdgeFollow-v0", obs_mode="visuotactile_and_feature")
+    env = make("m2r/ObjectPush-v0", obs_mode="tactile_and_feature")
+    obs, _ = env.reset(seed=0)
+    env.close()
+    assert sorted(obs) == [FEATURE_KEY, "tactile"]
+    assert obs[FEATURE_KEY][6] == pytest.approx(0.065)  # the first goal: half a cube plus one spacing ahead
 
 
 def test_edge_state_names_include_heading() -> None:

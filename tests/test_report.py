@@ -305,6 +305,8 @@ def test_method_labels() -> None:
     assert label("sac", obs="state") == "SAC-state"
     assert label("ppo", obs="visual") == "PPO [visual]"
     assert label("sac", obs="tactile") == "SAC [tactile]"
+    assert label("sac", "frozen", "visuotactile_and_feature") == "SAC (frozen) [+feature]"
+    assert label("ppo", obs="tactile_and_feature") == "PPO [tactile+feature]"
     assert label("sac", "frozen") == "SAC (frozen)"
     assert label("m2curl_sac", "joint", lambdas=(1, 1, 0, 0)) == "M2CURL-SAC (joint, intra-only)"
     assert label("m2curl_sac", "joint", lambdas=(0, 0, 1, 1)) == "M2CURL-SAC (joint, inter-only)"

@@ -151,6 +151,29 @@ def test_frozen_with_cached_features(runs, encoder_ckpt, algo, tmp_path) -> None
     assert gif.stat().st_size > 0
 
 
+def test_frozen_features_beside_the_extended_feature(runs, encoder_ckpt, capsys) -> None:
+    """ObjectPush with Tactile Gym 2's extended feature: the vector passes the frozen encoder by, is
+    normalised with the features, and `m2r eval` replays the run's own last evaluation."""
+    args = ["finetune", "--env", "m2r/ObjectPush-v0", "--algo", "sac", "--mode", "frozen",
+            "--encoder", str(encoder_ckpt), "--obs-mode", "visuotactile_and_feature", "--normalize-obs",
+            "--steps", "160", "--eval-freq", "80", "--seed", "0",
+            "--runs-dir", str(runs), *TINY, *SAC_TINY]  # fmt: skip
+    assert main(args) == 0
+    run = runs / "m2r-ObjectPush-v0__sac__frozen__visuotactile_and_feature__s0"
+    model, _ = _load(run)
+    assert dict(model.observation_space.spaces) == {
+        "extended_feature": gym.spaces.Box(-np.inf, np.inf, (12,), np.float32),
+        "features": gym.spaces.Box(-np.inf, np.inf, (64,), np.float32),
+    }
+    assert extractors(model)[0].features_dim == 12 + 64
+    stats = json.loads((run / "vecnormalize.json").read_text())
+    assert sorted(stats["norm_obs_keys"]) == ["extended_feature", "features"]
+    last = (run / "eval.csv").read_text().strip().splitlines()[-1].split(",")
+    capsys.readouterr()
+    assert main(["eval", str(run / "model.zip"), "--episodes", "1", "--seed", "10000"]) == 0
+    assert f"return {float(last[1]):.2f}" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("algo", ["sac", "ppo"])
 def test_finetune_changes_the_encoder(runs, encoder_ckpt, algo) -> None:
     reference = m2r.load_encoder(encoder_ckpt).state_dict()

@@ -14,7 +14,7 @@ import numpy as np
 import pybullet as p
 
 from m2r.bench.common import machine, markdown_table
-from m2r.choices import OBS_MODES
+from m2r.choices import BASIC_OBS_MODES
 from m2r.tasks import TASKS
 
 TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer (shared/reference)
@@ -29,7 +29,7 @@ TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tasks", nargs="+", default=list(TASKS))
-    parser.add_argument("--modes", nargs="+", default=list(OBS_MODES))
+    parser.add_argument("--modes", nargs="+", default=list(BASIC_OBS_MODES))
     parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
     parser.add_argument("--steps", type=int, default=300, help="timed steps per configuration")
     parser.add_argument("--workers", type=int, default=2, help="SubprocVecEnv workers (0 = skip)")

@@ -15,7 +15,7 @@ import numpy as np
 import pybullet as p
 from gymnasium import spaces
 
-from m2r.choices import FEATURE_SUFFIX, OBS_MODES
+from m2r.choices import BASIC_OBS_MODES, FEATURE_SUFFIX, OBS_MODES
 from m2r.envs.arm import Arm
 from m2r.envs.geometry import Frame, quat_from_rot, rot_from_quat
 from m2r.envs.scene import CameraSpec, VisualCamera, build_world
@@ -98,11 +98,10 @@ class TactileEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             modes = self.metadata["render_modes"]
             raise ValueError(f"unsupported render_mode {render_mode!r}; expected one of {modes}")
-        if obs_mode.endswith(FEATURE_SUFFIX) and not self.feature_names:
-            offered = [m for m in OBS_MODES if not m.endswith(FEATURE_SUFFIX)]
+        if obs_mode not in self.obs_modes():
             raise ValueError(
                 f"{type(self).__name__}: obs_mode {obs_mode!r} adds the task's extended feature, and this task has "
-                f"none (Tactile Gym 2's is empty); expected one of {offered}"
+                f"none (Tactile Gym 2's is empty); expected one of {self.obs_modes()}"
             )
         self.obs_mode, self.image_size, self.reward_mode = obs_mode, int(image_size), reward_mode
         self.render_mode, self.render_size = render_mode, int(render_size)
@@ -130,6 +129,11 @@ class TactileEnv(gym.Env):
         self._hold = np.zeros(6)
         self._steps = 0
         self._last_tactile: np.ndarray | None = None
+
+    @classmethod
+    def obs_modes(cls) -> tuple[str, ...]:
+        """The observation modes this task offers (the ``*_and_feature`` ones only with an extended feature)."""
+        return OBS_MODES if cls.feature_names else BASIC_OBS_MODES
 
     def _build_scene(self) -> None:
         """World, arm and task bodies, from an empty simulation.

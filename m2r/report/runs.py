@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from m2r.choices import OBS_MODES
+from m2r.choices import FEATURE_SUFFIX, OBS_MODES
 from m2r.rl.algorithms import ALGORITHMS
 from m2r.run_folder import (
     CONFIG_FILE,
@@ -98,7 +98,8 @@ def method_label(method: Method) -> str:
     ``SAC (frozen, random-data encoder)`` (a ``--variant``).
 
     The mode is always shown for M2CURL and only when not ``scratch`` for the others; the observations
-    only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``).
+    only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``; ``[+feature]``,
+    ``[tactile+feature]`` for the modes with Tactile Gym 2's extended feature).
     """
     name = ALGORITHMS[method.algo].display
     if method.obs_mode == "state":
@@ -120,8 +121,10 @@ def method_label(method: Method) -> str:
         details.append(method.variant)
     if details:
         name += f" ({', '.join(details)})"
-    if method.obs_mode in ("visual", "tactile"):
-        name += f" [{method.obs_mode}]"
+    images = method.obs_mode.removesuffix(FEATURE_SUFFIX)
+    feature = "+feature" if method.obs_mode.endswith(FEATURE_SUFFIX) else ""
+    if images in ("visual", "tactile") or feature:
+        name += f" [{'' if images == 'visuotactile' else images}{feature}]"
     return name
 
 
