@@ -1,0 +1,26 @@
+# Shared by the lane scripts: run m2r from the frozen snapshot /work/exp2, data under /work/main/data/results.
+set -u
+export PYTHONPATH=/work/exp2
+D=/work/main/data/results
+cd /work/exp2
+m2r() { python -m m2r "$@"; }
+log() { echo "[$(date +%H:%M:%S)] $*"; }
+# ft RUN_DIR LOG ARGS...: finetune into RUN_DIR; skip when done, resume when interrupted.
+ft() {
+  local out=$1 logf=$2; shift 2
+  local st=""
+  [ -f "$out/status.json" ] && st=$(python -c "import json,sys;print(json.load(open(sys.argv[1]))['state'])" "$out/status.json")
+  if [ "$st" = "done" ]; then log "skip $out (done)"; return 0; fi
+  if [ -f "$out/model.zip" ]; then
+    log "resume $out"; m2r finetune "$@" --out "$out" --resume >>"$logf" 2>&1
+  else
+    log "start $out"; m2r finetune "$@" --out "$out" --overwrite >>"$logf" 2>&1
+  fi
+  log "end $out rc=$?"
+}
+# pt OUT LOG ARGS...: pretrain into OUT unless its encoder.pt exists.
+pt() {
+  local out=$1 logf=$2; shift 2
+  if [ -f "$out/encoder.pt" ]; then log "skip $out (encoder.pt)"; return 0; fi
+  log "pretrain $out"; m2r pretrain "$@" --out "$out" --overwrite >>"$logf" 2>&1; log "end $out rc=$?"
+}
