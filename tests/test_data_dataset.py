@@ -59,7 +59,7 @@ def test_every_compression_reads_back_the_stored_frames(tmp_path, compression):
     assert all(mapped.values()) == (compression != "lzf"), mapped  # lzf goes through h5py
 
 
-def test_frame_stack_concatenates_oldest_first_and_repeats_the_first_frame(two_shards):
+def test_frame_stack_concatenates_oldest_first_with_zeros_before_the_start(two_shards):
     k = 3
     ds = FrameDataset(two_shards, keys=("visual", "tactile", "state"), frame_stack=k)
     plain = FrameDataset(two_shards)
@@ -70,15 +70,32 @@ def test_frame_stack_concatenates_oldest_first_and_repeats_the_first_frame(two_s
         sample = ds[t]  # the first episode's frames come first
         assert sample["visual"].shape == (16, 16, 3 * k)
         assert sample["tactile"].shape == (16, 16, k)
-        want = [frames["visual"][max(0, s)] for s in range(t - k + 1, t + 1)]
+        want = [frames["visual"][s] if s >= 0 else np.zeros_like(frames["visual"][0]) for s in range(t - k + 1, t + 1)]
         np.testing.assert_array_equal(sample["visual"].numpy(), np.concatenate(want, axis=-1))
         np.testing.assert_array_equal(sample["state"].numpy(), frames["state"][t])  # never stacked
         np.testing.assert_array_equal(sample["visual"][..., -3:].numpy(), plain[t]["visual"].numpy())
     # the first frame of the second episode does not reach back into the first one
     first_of_second = ref.length + 1
+    first = plain[first_of_second]["visual"].numpy()
     np.testing.assert_array_equal(
-        ds[first_of_second]["visual"].numpy(), np.concatenate([plain[first_of_second]["visual"].numpy()] * k, -1)
+        ds[first_of_second]["visual"].numpy(), np.concatenate([np.zeros_like(first)] * (k - 1) + [first], -1)
     )
+
+
+def test_rl_frame_stacks_start_with_zeros_too():
+    """SB3's VecFrameStack, which m2r finetune uses, zero-fills after a reset: what FrameDataset gives
+    pretraining, so that a stacked encoder sees the same input in both."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecFrameStack
+
+    import m2r.envs  # noqa: F401
+
+    venv = VecFrameStack(
+        DummyVecEnv([lambda: gym.make("m2r/EdgeFollow-v0", obs_mode="tactile", image_size=32)]), 3, "last"
+    )
+    obs = venv.reset()["tactile"][0]
+    venv.close()
+    assert obs.shape == (32, 32, 3) and not obs[..., :2].any() and obs[..., 2].any()
 
 
 @pytest.mark.parametrize("frame_stack", [1, 2])

@@ -26,8 +26,8 @@ class FrameDataset(Dataset):
     """Every observation frame (``N + 1`` per episode) of the given episodes as a dict of tensors.
 
     - image keys: uint8 ``(H, W, C)``; with ``frame_stack=k`` the ``k`` most recent frames of the
-      same episode concatenated on the channel axis, oldest first, the first frame repeated at the
-      start of an episode: ``(H, W, k * C)``. Augmentation is left to the (batched) caller.
+      same episode concatenated on the channel axis, oldest first, zeros before the start of an
+      episode (what SB3's ``VecFrameStack`` gives RL after a reset): ``(H, W, k * C)``. Augmentation is left to the (batched) caller.
     - ``state`` and other low-dimensional keys: the current frame, in the stored dtype
       (``state`` is float32 ``(D,)``).
 
@@ -165,8 +165,10 @@ class FrameDataset(Dataset):
         out: dict[str, torch.Tensor] = {}
         for key in self.keys:
             if key in self.image_keys and k > 1:
-                # the k most recent frames, the episode's first one repeated before its start
-                frames = np.stack([self._frame(e, key, max(0, s)) for s in range(t - k + 1, t + 1)])
+                # the k most recent frames, zeros before the episode's start (as VecFrameStack in RL)
+                now = self._frame(e, key, t)
+                past = [self._frame(e, key, s) if s >= 0 else np.zeros_like(now) for s in range(t - k + 1, t)]
+                frames = np.stack([*past, now])
                 h, w, c = frames.shape[1:]
                 arr = np.ascontiguousarray(frames.transpose(1, 2, 0, 3)).reshape(h, w, k * c)
             else:
