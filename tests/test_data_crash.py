@@ -149,8 +149,7 @@ def test_sigkill_inside_a_commit_loses_no_finished_episode(tmp_path, crash):
 
 def test_ctrl_c_finishes_the_current_episodes_and_says_how_to_resume(tmp_path):
     out = tmp_path / "ds"
-    # far more episodes than run before the signal, so that a loaded machine cannot finish them all first
-    args = ["collect", "--env", TOY, "--policy", "random", "--episodes", 400, "--workers", 2, "--seed", 5,
+    args = ["collect", "--env", TOY, "--policy", "random", "--episodes", 40, "--workers", 2, "--seed", 5,
             "--out", out, "--env-kwargs", "step_sleep=0.02"]  # fmt: skip
     proc = subprocess.Popen(m2r_cmd(*args), env=subprocess_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, start_new_session=True)  # fmt: skip
@@ -165,7 +164,7 @@ def test_ctrl_c_finishes_the_current_episodes_and_says_how_to_resume(tmp_path):
     assert "stopping after the current episodes" in stderr
     assert "interrupted after" in stdout and "--resume" in stdout
     assert not list(out.glob("*.journal"))  # the workers closed their shards
-    assert 0 < len(assert_intact(out, seed=5)) < 400
+    assert 0 < len(assert_intact(out, seed=5)) < 40
 
 
 # --- SIGKILL at random moments of a real multi-worker run, then --resume ---------------------
