@@ -1,8 +1,9 @@
-# Shared by the lane scripts: run m2r from the frozen snapshot /work/exp, data under /work/main/data/results.
+# Shared by the lane scripts: run m2r from the frozen snapshot ${EXP:-/work/exp}, data under /work/main/data/results.
 set -u
-export PYTHONPATH=/work/exp
+EXP=${EXP:-/work/exp}
+export PYTHONPATH=$EXP
 D=/work/main/data/results
-cd /work/exp
+cd "$EXP"
 m2r() { python -m m2r "$@"; }
 log() { echo "[$(date +%H:%M:%S)] $*"; }
 # ft RUN_DIR LOG ARGS...: finetune into RUN_DIR; skip when done, resume when interrupted.
