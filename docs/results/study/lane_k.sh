@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Lane K: after PID $1, ObjectPush SAC frozen + extended feature, seeds ${SEEDS} (40k); then the
 # 3-frame-stack encoder run(s) of lane J, seeds ${FS_SEEDS}.
-EXP=/work/exp2 source /work/main/data/results/queue/common.sh
+EXP=/work/exp2  # this session's snapshot
+source /work/main/data/results/queue/common.sh
 P=$D/pretrain/object_push; R=$D/rl/object_push; L=$D/queue/logs
 while kill -0 $1 2>/dev/null; do sleep 10; done
 for s in ${SEEDS}; do

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Lane M: after PID $1, continue the ObjectPush extended-feature runs of seeds ${SEEDS} from 40k to 60k
 # (`--resume --steps 60000`); then, if FS=1, the 3-frame-stack encoder run (seed 0) to ${FS_STEPS:-30000}.
-EXP=/work/exp2 source /work/main/data/results/queue/common.sh
+EXP=/work/exp2  # this session's snapshot
+source /work/main/data/results/queue/common.sh
 P=$D/pretrain/object_push; R=$D/rl/object_push; L=$D/queue/logs
 while kill -0 $1 2>/dev/null; do sleep 10; done
 for s in ${SEEDS}; do
