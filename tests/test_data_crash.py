@@ -151,8 +151,11 @@ def test_ctrl_c_finishes_the_current_episodes_and_says_how_to_resume(tmp_path):
     out = tmp_path / "ds"
     args = ["collect", "--env", TOY, "--policy", "random", "--episodes", 40, "--workers", 2, "--seed", 5,
             "--out", out, "--env-kwargs", "step_sleep=0.02"]  # fmt: skip
+    # SIGINT back to its default in the child: a test run started in the background by a non-interactive
+    # shell (`cmd &`) ignores SIGINT, and an ignored signal stays ignored across exec
     proc = subprocess.Popen(m2r_cmd(*args), env=subprocess_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)  # fmt: skip
+                            text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # fmt: skip
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (
         out.exists() and sum(p.stat().st_size for p in out.glob("*.h5")) > 20000
