@@ -27,7 +27,8 @@ class FrameDataset(Dataset):
 
     - image keys: uint8 ``(H, W, C)``; with ``frame_stack=k`` the ``k`` most recent frames of the
       same episode concatenated on the channel axis, oldest first, zeros before the start of an
-      episode (what SB3's ``VecFrameStack`` gives RL after a reset): ``(H, W, k * C)``. Augmentation is left to the (batched) caller.
+      episode (what SB3's ``VecFrameStack`` gives RL after a reset): ``(H, W, k * C)``.
+      Augmentation is left to the (batched) caller.
     - ``state`` and other low-dimensional keys: the current frame, in the stored dtype
       (``state`` is float32 ``(D,)``).
 
