@@ -206,7 +206,8 @@ class TactileEnv(gym.Env):
         self.arm.reset_to(*self.workframe.pose_to_world(pos, rpy))
         self._hold = np.concatenate([np.asarray(pos, dtype=np.float64), np.asarray(rpy, dtype=np.float64)])
         self._steps = 0
-        return self._observe(), self._info({})
+        state = self._state().astype(np.float32)
+        return self._observe(state), self._info(state, {})
 
     def step(self, action):
         action = np.asarray(action, dtype=np.float32)
@@ -222,7 +223,8 @@ class TactileEnv(gym.Env):
         self._steps += 1
         self._after_physics()
         reward, terminated, extra = self._reward_and_termination()
-        return self._observe(), float(reward), bool(terminated), False, self._info(extra)
+        state = self._state().astype(np.float32)
+        return self._observe(state), float(reward), bool(terminated), False, self._info(state, extra)
 
     def _hold_and_limit(self, twist: np.ndarray) -> np.ndarray:
         """Hold undriven axes at their start values; zero motion that leaves the TCP limits."""
@@ -235,7 +237,8 @@ class TactileEnv(gym.Env):
         outward = ((pose >= hi) & (twist > 0)) | ((pose <= lo) & (twist < 0))
         return np.where(outward & driven, 0.0, twist)
 
-    def _observe(self) -> dict[str, np.ndarray]:
+    def _observe(self, state: np.ndarray) -> dict[str, np.ndarray]:
+        """The observation dict; ``state`` is this step's privileged state (float32), computed once."""
         obs: dict[str, np.ndarray] = {}
         self._last_tactile = None
         for key in self.observation_space.spaces:
@@ -244,9 +247,9 @@ class TactileEnv(gym.Env):
             elif key == "visual":
                 obs[key] = self.camera.image()
             elif key == FEATURE_KEY:
-                obs[key] = self._state()[self._feature_index].astype(np.float32)
+                obs[key] = state[self._feature_index]
             else:
-                obs[key] = self._state().astype(np.float32)
+                obs[key] = state.copy()  # not the array info["state"] holds
         return obs
 
     def tactile_image(self) -> np.ndarray:
@@ -255,8 +258,8 @@ class TactileEnv(gym.Env):
             self._last_tactile = self.sensor.image(*self.arm.tcp_pose())
         return self._last_tactile
 
-    def _info(self, extra: dict[str, Any]) -> dict[str, Any]:
-        return {"state": self._state().astype(np.float32), **extra}
+    def _info(self, state: np.ndarray, extra: dict[str, Any]) -> dict[str, Any]:
+        return {"state": state, **extra}
 
     def render(self) -> np.ndarray | None:
         """Visual view (``render_size``) beside the tactile image scaled to the same height, RGB uint8."""
