@@ -20,11 +20,7 @@ def make(env_id: str, **kwargs) -> gym.Env:
     return gym.make(env_id, **{"image_size": 64, **kwargs})
 
 
-def task_class(env_id: str) -> type[m2r.envs.TactileEnv]:
-    return gym.envs.registration.load_env_creator(gym.spec(env_id).entry_point)
-
-
-MODES_OFFERED = [(env_id, mode) for env_id in TASK_IDS for mode in task_class(env_id).obs_modes()]
+MODES_OFFERED = [(env_id, mode) for env_id in TASK_IDS for mode in m2r.envs.env_class(env_id).obs_modes()]
 
 
 @pytest.mark.parametrize(("env_id", "obs_mode"), MODES_OFFERED)
@@ -52,10 +48,10 @@ def test_check_env_and_spaces(env_id: str, obs_mode: str) -> None:
 
 def test_feature_modes_follow_tactile_gym_2() -> None:
     """ObjectPush: TCP pose + goal pose (12); SurfaceFollowVert: TCP + goal position (6); EdgeFollow: none."""
-    assert len(task_class("m2r/ObjectPush-v0").feature_names) == 12
+    assert len(m2r.envs.env_class("m2r/ObjectPush-v0").feature_names) == 12
     surface = ("tcp_x", "tcp_y", "tcp_z", "goal_x", "goal_y", "goal_z")
-    assert task_class("m2r/SurfaceFollowVert-v0").feature_names == surface
-    assert "visuotactile_and_feature" not in task_class("m2r/EdgeFollow-v0").obs_modes()
+    assert m2r.envs.env_class("m2r/SurfaceFollowVert-v0").feature_names == surface
+    assert "visuotactile_and_feature" not in m2r.envs.env_class("m2r/EdgeFollow-v0").obs_modes()
     with pytest.raises(ValueError, match=r"EdgeFollowEnv: obs_mode 'visuotactile_and_feature' .* has none"):
         make("m2r/EdgeFollow-v0", obs_mode="visuotactile_and_feature")
     env = make("m2r/ObjectPush-v0", obs_mode="tactile_and_feature")

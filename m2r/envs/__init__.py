@@ -15,19 +15,24 @@ from m2r.tasks import TASKS, register_tasks
 register_tasks()
 
 
-def unscored_state(env_id: str) -> dict[str, str]:
-    """The state fields a probe leaves out of its mean for ``env_id``, with why (``{}`` for an env
-    that is not registered or declares none); reads the env class without building it."""
+def env_class(env_id: str) -> type | None:
+    """The class (or creator) registered as ``env_id``, without building an env; ``None`` if unregistered."""
     from gymnasium.envs.registration import load_env_creator
 
     spec = registry.get(env_id)
     if spec is None:
-        return {}
+        return None
     entry = spec.entry_point
-    env_class = load_env_creator(entry) if isinstance(entry, str) else entry
-    return dict(getattr(env_class, "unscored_state", {}))
+    return load_env_creator(entry) if isinstance(entry, str) else entry
+
+
+def unscored_state(env_id: str) -> dict[str, str]:
+    """The state fields a probe leaves out of its mean for ``env_id``, with why (``{}`` for an env
+    that is not registered or declares none); reads the env class without building it."""
+    return dict(getattr(env_class(env_id), "unscored_state", {}))
 
 
 __all__ = [
-    "FEATURE_KEY", "OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "expert_policy", "modalities", "unscored_state",
+    "FEATURE_KEY", "OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "env_class", "expert_policy", "modalities",
+    "unscored_state",
 ]  # fmt: skip
