@@ -109,7 +109,8 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
     """Parse ``argv``; when ``--config`` is given, its values become defaults and flags win.
 
     The options set by the preset or on the command line are in ``args._given`` (see
-    :func:`given_options`), so that a command can tell a flag from a default.
+    :func:`given_options`), so that a command can tell a flag from a default; those set by the
+    preset alone are in ``args._from_preset``.
     """
     preset, command = _preset_path(argv), _command(parser, argv)
     if command is None:
@@ -117,7 +118,7 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
     sub = _subparser(parser, command)
     if not preset:
         args = parser.parse_args(argv)
-        args._given = given_options(sub, argv)
+        args._given, args._from_preset = given_options(sub, argv), set()
         return args
     values = upgrade_keys(load_yaml(preset))  # a preset or config.yaml may use an option's older name
     known = option_names(sub)
@@ -144,7 +145,8 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
         action.required = False  # satisfied by the preset: no longer demanded on the command line
     sub.set_defaults(**values)
     args = parser.parse_args(argv)
-    args._given = given_options(sub, argv) | set(values)
+    flags = given_options(sub, argv)
+    args._given, args._from_preset = flags | set(values), set(values) - flags
     return args
 
 

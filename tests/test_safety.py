@@ -215,6 +215,13 @@ def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_
 
     finetune(out=str(out), resume=True)
     assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
+    # nor a preset's steps (the same command plus --resume): only --steps sets a new target; the preset's
+    # other options are still named where the run differs
+    preset = tmp_path / "preset.yaml"
+    preset.write_text("steps: 40\ngamma: 0.5\n")
+    code, err = cli(capsys, *resume, "--config", preset)
+    assert code == 0 and "ignored: --gamma 0.5 (the run has None)" in err and "steps" not in err
+    assert yaml.safe_load(config.read_text())["steps"] == 20 and json.loads(status.read_text())["timesteps"] == 20
 
 
 def test_finetune_without_env_or_algo_says_what_it_needs_and_makes_no_folder(tmp_path, capsys) -> None:

@@ -67,7 +67,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "pretraining ('random-data encoder'): m2r report keeps such runs apart and shows it in the label",
     )
     g.add_argument("--out", help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>[__<variant>]__s<seed>)")
-    g.add_argument("--resume", action="store_true", help="continue the interrupted run in the run folder")
+    g.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the interrupted run in the run folder (to --steps if given, else its own target)",
+    )
     g.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
     g.add_argument("--device", default=D.device)
     g.add_argument("--threads", type=int, default=D.threads, help="torch threads (default: all usable CPUs)")
@@ -136,8 +140,12 @@ def run(args: argparse.Namespace) -> int:
     from m2r.rl.train import finetune
 
     cfg = effective_config(args)
-    # a resume warns only about options the user set (flags, preset), not about defaults
-    finetune(cfg, given=getattr(args, "_given", None))  # a FinetuneError (bad options) is one line from m2r.cli.main
+    # a resume warns only about options the user set (flags, preset), not about defaults; its new steps
+    # target comes from --steps alone (the preset's steps is what the run was started with, or not it)
+    given = getattr(args, "_given", None)
+    if given is not None and args.resume and "steps" in getattr(args, "_from_preset", ()):
+        given = given - {"steps"}
+    finetune(cfg, given=given)  # a FinetuneError (bad options) is one line from m2r.cli.main
     return 0
 
 
