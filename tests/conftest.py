@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import lightning.pytorch  # noqa: F401
 import pytest
+
+# Lightning's logger writes to the sys.stderr of the moment it is first imported. Imported here, that is
+# pytest's session-wide capture; imported inside a test, it was that test's capsys stream, closed at its
+# end, and every later Lightning log line printed "--- Logging error --- ... I/O operation on closed
+# file" into the next test's stderr (tests/test_safety.py then tests/test_errors.py failed that way).
 
 
 @pytest.fixture(scope="session")
