@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = effective_config(args)
     # a resume warns only about options the user set (flags, preset), not about defaults; its new steps
-    # target comes from --steps alone (the preset's steps is what the run was started with, or not it)
+    # target comes from --steps alone, not from a preset's steps (which may differ from the run's own target)
     given = getattr(args, "_given", None)
     if given is not None and args.resume and "steps" in getattr(args, "_from_preset", ()):
         given = given - {"steps"}
