@@ -505,3 +505,28 @@ def test_default_reference_prefers_joint_then_finetune(tmp_path) -> None:
     make_run(tmp_path, "sac", grid, [-1.0, 0.0])
     task = build_report(load_runs([tmp_path]).runs).tasks[0]
     assert {m.label for m in task.methods if task.is_reference(m)} == {"M2CURL-SAC (finetune)"}
+
+
+def test_default_reference_prefers_the_methods_own_variant(tmp_path) -> None:
+    grid = [0, 10, 20]
+    make_run(tmp_path, "m2curl", grid, [-3.0, -2.0, -1.0], algo="m2curl_sac", mode="joint")
+    make_run(tmp_path, "m2curl_b64", grid, [-3.0, -2.5, -2.0], algo="m2curl_sac", mode="joint", variant="batch 64")
+    make_run(tmp_path, "rad_b64", grid, [-3.0, -2.2, -2.0], algo="rad_sac", mode="scratch", variant="batch 64")
+    make_run(tmp_path, "rad_other", grid, [-3.0, -2.0, -2.0], algo="rad_sac", mode="scratch", variant="other")
+    make_run(tmp_path, "rad", grid, [-3.0, -2.0, -2.0], algo="rad_sac", mode="scratch")
+    make_run(tmp_path, "m2curl_100k", grid, [-3.0, -2.0, -2.0], algo="m2curl_sac", mode="joint", variant="100k")
+    task = build_report(load_runs([tmp_path]).runs, (20,)).tasks[0]
+    refs = {m.label: (task.references[m.method].label if task.references[m.method] else None) for m in task.methods}
+    assert refs == {
+        "M2CURL-SAC (joint)": None,
+        "M2CURL-SAC (joint, batch 64)": None,
+        "RAD-SAC (batch 64)": "M2CURL-SAC (joint, batch 64)",
+        "RAD-SAC (other)": "M2CURL-SAC (joint)",  # no M2CURL of its variant: the one without a variant
+        "RAD-SAC": "M2CURL-SAC (joint)",
+        "M2CURL-SAC (joint, 100k)": "M2CURL-SAC (joint)",  # the only one of its variant: the family's main one
+    }
+    chosen = {m.label for m in task.methods if task.is_reference(m)}
+    assert chosen == {"M2CURL-SAC (joint)", "M2CURL-SAC (joint, batch 64)"}
+    # RAD-SAC at batch 64 reaches M2CURL-SAC batch 64's -2.0 at 20 (it would never reach M2CURL-SAC's -1.0)
+    rad_b64 = next(m for m in task.methods if m.label == "RAD-SAC (batch 64)")
+    assert task.efficiency[(rad_b64.method, 20)].steps == 20

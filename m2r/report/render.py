@@ -118,7 +118,8 @@ def to_markdown(report: Report, precision: int = 1, images: Mapping[str, str] | 
                 eff_rows.append([task.name, result.label, ref.label if ref else "—", *map(fmt_efficiency, effs)])
     ref_text = (
         f"the reference {report.reference_label}" if report.reference_label
-        else "the M2CURL method of the same family (M2CURL-SAC for the SAC family, M2CURL-PPO for PPO)"
+        else "the M2CURL method of the same family (M2CURL-SAC for the SAC family, M2CURL-PPO for PPO) "
+        "and of the same variant where there is one"
     )  # fmt: skip
     out = [
         "# m2r report",

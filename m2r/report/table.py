@@ -188,15 +188,26 @@ class Report:
         return [r for t in self.tasks for m in t.methods for r in m.runs]
 
 
-def default_reference(methods: Iterable[MethodResult], family: str) -> MethodResult | None:
-    """The family's M2CURL method with the paper's settings (visuotactile, all λ = 1), joint training preferred."""
+def default_reference(methods: Iterable[MethodResult], family: str, variant: str | None = None) -> MethodResult | None:
+    """The family's M2CURL method with the paper's settings (visuotactile, all λ = 1) to compare a method with.
+
+    Preference: the same ``--variant`` as the method (so that e.g. runs at ``--variant "batch 64"`` are
+    compared with M2CURL at batch 64), then no variant, then any; within that, joint training first (see
+    ``REFERENCE_MODES``), then the most seeds, then the label. ``variant=None`` gives the family's main
+    reference, which is also the one for an M2CURL method that would otherwise be its own.
+    """
     candidates = [
         m
         for m in methods
         if m.method.is_m2curl and m.method.family == family and m.method.obs_mode == "visuotactile"
         and m.method.lambdas is None
     ]  # fmt: skip
-    return min(candidates, key=lambda m: REFERENCE_MODES.index(m.method.mode), default=None)
+
+    def preference(m: MethodResult) -> tuple:
+        match = 0 if m.method.variant == variant else 1 if m.method.variant is None else 2
+        return match, REFERENCE_MODES.index(m.method.mode), -len(m.runs), m.label
+
+    return min(candidates, key=preference, default=None)
 
 
 def _efficiency(result: MethodResult, ref: MethodResult, milestone: int) -> Efficiency | None:
@@ -243,7 +254,7 @@ def build_report(
             if diff:
                 text = "; ".join(f"{k} = {', '.join(map(repr, v))}" for k, v in diff.items())
                 notes.append(f"{result.label} on {env}: its seeds differ in config ({text})")
-        references: dict[Method, MethodResult | None] = {}
+        references: dict[Method, MethodResult | None] = {m.method: None for m in methods}
         chosen: set[Method] = set()
         if reference is not None:
             ref = next((m for m in methods if m.label == reference), None)
@@ -255,17 +266,22 @@ def build_report(
                 references[m.method] = None if m is ref else ref
         else:
             for family in sorted({m.method.family for m in methods}):
-                ref = default_reference(methods, family)
-                members = [m for m in methods if m.method.family == family]
-                if ref is not None:
-                    chosen.add(ref.method)
-                else:
+                main = default_reference(methods, family)
+                if main is None:
                     notes.append(
                         f"{env}: no M2CURL-{family.upper()} run (visuotactile, all λ=1) to compare the "
                         f"{family.upper()} family with; no sample-efficiency numbers for it"
                     )
-                for m in members:
-                    references[m.method] = None if m is ref else ref
+                    continue
+                chosen.add(main.method)
+                for m in (m for m in methods if m.method.family == family):
+                    ref = default_reference(methods, family, m.method.variant)
+                    if ref is m:  # the M2CURL run of its own variant: compared with the family's main one
+                        ref = main
+                    references[m.method] = None if ref is m else ref
+                    chosen.add(ref.method)
+            for m in chosen:  # a reference's row gives the targets, not its own efficiency
+                references[m] = None
         efficiency = {}
         for m in methods:
             ref = references[m.method]
