@@ -3,6 +3,7 @@ EdgeFollow, score vs env steps.
 
     python docs/results/study/plot_study.py    # reads docs/results/rl/edge_follow, writes study_curves.png here
 """
+
 import csv
 import glob
 from pathlib import Path
@@ -17,21 +18,37 @@ HERE = Path(__file__).parent
 RUNS = HERE.parent / "rl" / "edge_follow"
 PANELS = {
     "PPO family (visuotactile 64 px; PPO-state on state)": [
-        ("m2curl_ppo__joint__visuotactile", "M2CURL-PPO (joint)"), ("rad_ppo__scratch__visuotactile", "RAD-PPO"),
-        ("ppo__scratch__visuotactile", "PPO"), ("ppo__frozen__visuotactile", "PPO, frozen pretrained encoder"),
-        ("ppo__scratch__state", "PPO-state")],
+        ("m2curl_ppo__joint__visuotactile", "M2CURL-PPO (joint)"),
+        ("rad_ppo__scratch__visuotactile", "RAD-PPO"),
+        ("ppo__scratch__visuotactile", "PPO"),
+        ("ppo__frozen__visuotactile", "PPO, frozen pretrained encoder"),
+        ("ppo__scratch__state", "PPO-state"),
+    ],
     "SAC on a frozen encoder: what the encoder needs": [
         ("sac__frozen__visuotactile", "default (200 steps, 12 expert eps)"),
         ("sac__frozen__visuotactile__untrained-encoder", "untrained"),
-        ("sac__frozen__tactile", "tactile only"), ("sac__frozen__visual", "visual only"),
-        ("sac__scratch__state", "SAC-state")],
+        ("sac__frozen__tactile", "tactile only"),
+        ("sac__frozen__visual", "visual only"),
+        ("sac__scratch__state", "SAC-state"),
+    ],
     "SAC family from pixels, batch 64 (SAC-state: 256)": [
         ("m2curl_sac__joint__visuotactile__batch-64", "M2CURL-SAC (joint)"),
         ("rad_sac__scratch__visuotactile__batch-64", "RAD-SAC"),
         ("sac__finetune__visuotactile__batch-64", "SAC, fine-tuning the pretrained encoder"),
         ("sac__frozen__visuotactile__batch-64", "SAC, frozen pretrained encoder"),
-        ("sac__scratch__state", "SAC-state")],
+        ("sac__scratch__state", "SAC-state"),
+    ],
 }
+
+
+def value_at(curve: list[tuple[float, float]], g: float) -> float:
+    """A run's score at step g: its last evaluation at or before g (+300: PPO evaluates at rollout ends); NaN
+    past its last evaluation, so that a mean curve ends where its shortest seed ends, as in the report."""
+    if g > curve[-1][0] + 300:
+        return np.nan
+    return next((s for t, s in reversed(curve) if t <= g + 300), np.nan)
+
+
 fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
 for ax, (title, methods) in zip(axes, PANELS.items()):
     for key, label in methods:
@@ -43,8 +60,7 @@ for ax, (title, methods) in zip(axes, PANELS.items()):
         if not curves:
             continue
         grid = np.arange(0, 30001 if "ppo" in key else 20001, 1000)
-        # a run's value at g: its last evaluation at or before g (+300: PPO evaluates at rollout ends)
-        vals = np.array([[next((s for t, s in reversed(c) if t <= g + 300), np.nan) for g in grid] for c in curves])
+        vals = np.array([[value_at(c, g) for g in grid] for c in curves])
         m, sd = vals.mean(0), vals.std(0)
         ax.step(grid, m, where="post", label=f"{label} ({len(curves)} seeds)")
         ax.fill_between(grid, m - sd, m + sd, step="post", alpha=0.15)
