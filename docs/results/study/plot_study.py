@@ -34,6 +34,7 @@ PANELS = {
     "SAC family from pixels, batch 64 (SAC-state: 256)": [
         ("m2curl_sac__joint__visuotactile__batch-64", "M2CURL-SAC (joint)"),
         ("rad_sac__scratch__visuotactile__batch-64", "RAD-SAC"),
+        ("sac__scratch__visuotactile__batch-64", "SAC (no augmentation)"),
         ("sac__finetune__visuotactile__batch-64", "SAC, fine-tuning the pretrained encoder"),
         ("sac__frozen__visuotactile__batch-64", "SAC, frozen pretrained encoder"),
         ("sac__scratch__state", "SAC-state"),
