@@ -4,7 +4,6 @@ EdgeFollow, score vs env steps.
     python docs/results/study/plot_study.py    # reads docs/results/rl/edge_follow, writes study_curves.png here
 """
 
-import csv
 import glob
 from pathlib import Path
 
@@ -12,7 +11,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import numpy as np
+
+from m2r.report import load_run, mean_curve
+from m2r.scores import normalized_score, reference_returns
 
 HERE = Path(__file__).parent
 RUNS = HERE.parent / "rl" / "edge_follow"
@@ -42,29 +43,19 @@ PANELS = {
 }
 
 
-def value_at(curve: list[tuple[float, float]], g: float) -> float:
-    """A run's score at step g: its last evaluation at or before g (+300: PPO evaluates at rollout ends); NaN
-    past its last evaluation, so that a mean curve ends where its shortest seed ends, as in the report."""
-    if g > curve[-1][0] + 300:
-        return np.nan
-    return next((s for t, s in reversed(curve) if t <= g + 300), np.nan)
-
-
 fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
 for ax, (title, methods) in zip(axes, PANELS.items()):
     for key, label in methods:
-        curves = []
-        for d in sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__s[0-9]"))):
-            with open(Path(d) / "eval.csv") as f:
-                rows = list(csv.DictReader(f))
-            curves.append([(float(r["timesteps"]), float(r["score"])) for r in rows])
-        if not curves:
+        runs = [load_run(Path(d)) for d in sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__s[0-9]")))]
+        if not runs:
             continue
-        grid = np.arange(0, 30001 if "ppo" in key else 20001, 1000)
-        vals = np.array([[value_at(c, g) for g in grid] for c in curves])
-        m, sd = vals.mean(0), vals.std(0)
-        ax.step(grid, m, where="post", label=f"{label} ({len(curves)} seeds)")
-        ax.fill_between(grid, m - sd, m + sd, step="post", alpha=0.15)
+        # the report's mean curve: every seed held at its last evaluation, up to where the shortest seed ends
+        curve = mean_curve(runs)
+        zero, expert = reference_returns(runs[0].env)
+        m, sd = normalized_score(curve.mean, (zero, expert)), curve.std / (expert - zero)
+        ax.step(curve.timesteps, m, where="post", label=f"{label} ({len(runs)} seeds)")
+        ax.fill_between(curve.timesteps, m - sd, m + sd, step="post", alpha=0.15)
+    ax.set_xlim(0, 30_000 if "PPO" in title else 20_000)
     ax.axhline(1, ls="--", c="k", lw=0.8)
     ax.axhline(0, ls=":", c="k", lw=0.8)
     ax.set(title=title, xlabel="env steps", ylabel="expert-normalised score (mean ± std)", ylim=(-1, 1.2))
