@@ -99,6 +99,7 @@ CASES = [
     Case(f"{PRETRAIN} --data edge.h5 --out new --precision 7", "Lightning refuses the trainer options", "new"),
     Case(f"{PRETRAIN} --data edge.h5 --out new --limit-val-batches 0", "--limit-val-batches: expected", "new"),
     # pretrain: files
+    Case(f"{PRETRAIN} --out new", "needs --data (the HDF5 dataset), or --resume with an --out run", "new"),
     Case(f"{PRETRAIN} --data missing.h5 --out new", "missing.h5: no such file or folder", "new"),
     Case(f"{PRETRAIN} --data empty.h5 --out new", "empty.h5: not an HDF5 file (0 bytes", "new"),
     Case(f"{PRETRAIN} --data notes.h5 --out new", "notes.h5: not an HDF5 file", "new"),

@@ -8,14 +8,17 @@ import math
 import shutil
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
 import torch
+import yaml
 
 import m2r
 import m2r.envs
 from m2r.cli import main
+from m2r.errors import M2RWarning
 from m2r.pretrain import M2CURLModule
 from m2r.settings import M2CURLSettings
 
@@ -132,6 +135,27 @@ def test_ddp_through_lightnings_own_strategy(edge_rollouts, tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["global_step"] == 10 and summary["final"]["val/loss"] < summary["initial"]["val/loss"]
     assert m2r.load_encoder(out / "encoder.pt").features_dim == 64
+
+
+def test_a_bare_resume_finishes_the_run_with_its_own_options(edge_rollouts, tmp_path, capsys):
+    out = tmp_path / "run"
+    _pretrain(edge_rollouts, out, "--max-steps", "4", "--val-every", "1000", "--ckpt-every", "1000")
+    # what an interrupted `--max-steps 10` run leaves on disk: its config.yaml and an earlier checkpoint
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    (out / "config.yaml").write_text(yaml.safe_dump(config | {"max_steps": 10}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", M2RWarning)  # nothing given differs from the run
+        assert main(["pretrain", "--out", str(out), "--resume"]) == 0  # no --data, no --max-steps
+    assert json.loads((out / "summary.json").read_text())["global_step"] == 10  # its target, not the default
+    saved = yaml.safe_load((out / "config.yaml").read_text())
+    assert saved["data"] == str(edge_rollouts) and saved["max_steps"] == 10
+    assert (saved["val_every"], saved["features_dim"], saved["progress_bar"]) == (1000, 32, False)
+    assert main(["pretrain", "--out", str(out), "--resume", "--max-steps", "12"]) == 0  # a flag sets a new target
+    assert json.loads((out / "summary.json").read_text())["global_step"] == 12
+    # no --data and no run to take it from
+    assert main(["pretrain", "--out", str(tmp_path / "new")]) == 2
+    assert "m2r pretrain: error: needs --data" in capsys.readouterr().err
+    assert not (tmp_path / "new").exists()
 
 
 def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path, capsys):

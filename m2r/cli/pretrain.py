@@ -7,7 +7,9 @@ The run folder holds ``config.yaml`` (the effective options), ``checkpoints/`` (
 :func:`m2r.load_encoder` reads) and ``summary.json`` (final validation metrics).
 ``--resume`` continues from ``<out>/checkpoints/last.ckpt`` (or a given ``.ckpt``): the step count,
 optimizer, scheduler and momentum state; the model and data options then come from the checkpoint
-(config.yaml records them, and a flag that would change one gets a warning). An existing run folder
+(config.yaml records them, and a flag that would change one gets a warning), and the options not given
+(``--data``, ``--max-steps``, ...) from the run's config.yaml: ``m2r pretrain --out RUN --resume``
+finishes an interrupted run. An existing run folder
 is never replaced without ``--overwrite``.
 Trainer options (accelerator, devices, strategy, precision, nodes) go straight to Lightning, so DDP
 over GPUs and nodes is ``--accelerator gpu --devices 4 --strategy ddp --num-nodes 2``.
@@ -38,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     D = PretrainSettings
     bool_flag = argparse.BooleanOptionalAction
     d = parser.add_argument_group("data")
-    d.add_argument("--data", required=True, help="HDF5 dataset: a file, a folder of shards or a glob")
+    d.add_argument("--data", help="HDF5 dataset: a file, a folder of shards or a glob (a --resume: the run's)")
     d.add_argument("--out", required=True, help="run folder (checkpoints, logs, encoder.pt)")
     d.add_argument(
         "--modalities",
@@ -121,5 +123,10 @@ def run(args: argparse.Namespace) -> int:
     from m2r.config import effective_config
     from m2r.pretrain.train import pretrain
 
-    pretrain(effective_config(args), given=getattr(args, "_given", None))
+    # a resume takes the options not given from the run's config.yaml; its target comes from --max-steps
+    # alone, not from a preset's (which may differ from the run's own), as in m2r finetune
+    given = getattr(args, "_given", None)
+    if given is not None and args.resume and "max_steps" in getattr(args, "_from_preset", ()):
+        given = given - {"max_steps"}
+    pretrain(effective_config(args), given=given)
     return 0

@@ -3,11 +3,13 @@
 The run folder holds ``config.yaml`` (the effective options), ``checkpoints/`` (Lightning's, with
 ``last.ckpt``), ``tensorboard/`` and ``csv/`` logs, ``encoder.pt`` (the m2r encoder export that
 :func:`m2r.load_encoder` reads) and ``summary.json`` (final validation metrics). A resume continues
-from ``<out>/checkpoints/last.ckpt`` (or a given ``.ckpt``) with the checkpoint's model and data options.
+from ``<out>/checkpoints/last.ckpt`` (or a given ``.ckpt``) with the checkpoint's model and data options,
+and with the run's own ``config.yaml`` values (``--data``, ``--max-steps``, ...) for the options not given.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -107,6 +109,27 @@ def is_launched_rank() -> bool:
     already checked and prepared ``--out``, and this one finds it made."""
     keys = ("RANK", "LOCAL_RANK", "NODE_RANK", "SLURM_PROCID", "JSM_NAMESPACE_RANK")
     return any(os.environ.get(k, "0").strip() not in ("", "0") for k in keys)
+
+
+def _with_saved_options(values: dict[str, Any], given: set[str] | None) -> dict[str, Any]:
+    """On ``--resume``, the options the user did not set (``--data``, ``--max-steps``, ...) from the run's
+    ``config.yaml``, as ``m2r finetune --resume`` does: the run continues to its own target, not to the
+    default. ``given``: the options the user set (``None``: those in ``values``)."""
+    if not (values.get("resume") and values.get("out")):
+        return values
+    import yaml
+
+    resume = str(values["resume"])
+    saved = Path(values["out"]) if resume == "last" else Path(resume).parent.parent
+    try:
+        prev = yaml.safe_load((saved / "config.yaml").read_text())
+    except (OSError, yaml.YAMLError):  # nothing to take: _resume_path and _check_out say what is wrong
+        return values
+    if not isinstance(prev, dict):
+        return values
+    known = {f.name for f in dataclasses.fields(PretrainSettings)} - {"resume", "overwrite", "out"}
+    given = set(values) if given is None else given
+    return {**values, **{k: v for k, v in upgrade_keys(prev).items() if k in known and k not in given}}
 
 
 def _check_out(args: PretrainSettings, out: Path, resume: Path | None) -> bool:
@@ -254,7 +277,10 @@ def pretrain(
     from m2r.runtime import configure_torch
 
     values = settings.config() if isinstance(settings, PretrainSettings) else dict(settings or {})
-    args = PretrainSettings.from_config({**values, **options})
+    values = _with_saved_options({**values, **options}, given)
+    if not values.get("data"):
+        raise InputError("needs --data (the HDF5 dataset), or --resume with an --out run whose config.yaml names it")
+    args = PretrainSettings.from_config(values)
     if not args.modalities:  # argparse and presets check each value; only an empty list is left
         raise InputError(f"--modalities needs one or more of {MODALITIES}")
     _limit_val_batches(args.limit_val_batches)
