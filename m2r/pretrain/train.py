@@ -263,8 +263,9 @@ def pretrain(
 
     ``pretrain(data="data/edge.h5", out="data/pretrain/edge", max_steps=500)``: the options of
     :class:`~m2r.pretrain.settings.PretrainSettings`, as settings, a dict and/or keyword arguments (which
-    win); unset ones take its defaults. ``given``: the options the user set (a resume warns about those of
-    them that the checkpoint overrides; all differing ones when ``None``).
+    win); unset ones take its defaults, or on a resume the run's config.yaml values. ``given``: the options
+    the user set (a resume warns about those of them that the checkpoint overrides, all differing ones when
+    ``None``, and takes the others from the run).
     """
     import lightning as L
     from lightning.pytorch.callbacks import LearningRateMonitor
