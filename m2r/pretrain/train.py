@@ -119,8 +119,8 @@ def _with_saved_options(values: dict[str, Any], given: set[str] | None) -> dict[
         return values
     import yaml
 
-    resume = str(values["resume"])
-    saved = Path(values["out"]) if resume == "last" else Path(resume).parent.parent
+    ckpt = Path(str(values["resume"]))  # "last", or a .ckpt: in <run>/checkpoints/ its run's config counts
+    saved = ckpt.parent.parent if ckpt.parent.name == "checkpoints" else Path(values["out"])
     try:
         prev = yaml.safe_load((saved / "config.yaml").read_text())
     except (OSError, yaml.YAMLError):  # nothing to take: _resume_path and _check_out say what is wrong
