@@ -111,25 +111,31 @@ def is_launched_rank() -> bool:
     return any(os.environ.get(k, "0").strip() not in ("", "0") for k in keys)
 
 
-def _with_saved_options(values: dict[str, Any], given: set[str] | None) -> dict[str, Any]:
-    """On ``--resume``, the options the user did not set (``--data``, ``--max-steps``, ...) from the run's
-    ``config.yaml``, as ``m2r finetune --resume`` does: the run continues to its own target, not to the
-    default. ``given``: the options the user set (``None``: those in ``values``)."""
+def _run_config(values: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``config.yaml`` of the run a ``--resume`` continues (``{}`` for a new run or none readable): that of
+    ``--out``, or of the run whose ``checkpoints/`` holds a given ``.ckpt``."""
     if not (values.get("resume") and values.get("out")):
-        return values
+        return {}
     import yaml
 
-    ckpt = Path(str(values["resume"]))  # "last", or a .ckpt: in <run>/checkpoints/ its run's config counts
-    saved = ckpt.parent.parent if ckpt.parent.name == "checkpoints" else Path(values["out"])
+    from m2r.run_folder import read_config
+
+    ckpt = Path(str(values["resume"]))  # "last", or a .ckpt
+    run = ckpt.parent.parent if ckpt.parent.name == "checkpoints" else Path(values["out"])
     try:
-        prev = yaml.safe_load((saved / "config.yaml").read_text())
+        saved = read_config(run)
     except (OSError, yaml.YAMLError):  # nothing to take: _resume_path and _check_out say what is wrong
-        return values
-    if not isinstance(prev, dict):
-        return values
+        return {}
+    return upgrade_keys(saved) if isinstance(saved, dict) else {}
+
+
+def _with_saved_options(values: dict[str, Any], saved: Mapping[str, Any], given: set[str] | None) -> dict[str, Any]:
+    """On ``--resume``, the options the user did not set (``--data``, ``--max-steps``, ...) from the run's
+    ``config.yaml`` (``saved``), as ``m2r finetune --resume`` does: the run continues to its own target, not
+    to the default. ``given``: the options the user set (``None``: those in ``values``)."""
     known = {f.name for f in dataclasses.fields(PretrainSettings)} - {"resume", "overwrite", "out"}
     given = set(values) if given is None else given
-    return {**values, **{k: v for k, v in upgrade_keys(prev).items() if k in known and k not in given}}
+    return {**values, **{k: v for k, v in saved.items() if k in known and k not in given}}
 
 
 def _check_out(args: PretrainSettings, out: Path, resume: Path | None) -> bool:
@@ -186,15 +192,14 @@ def _checkpoint_options(ckpt: dict[str, Any]) -> dict[str, Any]:
     return options
 
 
-def _adopt_checkpoint(args: PretrainSettings, ckpt: dict[str, Any], resume: Path, given: set[str] | None) -> None:
-    """Set the run options of ``args`` to the checkpoint's (what the run is); warn about flags that differ."""
-    import yaml
-
+def _adopt_checkpoint(
+    args: PretrainSettings, ckpt: dict[str, Any], saved: Mapping[str, Any], given: set[str] | None
+) -> None:
+    """Set the run options of ``args`` to the checkpoint's (what the run is); warn about flags that differ.
+    ``saved``: the run's config.yaml (:func:`_run_config`), where alone norm_frames is."""
     options = _checkpoint_options(ckpt)
-    saved = resume.parent.parent / "config.yaml"  # the run's own config: norm_frames is only there
-    with_config = yaml.safe_load(saved.read_text()) if saved.is_file() else None
-    if isinstance(with_config, dict) and "norm_frames" in with_config:
-        options.setdefault("norm_frames", with_config["norm_frames"])
+    if "norm_frames" in saved:
+        options.setdefault("norm_frames", saved["norm_frames"])
     given = set(options) if given is None else given
     ignored = []
     for key, value in options.items():
@@ -278,7 +283,9 @@ def pretrain(
     from m2r.runtime import configure_torch
 
     values = settings.config() if isinstance(settings, PretrainSettings) else dict(settings or {})
-    values = _with_saved_options({**values, **options}, given)
+    values = {**values, **options}
+    saved = _run_config(values)
+    values = _with_saved_options(values, saved, given)
     if not values.get("data"):
         raise InputError("needs --data (the HDF5 dataset), or --resume with an --out run whose config.yaml names it")
     args = PretrainSettings.from_config(values)
@@ -290,7 +297,7 @@ def pretrain(
     replace = _check_out(args, out, resume)
     ckpt = _read_checkpoint(resume) if resume is not None else None
     if ckpt is not None:  # the model and data are the checkpoint's; only trainer options may change
-        _adopt_checkpoint(args, ckpt, resume, given)
+        _adopt_checkpoint(args, ckpt, saved, given)
     configure_torch(args.threads)
     L.seed_everything(args.seed, workers=True)
     datamodule = RolloutDataModule(
