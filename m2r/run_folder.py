@@ -6,6 +6,7 @@ benchmarks agree on it; importable without torch or SB3 (``m2r report`` stays li
     <runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>/
         config.yaml         the effective options (rerun with --config)
         eval.csv            one row per deterministic evaluation (EVAL_COLUMNS), timesteps increasing
+        eval_episodes.csv   one row per episode of each evaluation (EPISODE_COLUMNS): a mean's outliers
         status.json         {"state": "running" | "done", "timesteps": int, "total_steps": int, "updated": str}
         model.zip           SB3's zip plus m2r's m2r.json (loaded as tensors only)
         replay_buffer.npz   SAC's replay buffer (arrays only)
@@ -28,6 +29,7 @@ from typing import Any
 from m2r.config import CONFIG_FILE, atomic_write_text
 
 EVAL_FILE = "eval.csv"
+EPISODES_FILE = "eval_episodes.csv"
 STATUS_FILE = "status.json"
 MODEL_FILE = "model.zip"
 BUFFER_FILE = "replay_buffer.npz"
@@ -43,6 +45,8 @@ RESULT_COLUMNS = ("mean_return", "std_return", "mean_length", "success_rate", "s
 EVAL_COLUMNS = ("timesteps", *RESULT_COLUMNS, "wall_clock")
 # The columns of every eval.csv m2r has written (score and wall_clock came later): what a reader needs.
 REQUIRED_EVAL_COLUMNS = ("timesteps", "mean_return", "std_return", "mean_length", "success_rate")
+# eval_episodes.csv: an evaluation's episodes (numbered from 0) with their return, length and success (0 or 1)
+EPISODE_COLUMNS = ("timesteps", "episode", "return", "length", "success")
 
 RUNNING, DONE = "running", "done"
 STATES = (RUNNING, DONE)  # status.json "state"
@@ -74,7 +78,8 @@ def read_config(run_dir: str | os.PathLike) -> dict[str, Any]:
 
 
 def read_eval_csv(path: str | os.PathLike) -> list[dict[str, float]]:
-    """The rows of an ``eval.csv`` as floats (``[]`` when there is none); the report validates it strictly."""
+    """The rows of an ``eval.csv`` (or ``eval_episodes.csv``) as floats (``[]`` when there is none); the
+    report validates eval.csv strictly."""
     path = Path(path)
     if not path.exists():
         return []
@@ -82,10 +87,22 @@ def read_eval_csv(path: str | os.PathLike) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
-def write_eval_csv(path: str | os.PathLike, rows: Sequence[Mapping[str, float]]) -> None:
-    """Write ``rows`` with the :data:`EVAL_COLUMNS` header (atomically; a missing value is ``nan``)."""
-    lines = [",".join(EVAL_COLUMNS)] + [",".join(repr(float(r.get(c, "nan"))) for c in EVAL_COLUMNS) for r in rows]
+def write_eval_csv(
+    path: str | os.PathLike, rows: Sequence[Mapping[str, float]], columns: Sequence[str] = EVAL_COLUMNS
+) -> None:
+    """Write ``rows`` with the ``columns`` header (atomically; a missing value is ``nan``): :data:`EVAL_COLUMNS`
+    for eval.csv, :data:`EPISODE_COLUMNS` for eval_episodes.csv."""
+    lines = [",".join(columns)] + [",".join(repr(float(r.get(c, "nan"))) for c in columns) for r in rows]
     atomic_write_text(Path(path), "\n".join(lines) + "\n")
+
+
+def drop_evaluations_after(run_dir: str | os.PathLike, timesteps: int) -> None:
+    """Remove the rows of ``eval.csv`` and ``eval_episodes.csv`` made after ``timesteps`` (a resumed run
+    redoes the evaluations made after its last checkpoint)."""
+    for name, columns in ((EVAL_FILE, EVAL_COLUMNS), (EPISODES_FILE, EPISODE_COLUMNS)):
+        path = Path(run_dir) / name
+        if path.exists():
+            write_eval_csv(path, [r for r in read_eval_csv(path) if r["timesteps"] <= timesteps], columns)
 
 
 def write_status(run_dir: str | os.PathLike, state: str, timesteps: int, total_steps: int) -> None:

@@ -24,6 +24,7 @@ from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
 from m2r.rl.train import extractors, load_model, load_run_checkpoint, make_run_env
+from m2r.run_folder import read_eval_csv
 from m2r.scores import expert_score
 
 ENV = "m2r/EdgeFollow-v0"
@@ -81,12 +82,43 @@ def _check_run(run: Path, steps: int = 160) -> None:
     assert clock == sorted(clock) and clock[0] >= 0
     timesteps = [float(r.split(",")[0]) for r in rows[1:]]
     assert timesteps[0] == 0 and timesteps[-1] == done and timesteps == sorted(set(timesteps))
+    _check_episodes(run)
     model, cfg = _load(run)
     assert model.num_timesteps == done
     env = make_run_env(cfg, run, 1, 0, subproc=False)
     action, _ = model.predict(env.reset(), deterministic=True)
     assert action.shape == (1, 2) and np.all(np.abs(action) <= 1)
     env.close()
+
+
+def _check_episodes(run: Path) -> None:
+    """eval_episodes.csv holds each evaluation's episodes, once, and they average to its eval.csv row."""
+    evals = read_eval_csv(run / "eval.csv")
+    episodes = read_eval_csv(run / "eval_episodes.csv")
+    assert (run / "eval_episodes.csv").read_text().splitlines()[0] == "timesteps,episode,return,length,success"
+    for row in evals:
+        mine = [e for e in episodes if e["timesteps"] == row["timesteps"]]
+        assert [e["episode"] for e in mine] == list(range(len(mine))) and mine
+        assert np.mean([e["return"] for e in mine]) == pytest.approx(row["mean_return"])
+        assert np.std([e["return"] for e in mine]) == pytest.approx(row["std_return"])
+        assert np.mean([e["length"] for e in mine]) == pytest.approx(row["mean_length"])
+        assert np.mean([e["success"] for e in mine]) == pytest.approx(row["success_rate"])
+    assert len(episodes) == sum(len([e for e in episodes if e["timesteps"] == r["timesteps"]]) for r in evals)
+
+
+def test_a_resume_drops_the_evaluations_and_episodes_after_its_checkpoint(tmp_path) -> None:
+    from m2r.run_folder import EPISODE_COLUMNS, drop_evaluations_after, write_eval_csv
+
+    write_eval_csv(tmp_path / "eval.csv", [{"timesteps": t, "mean_return": -t} for t in (0, 60, 120)])
+    episodes = [{"timesteps": t, "episode": i, "return": -t - i} for t in (0, 60, 120) for i in range(2)]
+    write_eval_csv(tmp_path / "eval_episodes.csv", episodes, EPISODE_COLUMNS)
+    drop_evaluations_after(tmp_path, 60)
+    assert [r["timesteps"] for r in read_eval_csv(tmp_path / "eval.csv")] == [0, 60]
+    kept = read_eval_csv(tmp_path / "eval_episodes.csv")
+    assert [(e["timesteps"], e["episode"], e["return"]) for e in kept] == [(0, 0, 0), (0, 1, -1), (60, 0, -60),
+                                                                          (60, 1, -61)]  # fmt: skip
+    assert np.isnan(kept[0]["success"])  # a column the rows lack is written as nan, not dropped
+    drop_evaluations_after(tmp_path / "none", 0)  # a run without evaluations yet: nothing to do
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
@@ -329,7 +361,8 @@ def test_existing_run_is_never_overwritten_silently(runs, capsys) -> None:
 
 def test_resume_after_interruption(tmp_path) -> None:
     args = [sys.executable, "-m", "m2r", "finetune", "--env", ENV, "--algo", "sac", "--steps", "400",
-            "--eval-freq", "60", "--save-freq", "60", "--runs-dir", str(tmp_path), *TINY, *SAC_TINY]  # fmt: skip
+            "--eval-freq", "60", "--save-freq", "60", "--runs-dir", str(tmp_path), *TINY, *SAC_TINY,
+            "--eval-episodes", "2"]  # fmt: skip
     run = tmp_path / "m2r-EdgeFollow-v0__sac__scratch__visuotactile__s0"
     proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 300
@@ -354,6 +387,8 @@ def test_resume_after_interruption(tmp_path) -> None:
     env.close()
     ts = [float(r.split(",")[0]) for r in (run / "eval.csv").read_text().strip().splitlines()[1:]]
     assert ts == sorted(set(ts)) and ts[0] == 0 and ts[-1] == 400
+    _check_episodes(run)  # the evaluations redone after the checkpoint replaced their episodes, not added to them
+    assert len(read_eval_csv(run / "eval_episodes.csv")) == 2 * len(ts)
     assert json.loads((run / "status.json").read_text())["state"] == "done"
 
 

@@ -19,6 +19,8 @@ from m2r.rl.normalize import save_normalization, sync_normalization
 from m2r.run_folder import (
     BUFFER_FILE,
     DONE,
+    EPISODE_COLUMNS,
+    EPISODES_FILE,
     EVAL_FILE,
     MODEL_FILE,
     NORMALIZE_FILE,
@@ -33,7 +35,8 @@ from m2r.scores import expert_score, format_score
 
 def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id: str | None = None) -> dict[str, Any]:
     """Deterministic returns over ``episodes`` episodes of a one-env VecEnv, reseeded identically each call;
-    ``score`` is the mean return's expert-normalised score (NaN without a reference for ``env_id``)."""
+    ``score`` is the mean return's expert-normalised score (NaN without a reference for ``env_id``);
+    ``returns``, ``lengths`` and ``successes`` are the episodes'."""
     env.seed(seed)
     obs = env.reset()
     returns, lengths, successes = [], [], []
@@ -50,7 +53,8 @@ def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id
             ret, length = 0.0, 0
     score = expert_score(env_id, float(np.mean(returns))) if env_id else None
     return {
-        "returns": returns, "mean_return": float(np.mean(returns)), "std_return": float(np.std(returns)),
+        "returns": returns, "lengths": lengths, "successes": successes,
+        "mean_return": float(np.mean(returns)), "std_return": float(np.std(returns)),
         "mean_length": float(np.mean(lengths)), "success_rate": float(np.mean(successes)),
         "score": float("nan") if score is None else float(score),
     }  # fmt: skip
@@ -90,6 +94,7 @@ class RunLogger(BaseCallback):
         self.eval_freq, self.episodes, self.eval_seed = int(eval_freq), int(episodes), int(eval_seed)
         self.save_freq, self.save_replay_buffer, self.progress = int(save_freq), bool(save_replay_buffer), progress
         self.rows = read_eval_csv(self.run_dir / EVAL_FILE)
+        self.episode_rows = read_eval_csv(self.run_dir / EPISODES_FILE)
         last_clock = self.rows[-1].get("wall_clock", float("nan")) if self.rows else 0.0
         self._clock_offset = last_clock if np.isfinite(last_clock) else 0.0  # a resume continues the clock
         self._started = time.perf_counter()
@@ -103,6 +108,11 @@ class RunLogger(BaseCallback):
         if self.stop_at_score is not None and row["score"] >= self.stop_at_score:
             self.reached = True
         self.rows.append(row)
+        self.episode_rows += [
+            {"timesteps": row["timesteps"], "episode": i, "return": r, "length": n, "success": ok}
+            for i, (r, n, ok) in enumerate(zip(result["returns"], result["lengths"], result["successes"]))
+        ]
+        write_eval_csv(self.run_dir / EPISODES_FILE, self.episode_rows, EPISODE_COLUMNS)
         write_eval_csv(self.run_dir / EVAL_FILE, self.rows)
         for key in RESULT_COLUMNS:
             self.logger.record(f"eval/{key}", row[key])

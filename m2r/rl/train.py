@@ -37,16 +37,14 @@ from m2r.run_folder import (
     BUFFER_FILE,
     CONFIG_FILE,
     ENCODER_FILE,
-    EVAL_FILE,
     MODEL_FILE,
     NORMALIZE_FILE,
     OLD_BUFFER_FILE,
     RUN_FILES,
     TB_DIR,
     default_run_dir,
+    drop_evaluations_after,
     read_config,
-    read_eval_csv,
-    write_eval_csv,
 )
 from m2r.scores import format_score
 
@@ -365,9 +363,7 @@ def finetune(
     eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
     if resuming:
         model = load_run_checkpoint(run_dir, cfg, venv)
-        # evaluations made after the last checkpoint are redone by the resumed run
-        rows = [r for r in read_eval_csv(run_dir / EVAL_FILE) if r["timesteps"] <= model.num_timesteps]
-        write_eval_csv(run_dir / EVAL_FILE, rows)
+        drop_evaluations_after(run_dir, model.num_timesteps)
     else:
         model = build_model(cfg, venv)
     from stable_baselines3.common.logger import configure
