@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Lane T2 (core 1, eighth session): plain PPO and RAD-PPO from pixels on EdgeFollow to 100k env steps, seed 2;
-# then (not run: lane T3 replaced this script after its first run) plain pixel SAC (batch 64) seed 0 to 20k from scratch (its 15k run's checkpoint was not kept; the rerun's
-# 5k-15k evaluations must equal the committed run's).
+# then plain pixel SAC (batch 64) seed 0 to 20k from scratch. Only its first run (plain PPO) ran from this script:
+# lane T3 replaced it after that, with RAD-PPO seed 2 and the joint M2CURL-SAC ablation instead of plain SAC.
 source /work/main/data/results/queue/common.sh
 R=$D/rl/edge_follow; L=$D/queue/logs
 for a in ppo rad_ppo; do
