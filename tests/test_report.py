@@ -295,8 +295,8 @@ def test_seeds_that_differ_in_config_get_a_note(tmp_path) -> None:
 
 
 def test_method_labels() -> None:
-    def label(algo: str, mode: str = "scratch", obs: str = "visuotactile", lambdas=None) -> str:
-        return method_label(Method(algo, mode, obs, lambdas))
+    def label(algo: str, mode: str = "scratch", obs: str = "visuotactile", lambdas=None, variant=None) -> str:
+        return method_label(Method(algo, mode, obs, lambdas, variant))
 
     assert label("m2curl_sac", "joint") == "M2CURL-SAC (joint)"
     assert label("m2curl_ppo", "frozen") == "M2CURL-PPO (frozen)"
@@ -312,6 +312,12 @@ def test_method_labels() -> None:
     assert label("m2curl_sac", "joint", lambdas=(0, 0, 1, 1)) == "M2CURL-SAC (joint, inter-only)"
     assert label("m2curl_sac", "joint", lambdas=(1, 0.5, 1, 1)) == "M2CURL-SAC (joint, λ=(1,0.5,1,1))"
     assert label("m2curl_sac", "joint", lambdas=(2, 2, 0, 0)) == "M2CURL-SAC (joint, intra-only λ=(2,2,0,0))"
+    assert label("m2curl_sac", "joint", lambdas=(1, 1, 0, 0), variant="batch 64, intra-only") == (
+        "M2CURL-SAC (joint, batch 64, intra-only)"  # the variant says it: not twice
+    )
+    assert label("m2curl_sac", "joint", lambdas=(0, 0, 1, 1), variant="batch 64") == (
+        "M2CURL-SAC (joint, inter-only, batch 64)"
+    )
     assert label("m2curl_sac", "finetune", "tactile") == "M2CURL-SAC (finetune) [tactile]"
     assert [fmt_steps(s) for s in (0, 950, 2400, 100_000, 123_456, 1_000_000, 1_250_000)] == [
         "0", "950", "2.4k", "100k", "123k", "1M", "1.25M"

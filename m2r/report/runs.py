@@ -92,10 +92,22 @@ def _fmt_lambda(x: float) -> str:
     return f"{x:g}"
 
 
+def _lambda_text(lambdas: tuple[float, ...]) -> str:
+    """``intra-only``, ``inter-only`` (their two terms at 1), or the weights ``λ=(vv,tt,vt,tv)``."""
+    vv, tt, vt, tv = lambdas
+    tuple_text = "λ=(" + ",".join(_fmt_lambda(x) for x in lambdas) + ")"
+    nonzero = [x for x in lambdas if x != 0]
+    if vt == tv == 0 and vv != 0 and tt != 0:
+        return "intra-only" if nonzero == [1.0, 1.0] else f"intra-only {tuple_text}"
+    if vv == tt == 0 and vt != 0 and tv != 0:
+        return "inter-only" if nonzero == [1.0, 1.0] else f"inter-only {tuple_text}"
+    return tuple_text
+
+
 def method_label(method: Method) -> str:
     """A readable, unique name: ``M2CURL-SAC (joint)``, ``SAC``, ``RAD-PPO``, ``SAC-state``,
     ``SAC [visual]``, ``SAC (frozen)``, ``M2CURL-SAC (joint, intra-only)``, ``M2CURL-SAC (joint, λ=(1,0.5,1,1))``,
-    ``SAC (frozen, random-data encoder)`` (a ``--variant``).
+    ``SAC (frozen, random-data encoder)`` (a ``--variant``; the λ text is left out when the variant holds it).
 
     The mode is always shown for M2CURL and only when not ``scratch`` for the others; the observations
     only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``; ``[+feature]``,
@@ -108,15 +120,9 @@ def method_label(method: Method) -> str:
     if method.is_m2curl or method.mode != "scratch":
         details.append(method.mode)
     if method.is_m2curl and method.lambdas is not None:
-        vv, tt, vt, tv = method.lambdas
-        tuple_text = "λ=(" + ",".join(_fmt_lambda(x) for x in method.lambdas) + ")"
-        nonzero = [x for x in method.lambdas if x != 0]
-        if vt == tv == 0 and vv != 0 and tt != 0:
-            details.append("intra-only" if nonzero == [1.0, 1.0] else f"intra-only {tuple_text}")
-        elif vv == tt == 0 and vt != 0 and tv != 0:
-            details.append("inter-only" if nonzero == [1.0, 1.0] else f"inter-only {tuple_text}")
-        else:
-            details.append(tuple_text)
+        terms = _lambda_text(method.lambdas)
+        if not (method.variant and terms in method.variant):  # "--variant 'batch 64, intra-only'" says it already
+            details.append(terms)
     if method.variant:
         details.append(method.variant)
     if details:
