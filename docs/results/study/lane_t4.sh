@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Lane T4 (core 0, after lane T1, PID $1): joint M2CURL-SAC with the intra-modal terms only, seed 1, to 10k (the
-# second seed of lane T3's intra-only run; an inter-only seed 1 did not fit the session).
+# second seed of lane T3's intra-only run; lane T5 runs the inter-only seed 1).
 source /work/main/data/results/queue/common.sh
 R=$D/rl/edge_follow; L=$D/queue/logs
 while kill -0 $1 2>/dev/null; do sleep 10; done
