@@ -103,7 +103,7 @@ def _check_episodes(run: Path) -> None:
         assert np.std([e["return"] for e in mine]) == pytest.approx(row["std_return"])
         assert np.mean([e["length"] for e in mine]) == pytest.approx(row["mean_length"])
         assert np.mean([e["success"] for e in mine]) == pytest.approx(row["success_rate"])
-    assert len(episodes) == sum(len([e for e in episodes if e["timesteps"] == r["timesteps"]]) for r in evals)
+    assert {e["timesteps"] for e in episodes} == {r["timesteps"] for r in evals}  # no episodes of a dropped evaluation
 
 
 def test_a_resume_drops_the_evaluations_and_episodes_after_its_checkpoint(tmp_path) -> None:
