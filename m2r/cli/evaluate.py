@@ -49,12 +49,10 @@ def _write_gif(model, cfg, args) -> None:
     """One deterministic episode with both image streams rendered (whatever the policy observes)."""
     from m2r.envs.viz import write_gif
     from m2r.rl.train import make_run_env
+    from m2r.viz.policy import task_of
 
     env = make_run_env(cfg, args.model.parent, 1, args.seed, subproc=False, training=False)
-    base = env
-    while not hasattr(base, "envs"):
-        base = base.venv
-    task = base.envs[0].unwrapped
+    task = task_of(env)
     obs, frames, done = env.reset(), [], False
     while not done:
         frames.append({"visual": task.camera.image(), "tactile": task.tactile_image()})

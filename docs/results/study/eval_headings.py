@@ -17,6 +17,7 @@ import numpy as np
 
 from m2r.rl.train import make_run_env
 from m2r.run_folder import read_config
+from m2r.viz.policy import task_of
 
 
 def headings(run: Path) -> list[float]:
@@ -26,10 +27,7 @@ def headings(run: Path) -> list[float]:
     env = make_run_env(cfg, run, 1, seed, subproc=False, training=False)
     env.seed(seed)
     env.reset()
-    base = env
-    while not hasattr(base, "envs"):
-        base = base.venv
-    task = base.envs[0].unwrapped
+    task = task_of(env)
     out = []
     for _ in range(cfg["eval_episodes"]):
         out.append(math.degrees(task.heading))
