@@ -3,7 +3,7 @@
 One owner for what a run folder holds, so that training, evaluation, the report, quickstart and the
 benchmarks agree on it; importable without torch or SB3 (``m2r report`` stays light)::
 
-    <runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>/
+    <runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<λ>][__<variant>]__s<seed>/
         config.yaml         the effective options (rerun with --config)
         eval.csv            one row per deterministic evaluation (EVAL_COLUMNS), timesteps increasing
         eval_episodes.csv   one row per episode of each evaluation (EPISODE_COLUMNS): a mean's outliers
@@ -27,6 +27,8 @@ from pathlib import Path
 from typing import Any
 
 from m2r.config import CONFIG_FILE, atomic_write_text
+from m2r.rl.algorithms import ALGORITHMS
+from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 EVAL_FILE = "eval.csv"
 EPISODES_FILE = "eval_episodes.csv"
@@ -58,12 +60,43 @@ def is_variant(value: Any) -> bool:
     return value is None or (isinstance(value, str) and bool(value.strip()))
 
 
+def m2curl_lambdas(cfg: Mapping[str, Any]) -> tuple[float, float, float, float] | None:
+    """A config's λ weights ``(vv, tt, vt, tv)`` when its algorithm has the contrastive loss and they are
+    not the paper's uniform ones (``None`` otherwise); ValueError / TypeError on a non-number."""
+    if not ALGORITHMS[cfg["algo"]].contrastive:
+        return None
+    values = tuple(float(cfg.get(key, 1.0)) for key in LAMBDA_KEYS)
+    return None if values == tuple(M2CURLSettings().lambdas.values()) else values  # type: ignore[return-value]
+
+
+def lambda_text(lambdas: Sequence[float]) -> str:
+    """``intra-only``, ``inter-only`` (their two terms at 1), or the weights ``λ=(vv,tt,vt,tv)``."""
+    vv, tt, vt, tv = lambdas
+    tuple_text = "λ=(" + ",".join(f"{x:g}" for x in lambdas) + ")"
+    nonzero = [x for x in lambdas if x != 0]
+    if vt == tv == 0 and vv != 0 and tt != 0:
+        return "intra-only" if nonzero == [1.0, 1.0] else f"intra-only {tuple_text}"
+    if vv == tt == 0 and vt != 0 and tv != 0:
+        return "inter-only" if nonzero == [1.0, 1.0] else f"inter-only {tuple_text}"
+    return tuple_text
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.+-]+", "-", text.strip().replace("λ", "lambda")).strip("-")
+
+
 def default_run_dir(cfg: Mapping[str, Any]) -> Path:
-    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<variant>]__s<seed>`` (what ``m2r report`` groups by)."""
+    """``<runs_dir>/<Task>__<algo>__<mode>__<obs_mode>[__<λ>][__<variant>]__s<seed>`` (what ``m2r report``
+    groups by); ``<λ>`` (``intra-only``, ``lambda-1-0.5-1-1``) names M2CURL's non-uniform weights unless the
+    variant says them already, so that an ablation does not land in the full method's folder."""
     task = cfg["env"].replace("/", "-").replace(":", "-")
     parts = [task, cfg["algo"], cfg["mode"], cfg["obs_mode"]]
-    if cfg.get("variant"):
-        parts.append(re.sub(r"[^A-Za-z0-9.+-]+", "-", cfg["variant"].strip()).strip("-"))
+    variant = (cfg.get("variant") or "").strip()
+    lambdas = m2curl_lambdas(cfg)
+    if lambdas is not None and lambda_text(lambdas) not in variant:
+        parts.append(_slug(lambda_text(lambdas)))
+    if variant:
+        parts.append(_slug(variant))
     return Path(cfg["runs_dir"]) / ("__".join(parts) + f"__s{cfg['seed']}")
 
 

@@ -350,7 +350,7 @@ def test_variants_are_separate_methods_with_their_text_in_the_label(tmp_path) ->
         load_runs([tmp_path / "bad"])
 
 
-def test_finetune_names_the_run_folder_after_its_variant_and_rejects_an_empty_one() -> None:
+def test_finetune_names_the_run_folder_after_its_variant_and_lambdas_and_rejects_an_empty_variant() -> None:
     from m2r.errors import InputError
     from m2r.rl.checks import check_numbers
     from m2r.run_folder import default_run_dir
@@ -362,6 +362,19 @@ def test_finetune_names_the_run_folder_after_its_variant_and_rejects_an_empty_on
     )
     with pytest.raises(InputError, match="--variant: expected a short non-empty text"):
         check_numbers(cfg | {"variant": ""})
+    # M2CURL's non-uniform λ name the folder, so an ablation does not collide with the full method's run
+    joint = cfg | {"algo": "m2curl_sac", "mode": "joint", "lambda_vt": 0.0, "lambda_tv": 0.0}
+    assert default_run_dir(joint).name == "m2r-EdgeFollow-v0__m2curl_sac__joint__visuotactile__intra-only__s2"
+    assert default_run_dir(joint | {"variant": "batch 64, intra-only"}).name == (
+        "m2r-EdgeFollow-v0__m2curl_sac__joint__visuotactile__batch-64-intra-only__s2"
+    )  # the variant says it already
+    assert default_run_dir(joint | {"lambda_vt": 1.0, "lambda_tv": 0.5, "variant": "b64"}).name == (
+        "m2r-EdgeFollow-v0__m2curl_sac__joint__visuotactile__lambda-1-1-1-0.5__b64__s2"
+    )
+    assert default_run_dir(joint | {"lambda_vt": 1.0, "lambda_tv": 1.0}).name == (
+        "m2r-EdgeFollow-v0__m2curl_sac__joint__visuotactile__s2"
+    )  # the paper's weights: no λ part
+    assert default_run_dir(cfg | {"lambda_vt": 0.0}).name == "m2r-EdgeFollow-v0__sac__frozen__visuotactile__s2"
 
 
 def _bad(tmp_path: Path, what: str) -> Path:

@@ -66,7 +66,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="short text naming what sets this run apart from others of its method, e.g. its encoder's "
         "pretraining ('random-data encoder'): m2r report keeps such runs apart and shows it in the label",
     )
-    g.add_argument("--out", help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>[__<variant>]__s<seed>)")
+    g.add_argument(
+        "--out", help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>[__<λ>][__<variant>]__s<seed>)"
+    )
     g.add_argument(
         "--resume",
         action="store_true",

@@ -29,8 +29,10 @@ from m2r.run_folder import (
     STATES,
     STATUS_FILE,
     is_variant,
+    lambda_text,
+    m2curl_lambdas,
 )
-from m2r.settings import LAMBDA_KEYS, M2CURLSettings, upgrade_keys
+from m2r.settings import LAMBDA_KEYS, upgrade_keys
 
 REQUIRED_KEYS = ("env", "algo", "mode", "obs_mode", "seed")
 
@@ -88,22 +90,6 @@ class Method:
         )
 
 
-def _fmt_lambda(x: float) -> str:
-    return f"{x:g}"
-
-
-def _lambda_text(lambdas: tuple[float, ...]) -> str:
-    """``intra-only``, ``inter-only`` (their two terms at 1), or the weights ``λ=(vv,tt,vt,tv)``."""
-    vv, tt, vt, tv = lambdas
-    tuple_text = "λ=(" + ",".join(_fmt_lambda(x) for x in lambdas) + ")"
-    nonzero = [x for x in lambdas if x != 0]
-    if vt == tv == 0 and vv != 0 and tt != 0:
-        return "intra-only" if nonzero == [1.0, 1.0] else f"intra-only {tuple_text}"
-    if vv == tt == 0 and vt != 0 and tv != 0:
-        return "inter-only" if nonzero == [1.0, 1.0] else f"inter-only {tuple_text}"
-    return tuple_text
-
-
 def method_label(method: Method) -> str:
     """A readable, unique name: ``M2CURL-SAC (joint)``, ``SAC``, ``RAD-PPO``, ``SAC-state``,
     ``SAC [visual]``, ``SAC (frozen)``, ``M2CURL-SAC (joint, intra-only)``, ``M2CURL-SAC (joint, λ=(1,0.5,1,1))``,
@@ -120,7 +106,7 @@ def method_label(method: Method) -> str:
     if method.is_m2curl or method.mode != "scratch":
         details.append(method.mode)
     if method.is_m2curl and method.lambdas is not None:
-        terms = _lambda_text(method.lambdas)
+        terms = lambda_text(method.lambdas)
         if not (method.variant and terms in method.variant):  # "--variant 'batch 64, intra-only'" says it already
             details.append(terms)
     if method.variant:
@@ -243,14 +229,10 @@ def _load_config(path: Path) -> dict[str, Any]:
 
 
 def _method(config: dict[str, Any], file: Path) -> Method:
-    lambdas = None
-    if ALGORITHMS[config["algo"]].contrastive:
-        try:
-            values = tuple(float(config[k]) for k in LAMBDA_KEYS)
-        except (TypeError, ValueError):
-            raise ReportError(f"{file}: {', '.join(LAMBDA_KEYS)} must be numbers") from None
-        if values != tuple(M2CURLSettings().lambdas.values()):
-            lambdas = values
+    try:
+        lambdas = m2curl_lambdas(config)
+    except (TypeError, ValueError):
+        raise ReportError(f"{file}: {', '.join(LAMBDA_KEYS)} must be numbers") from None
     variant = config.get("variant")
     if not is_variant(variant):
         raise ReportError(f"{file}: variant must be a non-empty string, got {variant!r}")
