@@ -25,3 +25,12 @@ pt() {
   if [ -f "$out/encoder.pt" ]; then log "skip $out (encoder.pt)"; return 0; fi
   log "pretrain $out"; m2r pretrain "$@" --out "$out" --overwrite >>"$logf" 2>&1; log "end $out rc=$?"
 }
+# ext RUN_DIR LOG STEPS: continue a finished (or interrupted) run to STEPS env steps with its saved config.
+ext() {
+  local out=$1 logf=$2 steps=$3
+  local t
+  t=$(python -c "import json,sys;print(json.load(open(sys.argv[1]))['timesteps'])" "$out/status.json")
+  if [ "$t" -ge "$steps" ]; then log "skip $out (at $t)"; return 0; fi
+  log "extend $out from $t to $steps"; m2r finetune --out "$out" --resume --steps "$steps" >>"$logf" 2>&1
+  log "end $out rc=$?"
+}

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Lane U2 (core 1, ninth session), in order of value so that the session's end cuts the least: the joint ablation's
+# seed-1 runs from 10k to 15k (resumed from their 10k checkpoints and replay buffers; 15k is where the four-term
+# method led RAD-SAC), plain pixel SAC seed 1 to 20k from scratch (its committed 15k run's config), then the
+# ablation runs on to 20k.
+source /work/main/data/results/queue/common.sh
+R=$D/rl/edge_follow; L=$D/queue/logs; C=/work/main/docs/results/rl/edge_follow
+A=$R/m2r-EdgeFollow-v0__m2curl_sac__joint__visuotactile__batch-64
+ext $A-intra-only__s1 $L/u2_intra.log 15000
+ext $A-inter-only__s1 $L/u2_inter.log 15000
+ft $R/m2r-EdgeFollow-v0__sac__scratch__visuotactile__batch-64__s1 $L/u2_sac.log \
+  --config $C/m2r-EdgeFollow-v0__sac__scratch__visuotactile__batch-64__s1/config.yaml --steps 20000
+ext $A-intra-only__s1 $L/u2_intra.log 20000
+ext $A-inter-only__s1 $L/u2_inter.log 20000
+log "lane U2 done"
