@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# (Stopped at 10:55 after its first run, which went on; lane U4 ran the rest in a new order.)
 # Lane U2 (core 1, ninth session), in order of value so that the session's end cuts the least: the joint ablation's
 # seed-1 runs from 10k to 15k (resumed from their 10k checkpoints and replay buffers; 15k is where the four-term
 # method led RAD-SAC), plain pixel SAC seed 1 to 20k from scratch (its committed 15k run's config), then the
