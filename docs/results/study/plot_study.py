@@ -1,5 +1,5 @@
-"""The study's three panels (docs/study.md): PPO family, SAC on frozen encoders and the SAC family at batch 64,
-EdgeFollow, score vs env steps.
+"""The study's four panels (docs/study.md): PPO family, SAC on frozen encoders, the SAC family at batch 64 and the
+paper's ablation on joint M2CURL-SAC, EdgeFollow, score vs env steps.
 
     python docs/results/study/plot_study.py    # reads docs/results/rl/edge_follow, writes study_curves.png here
 """
@@ -40,11 +40,17 @@ PANELS = {
         ("sac__frozen__visuotactile__batch-64", "SAC, frozen pretrained encoder"),
         ("sac__scratch__state", "SAC-state"),
     ],
+    "The paper's ablation on joint M2CURL-SAC, batch 64": [
+        ("m2curl_sac__joint__visuotactile__batch-64", "all four terms"),
+        ("m2curl_sac__joint__visuotactile__batch-64-intra-only", "intra-only (λ_vt = λ_tv = 0)"),
+        ("m2curl_sac__joint__visuotactile__batch-64-inter-only", "inter-only (λ_vv = λ_tt = 0)"),
+        ("rad_sac__scratch__visuotactile__batch-64", "RAD-SAC (no term)"),
+    ],
 }
 
 
-fig, axes = plt.subplots(1, 3, figsize=(16, 4.4))
-for ax, (title, methods) in zip(axes, PANELS.items()):
+fig, axes = plt.subplots(2, 2, figsize=(13, 8.8))
+for ax, (title, methods) in zip(axes.flat, PANELS.items()):
     for key, label in methods:
         runs = [load_run(Path(d)) for d in sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__s[0-9]")))]
         if not runs:
