@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# (Stopped at 12:17 while its SurfaceFollowVert run went on; lane U5 ran what fitted of the rest.)
 # Lane U3 (core 0, after lane U1's first run, PID $1): the inter-only seed-0 run from 10k to 15k, then the SAC
 # family's first pixel run on SurfaceFollowVert (M2CURL-SAC, batch 64, seed 0, 10k), then the inter-only runs on to
 # 20k. (Plain pixel SAC to 20k, planned here, did not fit: updates ran at ~3.4/s, not 4.)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# (Stopped at 12:17 while its SurfaceFollowVert run went on; lane U6 ran what fitted of the rest.)
 # Lane U4 (core 1, after lane U2's first run, PID $1): the inter-only seed-1 run from 10k to 15k, then RAD-SAC and
 # plain SAC from pixels on SurfaceFollowVert (batch 64, seed 0, 10k), then the intra-only runs on to 20k.
 source /work/main/data/results/queue/common.sh
