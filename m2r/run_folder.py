@@ -27,7 +27,6 @@ from pathlib import Path
 from typing import Any
 
 from m2r.config import CONFIG_FILE, atomic_write_text
-from m2r.rl.algorithms import ALGORITHMS
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 EVAL_FILE = "eval.csv"
@@ -63,7 +62,7 @@ def is_variant(value: Any) -> bool:
 def m2curl_lambdas(cfg: Mapping[str, Any]) -> tuple[float, float, float, float] | None:
     """A config's λ weights ``(vv, tt, vt, tv)`` when its algorithm has the contrastive loss and they are
     not the paper's uniform ones (``None`` otherwise); ValueError / TypeError on a non-number."""
-    if not ALGORITHMS[cfg["algo"]].contrastive:
+    if cfg.get("mode") != "joint":  # joint training is M2CURL's, and only M2CURL's (m2r.rl.algorithms)
         return None
     values = tuple(float(cfg.get(key, 1.0)) for key in LAMBDA_KEYS)
     return None if values == tuple(M2CURLSettings().lambdas.values()) else values  # type: ignore[return-value]
