@@ -40,7 +40,7 @@ PANELS = {
         ("sac__frozen__visuotactile__batch-64", "SAC, frozen pretrained encoder"),
         ("sac__scratch__state", "SAC-state"),
     ],
-    "The paper's ablation on joint M2CURL-SAC, batch 64 (seeds 0, 1)": [
+    "The paper's ablation on joint M2CURL-SAC, batch 64": [
         ("m2curl_sac__joint__visuotactile__batch-64", "all four terms"),
         ("m2curl_sac__joint__visuotactile__batch-64-intra-only", "intra-only (λ_vt = λ_tv = 0)"),
         ("m2curl_sac__joint__visuotactile__batch-64-inter-only", "inter-only (λ_vv = λ_tt = 0)"),
@@ -52,8 +52,7 @@ PANELS = {
 fig, axes = plt.subplots(2, 2, figsize=(13, 8.8))
 for ax, (title, methods) in zip(axes.flat, PANELS.items()):
     for key, label in methods:
-        seeds = "[01]" if "seeds 0, 1" in title else "[0-9]"  # the ablation compares the seeds it has
-        runs = [load_run(Path(d)) for d in sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__s{seeds}")))]
+        runs = [load_run(Path(d)) for d in sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__s[0-9]")))]
         if not runs:
             continue
         # the report's mean curve: every seed held at its last evaluation, up to where the shortest seed ends
