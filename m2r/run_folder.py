@@ -60,9 +60,9 @@ def is_variant(value: Any) -> bool:
 
 
 def m2curl_lambdas(cfg: Mapping[str, Any]) -> tuple[float, float, float, float] | None:
-    """A config's λ weights ``(vv, tt, vt, tv)`` when its algorithm has the contrastive loss and they are
+    """A config's λ weights ``(vv, tt, vt, tv)`` when it trains jointly with the contrastive loss and they are
     not the paper's uniform ones (``None`` otherwise); ValueError / TypeError on a non-number."""
-    if cfg.get("mode") != "joint":  # joint training is M2CURL's, and only M2CURL's (m2r.rl.algorithms)
+    if cfg.get("mode") != "joint":  # joint mode ⇔ a contrastive algorithm (m2r.rl.train refuses any other pairing)
         return None
     values = tuple(float(cfg.get(key, 1.0)) for key in LAMBDA_KEYS)
     return None if values == tuple(M2CURLSettings().lambdas.values()) else values  # type: ignore[return-value]
