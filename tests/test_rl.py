@@ -296,7 +296,7 @@ def test_bad_combinations_are_clear_errors(tmp_path, capsys, extra, match) -> No
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])
-def test_normalization_round_trip(runs, algo, capsys) -> None:
+def test_normalization_round_trip(runs, algo, capsys, tmp_path) -> None:
     """Train with VecNormalize and a reward scale → save → `m2r eval` replays the run's own last evaluation."""
     extra = ("--obs-mode", "state", "--normalize-obs", "--normalize-reward", "--reward-scale", "10")
     run = finetune(runs, algo, *extra, seed=5)
@@ -309,6 +309,20 @@ def test_normalization_round_trip(runs, algo, capsys) -> None:
     assert f"return {float(last[1]):.2f}" in printed  # eval.csv has raw (unscaled) returns, so does m2r eval
     score = expert_score(ENV, float(last[1]))
     assert f"score {score:.2f}" in printed and float(last[5]) == pytest.approx(score)
+
+    # --csv: the same episode as a row of eval_episodes.csv; an existing file is kept without --overwrite
+    episodes = tmp_path / "more" / "episodes.csv"
+    args = ["eval", str(run / "model.zip"), "--episodes", "1", "--seed", "10005", "--csv", str(episodes)]
+    assert main(args) == 0
+    (row,) = read_eval_csv(episodes)
+    assert row["timesteps"] == float(last[0]) and row["episode"] == 0
+    assert row["return"] == pytest.approx(float(last[1])) and row["length"] == pytest.approx(float(last[3]))
+    assert episodes.read_text().splitlines()[0] == "timesteps,episode,return,length,success"
+    before = episodes.read_bytes()
+    capsys.readouterr()
+    assert main([*args[:-2], "--episodes", "2", "--csv", str(episodes)]) == 2
+    assert "--overwrite" in capsys.readouterr().err and episodes.read_bytes() == before
+    assert main([*args, "--overwrite"]) == 0 and episodes.read_bytes() == before
 
     # the saved statistics are what the loaded model's observations go through
     model, cfg = _load(run)

@@ -1,4 +1,5 @@
-"""``m2r eval MODEL``: return statistics of a trained model, and a GIF of its visual and tactile streams."""
+"""``m2r eval MODEL``: return statistics of a trained model, its episodes as a CSV, and a GIF of its visual and
+tactile streams."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from m2r.checks import POSITIVE_INT, SEED
+from m2r.errors import InputError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -15,19 +17,36 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--episodes", type=POSITIVE_INT, default=10)
     parser.add_argument("--seed", type=SEED, default=12_345)
     parser.add_argument("--gif", type=Path, help="write the first episode's visual | tactile streams as a GIF")
+    parser.add_argument("--csv", type=Path, help="write one row per episode (the columns of eval_episodes.csv)")
+    parser.add_argument("--overwrite", action="store_true", help="replace an existing --csv file")
     parser.add_argument("--device", default="auto")
 
 
+def outputs(args: argparse.Namespace) -> list[Path]:
+    return [args.gif, args.csv]
+
+
+def _check_csv(args: argparse.Namespace) -> None:
+    """Say before any episode is played that --csv would replace a file or names a folder."""
+    if args.csv is None:
+        return
+    if args.csv.is_dir():
+        raise InputError(f"--csv {args.csv} is a folder; expected a file name such as episodes.csv")
+    if args.csv.exists() and not args.overwrite:
+        raise InputError(f"--csv {args.csv} exists; pass --overwrite to replace it")
+
+
 def run(args: argparse.Namespace) -> int:
-    from m2r.rl.evaluation import evaluate
+    from m2r.rl.evaluation import episode_rows, evaluate
     from m2r.rl.train import load_run_model
-    from m2r.run_folder import CONFIG_FILE, read_config
+    from m2r.run_folder import CONFIG_FILE, EPISODE_COLUMNS, read_config, write_eval_csv
     from m2r.scores import format_score
 
     cfg_path = args.model.parent / CONFIG_FILE
     if not args.model.is_file() or not cfg_path.is_file():
         print(f"m2r eval: error: {args.model} must be a model.zip with {CONFIG_FILE} beside it (an m2r finetune run)")
         return 2
+    _check_csv(args)
     cfg = read_config(args.model.parent)
     model, env = load_run_model(args.model, args.seed, args.device, cfg)  # rebuilt from cfg, tensors only: no pickle
     result = evaluate(model, env, args.episodes, args.seed, cfg["env"])
@@ -38,6 +57,10 @@ def run(args: argparse.Namespace) -> int:
         f"score {format_score(result['score'])}, length {result['mean_length']:.1f}, "
         f"success {100 * result['success_rate']:.0f}%"
     )
+    if args.csv:
+        args.csv.parent.mkdir(parents=True, exist_ok=True)
+        write_eval_csv(args.csv, episode_rows(result, model.num_timesteps), EPISODE_COLUMNS)
+        print(f"episodes -> {args.csv}")
     if args.gif:
         _write_gif(model, cfg, args)
         print(f"GIF -> {args.gif}")

@@ -60,6 +60,14 @@ def evaluate(model: BaseAlgorithm, env: VecEnv, episodes: int, seed: int, env_id
     }  # fmt: skip
 
 
+def episode_rows(result: dict[str, Any], timesteps: float) -> list[dict[str, float]]:
+    """:func:`evaluate`'s episodes as rows of eval_episodes.csv (``EPISODE_COLUMNS``)."""
+    return [
+        {"timesteps": float(timesteps), "episode": i, "return": r, "length": n, "success": ok}
+        for i, (r, n, ok) in enumerate(zip(result["returns"], result["lengths"], result["successes"]))
+    ]
+
+
 def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) -> None:
     """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint.
 
@@ -108,10 +116,7 @@ class RunLogger(BaseCallback):
         if self.stop_at_score is not None and row["score"] >= self.stop_at_score:
             self.reached = True
         self.rows.append(row)
-        self.episode_rows += [
-            {"timesteps": row["timesteps"], "episode": i, "return": r, "length": n, "success": ok}
-            for i, (r, n, ok) in enumerate(zip(result["returns"], result["lengths"], result["successes"]))
-        ]
+        self.episode_rows += episode_rows(result, row["timesteps"])
         write_eval_csv(self.run_dir / EPISODES_FILE, self.episode_rows, EPISODE_COLUMNS)
         write_eval_csv(self.run_dir / EVAL_FILE, self.rows)
         for key in RESULT_COLUMNS:
