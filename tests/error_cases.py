@@ -184,6 +184,10 @@ CASES = [
     Case("info missing.h5", "missing.h5: no such file or folder"),
     Case("info dup", "episode 0 is in both dup/a.h5 and dup/b.h5"),
     Case("eval model.zip --episodes 0", "argument --episodes: expected a whole number >= 1"),
+    Case("eval missing.zip", "missing.zip: expected the model.zip of an m2r finetune run, with config.yaml beside it"),
+    Case("eval edge.h5 --csv new/episodes.csv", "edge.h5: expected the model.zip of an m2r finetune run", "new"),
+    Case("baselines --env m2r/Nope-v0 --dry-run", "--env m2r/Nope-v0: unknown task; m2r's tasks: m2r/EdgeFollow-v0"),
+    Case("baselines --env m2r/EdgeFollow-v0 --episodes 0", "argument --episodes: expected a whole number >= 1"),
 ]
 
 

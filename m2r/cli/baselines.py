@@ -11,31 +11,28 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from m2r.checks import POSITIVE_INT, SEED
+from m2r.errors import InputError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", action="append", help="task id to measure (repeatable); none: print the table")
-    parser.add_argument("--episodes", type=int, default=None, help="episodes per policy (default 20)")
-    parser.add_argument("--seed", type=int, default=None, help="first episode seed (default 777000)")
+    parser.add_argument("--episodes", type=POSITIVE_INT, default=None, help="episodes per policy (default 20)")
+    parser.add_argument("--seed", type=SEED, default=None, help="first episode seed (default 777000)")
     parser.add_argument("--table", type=Path, default=None, help="table to update (default: the one m2r ships)")
     parser.add_argument("--dry-run", action="store_true", help="measure and print, but do not store")
 
 
 def run(args: argparse.Namespace) -> int:
+    import m2r.envs
     from m2r import scores
 
     table_path = args.table or scores.REFERENCE_FILE
-    if args.episodes is not None and args.episodes < 1:
-        print(f"m2r baselines: error: --episodes must be >= 1, got {args.episodes}")
-        return 2
+    for env_id in args.env or []:  # every name before the first measurement
+        if env_id not in m2r.envs.TASKS:
+            raise InputError(f"--env {env_id}: unknown task; m2r's tasks: {', '.join(m2r.envs.TASKS)}")
     measured = {}
     for env_id in args.env or []:
-        import gymnasium as gym
-
-        import m2r.envs
-
-        if env_id not in gym.registry:
-            print(f"m2r baselines: error: unknown env {env_id!r}; m2r's tasks: {', '.join(m2r.envs.TASKS)}")
-            return 2
         measured[env_id] = scores.measure_reference(
             env_id, args.episodes or scores.REFERENCE_EPISODES,
             scores.REFERENCE_SEED if args.seed is None else args.seed,

@@ -44,8 +44,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg_path = args.model.parent / CONFIG_FILE
     if not args.model.is_file() or not cfg_path.is_file():
-        print(f"m2r eval: error: {args.model} must be a model.zip with {CONFIG_FILE} beside it (an m2r finetune run)")
-        return 2
+        raise InputError(f"{args.model}: expected the model.zip of an m2r finetune run, with {CONFIG_FILE} beside it")
     _check_csv(args)
     cfg = read_config(args.model.parent)
     model, env = load_run_model(args.model, args.seed, args.device, cfg)  # rebuilt from cfg, tensors only: no pickle
