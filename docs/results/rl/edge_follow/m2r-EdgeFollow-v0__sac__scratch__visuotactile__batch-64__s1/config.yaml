@@ -47,7 +47,7 @@ save_replay_buffer: true
 seed: 1
 shape_reward: true
 shift_padding: 4
-steps: 15000
+steps: 20000
 stop_at_score: null
 subproc: true
 tactile_shift_padding: null
