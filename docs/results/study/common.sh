@@ -34,3 +34,11 @@ ext() {
   log "extend $out from $t to $steps"; m2r finetune --out "$out" --resume --steps "$steps" >>"$logf" 2>&1
   log "end $out rc=$?"
 }
+# ev RUN_DIR LOG: play the run's model.zip on the same 50 fresh episodes as every other run (`m2r eval --seed 12345`),
+# one CSV row per episode in RUN_DIR/eval_50_episodes.csv; skip when that file exists.
+ev() {
+  local out=$1 logf=$2
+  if [ -f "$out/eval_50_episodes.csv" ]; then log "skip $out (done)"; return 0; fi
+  log "eval $out"; m2r eval "$out/model.zip" --episodes 50 --seed 12345 --csv "$out/eval_50_episodes.csv" >>"$logf" 2>&1
+  log "end $out rc=$?"
+}

@@ -9,11 +9,6 @@ S=$D/rl/surface_follow_vert; L=$D/queue/logs
 while kill -0 $1 2>/dev/null; do sleep 10; done
 log "lane X1 ($1) ended"
 for m in m2curl_sac__joint rad_sac__scratch sac__scratch; do
-  for s in 0 1 2; do
-    R=$S/m2r-SurfaceFollowVert-v0__${m}__visuotactile__batch-64__s$s
-    if [ -f $R/eval_50_episodes.csv ]; then log "skip $R (done)"; continue; fi
-    log "eval $R"; m2r eval $R/model.zip --episodes 50 --seed 12345 --csv $R/eval_50_episodes.csv >>$L/x3_eval.log 2>&1
-    log "end $R rc=$?"
-  done
+  for s in 0 1 2; do ev $S/m2r-SurfaceFollowVert-v0__${m}__visuotactile__batch-64__s$s $L/x3_eval.log; done
 done
 log "lane X3 done"

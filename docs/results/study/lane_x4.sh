@@ -6,11 +6,6 @@ export EXP=/work/exp2 OMP_NUM_THREADS=1
 source /work/main/data/results/queue/common.sh
 E=$D/rl/edge_follow; L=$D/queue/logs
 for m in $1; do
-  for s in 0 1 2; do
-    R=$E/m2r-EdgeFollow-v0__${m}__s$s
-    if [ -f $R/eval_50_episodes.csv ]; then log "skip $R (done)"; continue; fi
-    log "eval $R"; m2r eval $R/model.zip --episodes 50 --seed 12345 --csv $R/eval_50_episodes.csv >>$L/x4_eval.log 2>&1
-    log "end $R rc=$?"
-  done
+  for s in 0 1 2; do ev $E/m2r-EdgeFollow-v0__${m}__s$s $L/x4_eval.log; done
 done
 log "lane X4 ($1) done"
