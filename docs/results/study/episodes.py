@@ -20,12 +20,13 @@ from m2r.run_folder import EPISODES_FILE, read_config, read_eval_csv
 from m2r.scores import expert_score
 
 
-def summarise(run: Path, name: str = EPISODES_FILE, means: list[float] | None = None) -> list[str]:
-    """One line per evaluation of ``run`` in its file ``name``; the last evaluation's mean is appended to ``means``."""
+def summarise(run: Path, name: str = EPISODES_FILE) -> tuple[list[str], float | None]:
+    """One line per evaluation of ``run`` in its file ``name``, and the last evaluation's mean score (None
+    without episodes)."""
     env = read_config(run)["env"]
     episodes = read_eval_csv(run / name)
     if not episodes:
-        return [f"{run.name}: no {name} (written by runs from 2026-12-18 on)"]
+        return [f"{run.name}: no {name} (written by runs from 2026-12-18 on)"], None
     lines = [run.name]
     for t in sorted({e["timesteps"] for e in episodes}):
         mine = [e for e in episodes if e["timesteps"] == t]
@@ -35,9 +36,7 @@ def summarise(run: Path, name: str = EPISODES_FILE, means: list[float] | None = 
             f"  {int(t):>7}: mean {np.mean(scores):5.2f}  median {np.median(scores):5.2f}  "
             f"success {int(sum(e['success'] for e in mine))}/{len(mine)}  below 0.5: {', '.join(low) or '-'}"
         )
-    if means is not None:
-        means.append(float(np.mean(scores)))
-    return lines
+    return lines, float(np.mean(scores))
 
 
 if __name__ == "__main__":
@@ -45,8 +44,11 @@ if __name__ == "__main__":
     parser.add_argument("runs", nargs="+", type=Path)
     parser.add_argument("--file", help=f"a file of {EPISODES_FILE}'s columns in each run (default: {EPISODES_FILE})")
     args = parser.parse_args()
-    means: list[float] = []
+    means = []
     for run in args.runs:
-        print("\n".join(summarise(run, args.file or EPISODES_FILE, means)))
+        lines, last = summarise(run, args.file or EPISODES_FILE)
+        print("\n".join(lines))
+        if last is not None:
+            means.append(last)
     if args.file and means:
         print(f"{len(means)} runs, last evaluation: mean {np.mean(means):.2f} ± {np.std(means):.2f}")
