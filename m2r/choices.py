@@ -9,5 +9,7 @@ BASIC_OBS_MODES = ("visuotactile", "visual", "tactile", "state")  # observation 
 FEATURE_SUFFIX = "_and_feature"
 OBS_MODES = (*BASIC_OBS_MODES, *(m + FEATURE_SUFFIX for m in BASIC_OBS_MODES if m != "state"))
 ARCHITECTURES = ("nature", "curl")  # image encoders (m2r.nn.encoders)
+# RL learning rates: constant, or falling linearly to 0 over the run's --steps (m2r.rl.train)
+LR_SCHEDULES = ("constant", "linear")
 COMPRESSIONS = ("gzip-1", "gzip-4", "gzip-9", "lzf", "none")  # image chunks of datasets (m2r.data.format)
 DEFAULT_COMPRESSION = "gzip-1"

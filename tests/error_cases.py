@@ -126,6 +126,8 @@ CASES = [
     Case(f"{FINETUNE} --steps -5", "--steps: expected a whole number >= 1", "runs"),
     Case(f"{FINETUNE} --gamma 2", "--gamma: expected a number in [0, 1], got 2.0", "runs"),
     Case(f"{FINETUNE} --batch-size 0", "--batch-size: expected a whole number >= 1, got 0", "runs"),
+    Case(f"{FINETUNE} --config bad_schedule.yaml",
+         "preset bad_schedule.yaml: lr_schedule='cosine': 'cosine' is not one of ['constant', 'linear']", "runs"),
     Case(
         f"{FINETUNE} --env-kwargs '{{\"foo\": 1}}'", "--env-kwargs: m2r/EdgeFollow-v0 takes no argument 'foo'", "runs"
     ),
@@ -230,6 +232,7 @@ def make_files(root: Path) -> Path:
     shutil.copy(edge, root / "mixed" / "edge.h5")
     (root / "folder.h5").mkdir()
     (root / "bad_preset.yaml").write_text(f"env: {ENV}\nepisodes: [1]\n")
+    (root / "bad_schedule.yaml").write_text("lr_schedule: cosine\n")
     torn = root / "torn"
     torn.mkdir()
     config = {"env": ENV, "algo": "sac", "mode": "scratch", "obs_mode": "visuotactile", "seed": 0, "steps": 2000}

@@ -345,6 +345,35 @@ def test_stop_at_score_ends_training_at_the_evaluation_that_reached_it(runs) -> 
     assert [float(r.split(",")[0]) for r in rows] == [0.0, 1.0]
 
 
+def _learning_rates(run: Path) -> list[float]:
+    """The learning rate of each PPO update, as SB3 logged it in the run's progress.csv."""
+    import csv
+
+    with open(run / "tb" / "progress.csv") as fh:
+        return [float(r["train/learning_rate"]) for r in csv.DictReader(fh) if r.get("train/learning_rate")]
+
+
+def test_linear_lr_schedule_falls_to_zero_at_steps_and_carries_on_after_a_resume(tmp_path) -> None:
+    from m2r.errors import InputError
+    from m2r.rl.train import finetune as train
+
+    args = ["finetune", "--env", ENV, "--algo", "ppo", "--obs-mode", "state", "--eval-freq", "128",
+            "--eval-episodes", "1", "--env-kwargs", '{"max_episode_steps": 40}', "--n-steps", "64", "--n-epochs", "1",
+            "--batch-size", "32", "--learning-rate", "0.001"]  # fmt: skip
+    assert main([*args, "--steps", "256", "--out", str(tmp_path / "constant")]) == 0
+    assert main([*args, "--steps", "256", "--lr-schedule", "linear", "--out", str(tmp_path / "linear")]) == 0
+    # updates after 64, 128, 192 and 256 steps (the last one's rate is trained with but never logged)
+    assert _learning_rates(tmp_path / "constant") == pytest.approx([1e-3] * 3)
+    assert _learning_rates(tmp_path / "linear") == pytest.approx([7.5e-4, 5e-4, 2.5e-4])
+    assert yaml.safe_load((tmp_path / "linear" / "config.yaml").read_text())["lr_schedule"] == "linear"
+    # resumed to a new target, the rate follows the steps done against that target, not a fresh line
+    assert main(["finetune", "--out", str(tmp_path / "linear"), "--resume", "--steps", "512"]) == 0
+    assert _learning_rates(tmp_path / "linear") == pytest.approx([3.75e-4, 2.5e-4, 1.25e-4])  # 320, 384, 448 of 512
+    with pytest.raises(InputError, match="--lr-schedule: expected one of constant, linear, got 'cosine'"):
+        train(env=ENV, algo="ppo", obs_mode="state", lr_schedule="cosine", out=str(tmp_path / "bad"))
+    assert not (tmp_path / "bad").exists()
+
+
 def test_vecnormalize_file_errors_name_the_file(tmp_path) -> None:
     from m2r.rl.envs import make_vec_env
     from m2r.rl.normalize import load_normalization, wrap_normalization

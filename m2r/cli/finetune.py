@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from m2r.choices import ARCHITECTURES, OBS_MODES
+from m2r.choices import ARCHITECTURES, LR_SCHEDULES, OBS_MODES
 from m2r.cli.flags import add_shift_arguments
 from m2r.rl.algorithms import ALGOS, FAMILIES, MODES
 from m2r.rl.settings import FinetuneSettings
@@ -92,6 +92,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       ("n-epochs", int), ("gae-lambda", float), ("clip-range", float), ("vf-coef", float),
                       ("max-grad-norm", float), ("target-kl", float)]:  # fmt: skip
         a.add_argument(f"--{name}", type=typ, default=default(D, name.replace("-", "_")))
+    a.add_argument(
+        "--lr-schedule",
+        choices=LR_SCHEDULES,
+        default=D.lr_schedule,
+        help="linear: the learning rate falls from --learning-rate (SB3's default if unset) to 0 at --steps, "
+        "by the steps done, so a resumed run carries on down the same line",
+    )
     a.add_argument(
         "--normalize-obs",
         action=argparse.BooleanOptionalAction,

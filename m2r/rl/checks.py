@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number, check_values
+from m2r.choices import LR_SCHEDULES
 from m2r.errors import InputError
 from m2r.rl.algorithms import ALGORITHMS
 from m2r.run_folder import is_variant
@@ -43,6 +44,8 @@ def check_numbers(cfg: Mapping[str, Any]) -> None:
         raise InputError(f"--net-arch: expected layer sizes, whole numbers from 1 to 65536, got {arch!r}")
     if cfg.get("shape_reward") and cfg.get("gamma") == 1:
         raise InputError("--shape-reward with --gamma 1: the potential is -cost / (1 - gamma); expected gamma < 1")
+    if cfg.get("lr_schedule", "constant") not in LR_SCHEDULES:
+        raise InputError(f"--lr-schedule: expected one of {', '.join(LR_SCHEDULES)}, got {cfg['lr_schedule']!r}")
     if not is_variant(cfg.get("variant")):
         raise InputError(
             f"--variant: expected a short non-empty text such as 'random-data encoder', got {cfg['variant']!r}"

@@ -54,6 +54,7 @@ class FinetuneSettings:
     net_arch: list[int] = field(default_factory=lambda: [256, 256])
     # SB3 (None: SB3's default)
     learning_rate: float | None = None
+    lr_schedule: str = "constant"  # or "linear": from the learning rate down to 0 at `steps`
     batch_size: int | None = None
     gamma: float | None = None
     ent_coef: float | str | None = None

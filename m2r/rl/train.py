@@ -8,6 +8,7 @@ the model from ``config.yaml`` and loads only tensors and plain values into it: 
 
 from __future__ import annotations
 
+import inspect
 import os
 import shutil
 import warnings
@@ -20,6 +21,7 @@ import torch
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.utils import LinearSchedule
 
 from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
 from m2r.config import save_effective_config
@@ -83,6 +85,9 @@ def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
     """The arguments of the run's SB3 algorithm (those of its family that are set, and m2r's additions)."""
     algo = algorithm(cfg["algo"])
     kwargs = {k: cfg[k] for k in algo.base.hyperparameters if cfg.get(k) is not None}
+    if cfg.get("lr_schedule", "constant") == "linear":  # SB3 calls it with the progress left, 1 -> 0 at steps
+        kwargs["learning_rate"] = LinearSchedule(kwargs.get("learning_rate", _sb3_default(algo.cls, "learning_rate")),
+                                                 0.0, 1.0)  # fmt: skip
     if algo.augment:
         kwargs["augment"] = True
         kwargs["aug_padding"] = cfg["shift_padding"]
@@ -91,6 +96,15 @@ def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
         kwargs["contrastive"] = FinetuneSettings.from_config(cfg).m2curl()
         kwargs |= {k: cfg[k] for k in algo.base.contrastive_options}
     return kwargs
+
+
+def _sb3_default(cls: type, name: str) -> Any:
+    """The default of argument ``name`` in the first ``__init__`` of ``cls``'s classes that declares one."""
+    for klass in cls.__mro__:
+        parameter = inspect.signature(klass.__init__).parameters.get(name)
+        if parameter is not None and parameter.default is not inspect.Parameter.empty:
+            return parameter.default
+    raise ValueError(f"{cls.__name__} has no default {name}")
 
 
 def warn_replay_memory(env: Any, buffer_size: int) -> int:
