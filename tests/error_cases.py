@@ -126,8 +126,11 @@ CASES = [
     Case(f"{FINETUNE} --steps -5", "--steps: expected a whole number >= 1", "runs"),
     Case(f"{FINETUNE} --gamma 2", "--gamma: expected a number in [0, 1], got 2.0", "runs"),
     Case(f"{FINETUNE} --batch-size 0", "--batch-size: expected a whole number >= 1, got 0", "runs"),
-    Case(f"{FINETUNE} --config bad_schedule.yaml",
-         "preset bad_schedule.yaml: lr_schedule='cosine': 'cosine' is not one of ['constant', 'linear']", "runs"),
+    Case(
+        f"{FINETUNE} --config bad_schedule.yaml",
+        "preset bad_schedule.yaml: lr_schedule='cosine': 'cosine' is not one of ['constant', 'linear']",
+        "runs",
+    ),
     Case(
         f"{FINETUNE} --env-kwargs '{{\"foo\": 1}}'", "--env-kwargs: m2r/EdgeFollow-v0 takes no argument 'foo'", "runs"
     ),
