@@ -1,0 +1,56 @@
+"""How often each pixel PPO method of a 100k EdgeFollow variant falls below the expert's level after it got there:
+per method and variant, the scores at 10k, 50k and 100k (mean ± std over seeds), the evaluations from 20k to
+100k at or above 0.9 and their mean, and the 50-fresh-episode score of the 100k policies where it was measured.
+
+    python docs/results/study/ppo_drops.py [VARIANT ...]    # default: 100k 100k-linear-lr
+"""
+
+import glob
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from m2r.report import load_run
+from m2r.run_folder import read_eval_csv
+from m2r.scores import normalized_score, reference_returns
+
+RUNS = Path(__file__).parent.parent / "rl" / "edge_follow"
+METHODS = [("m2curl_ppo__joint", "M2CURL-PPO"), ("rad_ppo__scratch", "RAD-PPO"), ("ppo__scratch", "PPO")]
+
+
+def at(run, score: np.ndarray, step: int) -> float:
+    """The score of the last evaluation at or before ``step``."""
+    return float(score[np.searchsorted(run.timesteps, step, side="right") - 1])
+
+
+def fresh_score(path: str, references: tuple[float, float]) -> float | None:
+    """The policy's mean score on the 50 fresh episodes (eval_50_episodes.csv), if it was played on them."""
+    csv = Path(path) / "eval_50_episodes.csv"
+    if not csv.is_file():
+        return None
+    return float(np.mean(normalized_score(np.array([r["return"] for r in read_eval_csv(csv)]), references)))
+
+
+def pm(values: list[float]) -> str:
+    return f"{np.mean(values):.2f} ± {np.std(values):.2f}" if values else "—"
+
+
+print("| method | lr | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.9, 20k–100k | mean of them | "
+      "100k policy, 50 fresh episodes |")  # fmt: skip
+print("|---|---|---|---|---|---|---|---|---|")
+for variant in sys.argv[1:] or ["100k", "100k-linear-lr"]:
+    for key, name in METHODS:
+        paths = sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__visuotactile__{variant}__s[0-9]")))
+        runs = [r for r in (load_run(Path(p)) for p in paths) if r is not None and r.state == "done"]
+        if not runs:
+            continue
+        refs = reference_returns(runs[0].env)
+        scores = [normalized_score(r.returns, refs) for r in runs]
+        late = np.concatenate([s[(r.timesteps >= 20_000)] for r, s in zip(runs, scores)])
+        fresh = [f for f in (fresh_score(str(r.path), refs) for r in runs) if f is not None]
+        cells = [pm([at(r, s, t) for r, s in zip(runs, scores)]) for t in (10_000, 50_000)]
+        last = ", ".join(f"{s[-1]:.2f}" for s in scores)
+        fresh_cell = f"{pm(fresh)} ({len(fresh)} of {len(runs)})" if fresh else "—"
+        print(f"| {name} | {variant} | {len(runs)} | {cells[0]} | {cells[1]} | {pm([s[-1] for s in scores])} ({last}) "
+              f"| {int((late >= 0.9).sum())} of {len(late)} | {late.mean():.2f} | {fresh_cell} |")  # fmt: skip
