@@ -1,0 +1,30 @@
+"""How far each PPO update moved the policy: per 10k env steps, the mean over updates of SB3's logged approximate
+KL, clip fraction, entropy loss and learning rate, read from the run folder's tb/progress.csv (kept in data/, not
+committed).
+
+    python docs/results/study/ppo_kl.py RUN [RUN ...] [--every 10000]
+"""
+
+import argparse
+import csv
+from pathlib import Path
+
+import numpy as np
+
+COLUMNS = {"approx KL": "train/approx_kl", "clip fraction": "train/clip_fraction",
+           "entropy loss": "train/entropy_loss", "lr": "train/learning_rate"}  # fmt: skip
+
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("runs", nargs="+", type=Path)
+parser.add_argument("--every", type=int, default=10_000)
+args = parser.parse_args()
+for run in args.runs:
+    with open(run / "tb" / "progress.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    steps = np.array([float(r["time/total_timesteps"]) for r in rows])
+    values = {name: np.array([float(r.get(key) or "nan") for r in rows]) for name, key in COLUMNS.items()}
+    print(f"\n{run.name}\n\n| env steps | " + " | ".join(COLUMNS) + " |\n" + "|---" * (len(COLUMNS) + 1) + "|")
+    for start in range(0, int(steps.max()), args.every):
+        window = (steps > start) & (steps <= start + args.every)
+        cells = [f"{np.nanmean(v[window]):.3g}" if np.isfinite(v[window]).any() else "—" for v in values.values()]
+        print(f"| {start // 1000}–{(start + args.every) // 1000}k | " + " | ".join(cells) + " |")
