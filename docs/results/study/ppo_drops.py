@@ -1,6 +1,7 @@
 """How often each pixel PPO method of a 100k EdgeFollow variant falls below the expert's level after it got there:
-per method and variant, the scores at 10k, 50k and 100k (mean ± std over seeds), the evaluations from 20k to
-100k at or above 0.9 and their mean, and the 50-fresh-episode score of the 100k policies where it was measured.
+per method and variant, the scores at 10k, 50k and 100k (mean ± std over seeds), the evaluations at or above 0.9
+from 20k to 60k and from 70k to 100k, the mean of all from 20k, and the 50-fresh-episode score of the 100k
+policies where it was measured.
 
     python docs/results/study/ppo_drops.py [VARIANT ...]    # default: 100k 100k-linear-lr
 """
@@ -36,9 +37,9 @@ def pm(values: list[float]) -> str:
     return f"{np.mean(values):.2f} ± {np.std(values):.2f}" if values else "—"
 
 
-print("| method | lr | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.9, 20k–100k | mean of them | "
+print("| method | lr | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.9, 20k–60k | 70k–100k | mean from 20k | "
       "100k policy, 50 fresh episodes |")  # fmt: skip
-print("|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for variant in sys.argv[1:] or ["100k", "100k-linear-lr"]:
     for key, name in METHODS:
         paths = sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__visuotactile__{variant}__s[0-9]")))
@@ -48,9 +49,12 @@ for variant in sys.argv[1:] or ["100k", "100k-linear-lr"]:
         refs = reference_returns(runs[0].env)
         scores = [normalized_score(r.returns, refs) for r in runs]
         late = np.concatenate([s[(r.timesteps >= 20_000)] for r, s in zip(runs, scores)])
+        middle = np.concatenate([s[(r.timesteps >= 20_000) & (r.timesteps <= 60_000)] for r, s in zip(runs, scores)])
+        end = np.concatenate([s[(r.timesteps >= 70_000)] for r, s in zip(runs, scores)])
         fresh = [f for f in (fresh_score(str(r.path), refs) for r in runs) if f is not None]
         cells = [pm([at(r, s, t) for r, s in zip(runs, scores)]) for t in (10_000, 50_000)]
         last = ", ".join(f"{s[-1]:.2f}" for s in scores)
         fresh_cell = f"{pm(fresh)} ({len(fresh)} of {len(runs)})" if fresh else "—"
         print(f"| {name} | {variant} | {len(runs)} | {cells[0]} | {cells[1]} | {pm([s[-1] for s in scores])} ({last}) "
-              f"| {int((late >= 0.9).sum())} of {len(late)} | {late.mean():.2f} | {fresh_cell} |")  # fmt: skip
+              f"| {int((middle >= 0.9).sum())} of {len(middle)} | {int((end >= 0.9).sum())} of {len(end)} "
+              f"| {late.mean():.2f} | {fresh_cell} |")  # fmt: skip
