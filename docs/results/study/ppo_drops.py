@@ -51,10 +51,11 @@ for variant in sys.argv[1:] or ["100k", "100k-linear-lr"]:
         late = np.concatenate([s[(r.timesteps >= 20_000)] for r, s in zip(runs, scores)])
         middle = np.concatenate([s[(r.timesteps >= 20_000) & (r.timesteps <= 60_000)] for r, s in zip(runs, scores)])
         end = np.concatenate([s[(r.timesteps >= 70_000)] for r, s in zip(runs, scores)])
-        fresh = [f for f in (fresh_score(str(r.path), refs) for r in runs) if f is not None]
+        fresh = [(r.seed, f) for r, f in ((r, fresh_score(str(r.path), refs)) for r in runs) if f is not None]
         cells = [pm([at(r, s, t) for r, s in zip(runs, scores)]) for t in (10_000, 50_000)]
         last = ", ".join(f"{s[-1]:.2f}" for s in scores)
-        fresh_cell = f"{pm(fresh)} ({len(fresh)} of {len(runs)})" if fresh else "—"
+        each = ", ".join(f"s{seed} {f:.2f}" for seed, f in fresh)
+        fresh_cell = f"{pm([f for _, f in fresh])} ({each})" if fresh else "—"
         print(f"| {name} | {variant} | {len(runs)} | {cells[0]} | {cells[1]} | {pm([s[-1] for s in scores])} ({last}) "
               f"| {int((middle >= 0.9).sum())} of {len(middle)} | {int((end >= 0.9).sum())} of {len(end)} "
               f"| {late.mean():.2f} | {fresh_cell} |")  # fmt: skip
