@@ -24,7 +24,7 @@ from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
 from m2r.rl.train import extractors, load_model, load_run_checkpoint, make_run_env
-from m2r.run_folder import read_eval_csv
+from m2r.run_folder import TB_DIR, read_eval_csv
 from m2r.scores import expert_score
 
 ENV = "m2r/EdgeFollow-v0"
@@ -349,7 +349,7 @@ def _learning_rates(run: Path) -> list[float]:
     """The learning rate of each PPO update, as SB3 logged it in the run's progress.csv."""
     import csv
 
-    with open(run / "tb" / "progress.csv") as fh:
+    with open(run / TB_DIR / "progress.csv") as fh:
         return [float(r["train/learning_rate"]) for r in csv.DictReader(fh) if r.get("train/learning_rate")]
 
 

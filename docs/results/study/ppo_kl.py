@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from m2r.run_folder import TB_DIR
+
 COLUMNS = {"approx KL": "train/approx_kl", "clip fraction": "train/clip_fraction",
            "entropy loss": "train/entropy_loss", "lr": "train/learning_rate"}  # fmt: skip
 
@@ -19,7 +21,7 @@ parser.add_argument("runs", nargs="+", type=Path)
 parser.add_argument("--every", type=int, default=10_000)
 args = parser.parse_args()
 for run in args.runs:
-    with open(run / "tb" / "progress.csv") as fh:
+    with open(run / TB_DIR / "progress.csv") as fh:
         rows = list(csv.DictReader(fh))
     steps = np.array([float(r["time/total_timesteps"]) for r in rows])
     values = {name: np.array([float(r.get(key) or "nan") for r in rows]) for name, key in COLUMNS.items()}
