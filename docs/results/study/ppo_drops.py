@@ -1,13 +1,13 @@
-"""How often each pixel PPO method of a 100k EdgeFollow variant falls below the expert's level after it got there:
+"""How often each pixel PPO method of a 100k variant falls below the expert's level after it got there:
 per method and variant, the scores at 10k, 50k and 100k (mean ± std over seeds), the evaluations at or above 0.9
 from 20k to 60k and from 70k to 100k, the mean of all from 20k, and the 50-fresh-episode score of the 100k
 policies where it was measured.
 
-    python docs/results/study/ppo_drops.py [VARIANT ...]    # default: 100k 100k-linear-lr
+    python docs/results/study/ppo_drops.py [--task TASK] [VARIANT ...]    # default: edge_follow, 100k 100k-linear-lr
 """
 
+import argparse
 import glob
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +16,7 @@ from m2r.report import load_run
 from m2r.run_folder import read_eval_csv
 from m2r.scores import normalized_score, reference_returns
 
-RUNS = Path(__file__).parent.parent / "rl" / "edge_follow"
+RESULTS = Path(__file__).parent.parent / "rl"
 METHODS = [("m2curl_ppo__joint", "M2CURL-PPO"), ("rad_ppo__scratch", "RAD-PPO"), ("ppo__scratch", "PPO")]
 
 
@@ -37,12 +37,16 @@ def pm(values: list[float]) -> str:
     return f"{np.mean(values):.2f} ± {np.std(values):.2f}" if values else "—"
 
 
-print("| method | lr | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.9, 20k–60k | 70k–100k | mean from 20k | "
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("--task", default="edge_follow", help="a folder of docs/results/rl (default: edge_follow)")
+parser.add_argument("variants", nargs="*", default=["100k", "100k-linear-lr"])
+args = parser.parse_args()
+print("| method | variant | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.9, 20k–60k | 70k–100k | mean from 20k | "
       "100k policy, 50 fresh episodes |")  # fmt: skip
 print("|---|---|---|---|---|---|---|---|---|---|")
-for variant in sys.argv[1:] or ["100k", "100k-linear-lr"]:
+for variant in args.variants:
     for key, name in METHODS:
-        paths = sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__visuotactile__{variant}__s[0-9]")))
+        paths = sorted(glob.glob(str(RESULTS / args.task / f"m2r-*__{key}__visuotactile__{variant}__s[0-9]")))
         runs = [r for r in (load_run(Path(p)) for p in paths) if r is not None and r.state == "done"]
         if not runs:
             continue
