@@ -13,10 +13,10 @@ import argparse
 import json
 
 from m2r.choices import ARCHITECTURES, LR_SCHEDULES, OBS_MODES
-from m2r.cli.flags import add_shift_arguments
+from m2r.cli.flags import add_lambda_arguments, add_shift_arguments
 from m2r.rl.algorithms import ALGOS, FAMILIES, MODES
 from m2r.rl.settings import FinetuneSettings
-from m2r.settings import LAMBDA_KEYS, default
+from m2r.settings import default
 
 
 def _ent_coef(text: str) -> float | str:
@@ -26,6 +26,12 @@ def _ent_coef(text: str) -> float | str:
 
 def _net_arch(text: str) -> list[int]:
     return [int(x) for x in text.replace(",", " ").split()]
+
+
+SB3_HELP = {  # what an SB3 option does where its name does not say it
+    "target-kl": "PPO: end an update's epochs at the first minibatch whose approximate KL exceeds 1.5 × this "
+    "(the official M2CURL code: 0.1); unset: no cap",
+}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -91,7 +97,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       ("gradient-steps", int), ("target-update-interval", int), ("n-steps", int),
                       ("n-epochs", int), ("gae-lambda", float), ("clip-range", float), ("vf-coef", float),
                       ("max-grad-norm", float), ("target-kl", float)]:  # fmt: skip
-        a.add_argument(f"--{name}", type=typ, default=default(D, name.replace("-", "_")))
+        a.add_argument(f"--{name}", type=typ, default=default(D, name.replace("-", "_")), help=SB3_HELP.get(name))
     a.add_argument(
         "--lr-schedule",
         choices=LR_SCHEDULES,
@@ -136,10 +142,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     m.add_argument("--temperature", type=float, default=D.temperature,
                    help=f"InfoNCE τ (default, the paper's: {per_family['temperature']})")  # fmt: skip
     m.add_argument("--momentum", type=float, default=D.momentum, help="EMA coefficient α")
-    for key in LAMBDA_KEYS:
-        m.add_argument(f"--{key.replace('_', '-')}", type=float, default=default(D, key))
-    m.add_argument("--proj-dim", type=int, default=D.proj_dim)
-    m.add_argument("--hidden-dim", type=int, default=D.hidden_dim)
+    add_lambda_arguments(m, D, float)
+    m.add_argument("--proj-dim", type=int, default=D.proj_dim, help="output size of the projection heads")
+    m.add_argument("--hidden-dim", type=int, default=D.hidden_dim, help="hidden size of the projection heads")
     m.add_argument("--critic-encoder-copy-interval", type=int, default=D.critic_encoder_copy_interval,
                    help="SAC: copy the actor's encoder into the critic every N gradient steps")  # fmt: skip
 

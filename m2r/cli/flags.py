@@ -7,7 +7,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from m2r.settings import default
+from m2r.settings import LAMBDA_KEYS, TERMS, default
 
 
 class RenamedFlag(argparse.Action):
@@ -36,3 +36,12 @@ def add_shift_arguments(group: Any, old: str, settings: type, what: str, kind: C
     for flag in ("shift-padding", "tactile-shift-padding"):
         group.add_argument(f"--{flag.replace('shift', old)}", dest=flag.replace("-", "_"), type=kind,
                            action=RenamedFlag, new=f"--{flag}")  # fmt: skip
+
+
+def add_lambda_arguments(group: Any, settings: type, kind: Callable[[str], Any]) -> None:
+    """``--lambda-vv`` … ``--lambda-tv``: the weight of each InfoNCE term of L_MM, with ``settings``' defaults
+    (0 drops a term: the paper's intra-only and inter-only ablations)."""
+    for key, term in zip(LAMBDA_KEYS, TERMS):
+        query, keys = TERMS[term]
+        group.add_argument(f"--{key.replace('_', '-')}", type=kind, default=default(settings, key),
+                           help=f"weight of L_{term.upper()} ({query} queries, {keys} keys; 0 drops it)")  # fmt: skip

@@ -21,9 +21,9 @@ import argparse
 
 from m2r.checks import COUNT, FRACTION, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number
 from m2r.choices import ARCHITECTURES
-from m2r.cli.flags import add_shift_arguments
+from m2r.cli.flags import add_lambda_arguments, add_shift_arguments
 from m2r.pretrain.settings import MODALITIES, PretrainSettings
-from m2r.settings import LAMBDA_KEYS, TERMS, default
+from m2r.settings import default
 
 WIDTH = Number(int, 1, 65_536)  # layer sizes: a typo of 1e9 would ask for terabytes
 
@@ -75,9 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     m.add_argument("--channels-last", action=bool_flag, default=D.channels_last, help="channels-last conv weights")
 
     loss = parser.add_argument_group("loss (the paper's L_MM)")
-    for key, term in zip(LAMBDA_KEYS, TERMS):
-        loss.add_argument(f"--{key.replace('_', '-')}", type=NON_NEGATIVE, default=default(D, key),
-                          help=f"weight of L_{term.upper()}")  # fmt: skip
+    add_lambda_arguments(loss, D, NON_NEGATIVE)
     loss.add_argument("--temperature", type=POSITIVE, default=D.temperature, help="InfoNCE temperature τ")
     loss.add_argument("--momentum", type=UNIT, default=D.momentum, help="EMA coefficient α of the momentum side")
     add_shift_arguments(loss, "crop", D, "(random crop of the two views)", COUNT)
