@@ -1,9 +1,12 @@
-"""The pixel PPO methods to 100k on EdgeFollow, constant against linearly decaying learning rate, every seed
-(docs/study.md, "Why PPO drops after 50k").
+"""The pixel PPO methods to 100k, every seed of each variant: on EdgeFollow constant against linearly decaying
+learning rate and against a KL cap (docs/study.md, "A decaying learning rate does not stop the drops"), on
+SurfaceFollowVert the preset's constant rate.
 
-    python docs/results/study/plot_ppo_lr.py    # reads docs/results/rl/edge_follow, writes ppo_lr_100k.png here
+    python docs/results/study/plot_ppo_lr.py    # docs/results/rl/edge_follow -> ppo_lr_100k.png here
+    python docs/results/study/plot_ppo_lr.py --task surface_follow_vert --out ppo_100k_surface_follow_vert.png
 """
 
+import argparse
 import glob
 from pathlib import Path
 
@@ -16,26 +19,39 @@ from m2r.report import load_run
 from m2r.scores import normalized_score, reference_returns
 
 HERE = Path(__file__).parent
-RUNS = HERE.parent / "rl" / "edge_follow"
 METHODS = [("m2curl_ppo__joint", "M2CURL-PPO (joint)"), ("rad_ppo__scratch", "RAD-PPO"), ("ppo__scratch", "PPO")]
-VARIANTS = [("100k", "constant 3e-4", "tab:blue"), ("100k-linear-lr", "linear 3e-4 → 0 at 100k", "tab:orange")]
+VARIANTS = [  # run-folder variant, label, colour; a variant with no run folder is left out
+    ("100k", "constant 3e-4", "tab:blue"),
+    ("100k-linear-lr", "linear 3e-4 → 0 at 100k", "tab:orange"),
+    ("100k-target-kl-0.1", "constant 3e-4, target_kl 0.1", "tab:green"),
+]
 
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("--task", default="edge_follow", help="a folder of docs/results/rl (default: edge_follow)")
+parser.add_argument("--out", default="ppo_lr_100k.png", help="file name, written next to this script")
+args = parser.parse_args()
+runs_dir = HERE.parent / "rl" / args.task
+lowest, env = -0.2, args.task
 fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
 for ax, (key, title) in zip(axes, METHODS):
     for variant, label, colour in VARIANTS:
-        paths = sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__visuotactile__{variant}__s[0-9]")))
+        paths = sorted(glob.glob(str(runs_dir / f"m2r-*__{key}__visuotactile__{variant}__s[0-9]")))
         for i, path in enumerate(paths):
             run = load_run(Path(path))
             score = normalized_score(run.returns, reference_returns(run.env))
+            lowest, env = min(lowest, float(score.min())), run.env
+            seeds = ", ".join(Path(p).name[-2:] for p in paths)
             ax.plot(run.timesteps, score, "o-", ms=3, lw=1, c=colour, alpha=0.8,
-                    label=f"{label} ({len(paths)} seeds)" if i == 0 else None)  # fmt: skip
+                    label=f"{label} ({seeds})" if i == 0 else None)  # fmt: skip
     ax.axhline(1, ls="--", c="k", lw=0.8)
     ax.axhline(0.9, ls=":", c="grey", lw=0.8)
     ax.axhline(0, ls=":", c="k", lw=0.8)
-    ax.set(title=title, xlabel="env steps", xlim=(0, 102_000), ylim=(-2, 1.2))
+    ax.set(title=title, xlabel="env steps", xlim=(0, 102_000))
     ax.legend(fontsize=8, loc="lower left")
     ax.grid(alpha=0.3)
+axes[0].set_ylim(max(lowest - 0.1, -2.0), 1.2)
 axes[0].set_ylabel("expert-normalised score, each seed (10 episodes)")
+fig.suptitle(env)
 fig.tight_layout()
-fig.savefig(HERE / "ppo_lr_100k.png", dpi=110)
-print(HERE / "ppo_lr_100k.png")
+fig.savefig(HERE / args.out, dpi=110)
+print(HERE / args.out)
