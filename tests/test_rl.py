@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -293,6 +294,18 @@ def test_hand_built_sb3_ppo_with_m2r_extractor(encoder_ckpt) -> None:
 def test_bad_combinations_are_clear_errors(tmp_path, capsys, extra, match) -> None:
     assert main(["finetune", "--env", ENV, "--runs-dir", str(tmp_path), *extra]) == 2
     assert match in capsys.readouterr().err  # input errors: one line on stderr (m2r.cli.main)
+
+
+def test_eval_of_a_many_env_ppo_run_is_quiet(runs, capsys) -> None:
+    """A PPO run of 2 envs whose batch is both envs' rollout: `m2r eval` plays it on one env without SB3's
+    warning that one env's rollout is smaller than the batch (evaluation never fills a rollout)."""
+    run = finetune(runs, "ppo", "--obs-mode", "state", "--n-envs", "2", "--no-subproc", "--n-steps", "32",
+                   "--batch-size", "64", seed=7)  # fmt: skip
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert main(["eval", str(run / "model.zip"), "--episodes", "1"]) == 0
+    assert not [str(w.message) for w in caught if "mini-batch" in str(w.message)]
+    assert "1 episodes: return" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("algo", ["sac", "ppo"])

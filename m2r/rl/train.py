@@ -296,7 +296,10 @@ def load_model(
     if cfg.get("encoder") and not caches_features(cfg) and z.m2r is not None:
         encoder_config = z.m2r.get("encoder_config")  # the pretraining file itself is not needed any more
     try:
-        model = build_model(build, env, encoder_config=encoder_config)
+        with warnings.catch_warnings():
+            if not training:  # SB3's PPO warns when one env's rollout is smaller than the batch: never filled here
+                warnings.filterwarnings("ignore", "You have specified a mini-batch size", UserWarning)
+            model = build_model(build, env, encoder_config=encoder_config)
     except (ValueError, KeyError, FileNotFoundError) as err:  # FinetuneError, CheckpointError, InputError
         what = f"no option {err}" if isinstance(err, KeyError) else one_line(err)
         raise CheckpointError(f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {what}") from None
