@@ -1,0 +1,20 @@
+# Shared by lanes AB1/AB2 (fifteenth session; the fourteenth session's lanes AA1-AA4 were cut off with their machine
+# at ~11:20): sfv/kl run one 100k PPO-family run and then its policy on the 50 fresh episodes (`ev`) if the run is
+# done before EVAL_BY (HHMM). Each skips a run that would start at or after its LATEST_START.
+source /work/main/data/results/queue/common.sh
+L=$D/queue/logs
+EVAL_BY=1325
+# sfv ALGO MODE SEED LATEST_START: SurfaceFollowVert to 100k, the same command as lanes Z1-Z4 and AA1/AA2.
+sfv() {
+  local r=$D/rl/surface_follow_vert/m2r-SurfaceFollowVert-v0__$1__$2__visuotactile__100k__s$3
+  if [ "$(date +%H%M)" -ge "$4" ]; then log "no time for $1 s$3"; return 0; fi
+  ft $r $L/${LANE}_ft.log --config rl/surface_follow_vert_ppo.yaml --algo $1 --seed $3 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --variant 100k
+  if grep -q '"done"' $r/status.json && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev $r $L/${LANE}_eval.log; fi
+}
+# kl ALGO MODE SEED LATEST_START: EdgeFollow to 100k with --target-kl 0.1 (lanes Z5, AA1-AA4).
+kl() {
+  local r=$D/rl/edge_follow/m2r-EdgeFollow-v0__$1__$2__visuotactile__100k-target-kl-0.1__s$3
+  if [ "$(date +%H%M)" -ge "$4" ]; then log "no time for $1 s$3 target-kl"; return 0; fi
+  ft $r $L/${LANE}_ft.log --config rl/edge_follow_ppo.yaml --algo $1 --seed $3 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --target-kl 0.1 --variant 100k-target-kl-0.1
+  if grep -q '"done"' $r/status.json && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev $r $L/${LANE}_eval.log; fi
+}
