@@ -1,5 +1,6 @@
 """How far each PPO update moved the policy: per 10k env steps, the mean over updates of SB3's logged approximate
-KL, clip fraction, entropy loss and learning rate, read from the run folder's tb/progress.csv (kept in data/, not
+KL, clip fraction, entropy loss and learning rate, and of the epochs each update ran (fewer than n_epochs where
+`target_kl` stopped it), read from the run folder's tb/progress.csv (kept in data/, not
 committed).
 
     python docs/results/study/ppo_kl.py RUN [RUN ...] [--every 10000]
@@ -16,6 +17,16 @@ from m2r.run_folder import TB_DIR
 COLUMNS = {"approx KL": "train/approx_kl", "clip fraction": "train/clip_fraction",
            "entropy loss": "train/entropy_loss", "lr": "train/learning_rate"}  # fmt: skip
 
+
+def epochs_per_update(rows: list[dict[str, str]]) -> np.ndarray:
+    """Per progress row, the epochs of the update it logs (SB3's n_updates counts epochs); NaN before the first."""
+    epochs, done = np.full(len(rows), np.nan), 0.0
+    for i, row in enumerate(rows):
+        if row.get("train/n_updates"):
+            epochs[i], done = float(row["train/n_updates"]) - done, float(row["train/n_updates"])
+    return epochs
+
+
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("runs", nargs="+", type=Path)
 parser.add_argument("--every", type=int, default=10_000)
@@ -25,7 +36,8 @@ for run in args.runs:
         rows = list(csv.DictReader(fh))
     steps = np.array([float(r["time/total_timesteps"]) for r in rows])
     values = {name: np.array([float(r.get(key) or "nan") for r in rows]) for name, key in COLUMNS.items()}
-    print(f"\n{run.name}\n\n| env steps | " + " | ".join(COLUMNS) + " |\n" + "|---" * (len(COLUMNS) + 1) + "|")
+    values["epochs"] = epochs_per_update(rows)
+    print(f"\n{run.name}\n\n| env steps | " + " | ".join(values) + " |\n" + "|---" * (len(values) + 1) + "|")
     for start in range(0, int(steps.max()), args.every):
         window = (steps > start) & (steps <= start + args.every)
         cells = [f"{np.nanmean(v[window]):.3g}" if np.isfinite(v[window]).any() else "—" for v in values.values()]
