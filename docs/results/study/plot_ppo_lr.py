@@ -24,6 +24,7 @@ VARIANTS = [  # run-folder variant, label, colour; a variant with no run folder 
     ("100k", "constant 3e-4", "tab:blue"),
     ("100k-linear-lr", "linear 3e-4 → 0 at 100k", "tab:orange"),
     ("100k-target-kl-0.1", "constant 3e-4, target_kl 0.1", "tab:green"),
+    ("100k-target-kl-0.02", "constant 3e-4, target_kl 0.02", "tab:red"),
 ]
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
