@@ -32,6 +32,8 @@ parser.add_argument("runs", nargs="+", type=Path)
 parser.add_argument("--every", type=int, default=10_000)
 args = parser.parse_args()
 for run in args.runs:
+    if not (run / TB_DIR / "progress.csv").is_file():
+        parser.error(f"{run}: no {TB_DIR}/progress.csv (it stays in data/ on the machine that made the run)")
     with open(run / TB_DIR / "progress.csv") as fh:
         rows = list(csv.DictReader(fh))
     steps = np.array([float(r["time/total_timesteps"]) for r in rows])
