@@ -1,9 +1,11 @@
-"""How often each pixel PPO method of a 100k variant falls below the expert's level after it got there:
+"""How often each PPO method of a 100k variant falls below the expert's level after it got there:
 per method and variant, the scores at 10k, 50k and 100k (mean ± std over seeds), the evaluations at or above 0.9
 from 20k to 60k and from 70k to 100k, the mean of all from 20k, and the 50-fresh-episode score of the 100k
 policies where it was measured.
 
     python docs/results/study/ppo_drops.py [--task TASK] [VARIANT ...]    # default: edge_follow, 100k 100k-linear-lr
+
+The variant "none" stands for the runs without one (such as the presets' PPO-state runs).
 """
 
 import argparse
@@ -17,7 +19,8 @@ from m2r.run_folder import read_eval_csv
 from m2r.scores import normalized_score, reference_returns
 
 RESULTS = Path(__file__).parent.parent / "rl"
-METHODS = [("m2curl_ppo__joint", "M2CURL-PPO"), ("rad_ppo__scratch", "RAD-PPO"), ("ppo__scratch", "PPO")]
+METHODS = [("m2curl_ppo__joint__visuotactile", "M2CURL-PPO"), ("rad_ppo__scratch__visuotactile", "RAD-PPO"),
+           ("ppo__scratch__visuotactile", "PPO"), ("ppo__scratch__state", "PPO-state")]  # fmt: skip
 
 
 def at(run, score: np.ndarray, step: int) -> float:
@@ -46,7 +49,8 @@ print("| method | variant | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.
 print("|---|---|---|---|---|---|---|---|---|---|")
 for variant in args.variants:
     for key, name in METHODS:
-        paths = sorted(glob.glob(str(RESULTS / args.task / f"m2r-*__{key}__visuotactile__{variant}__s[0-9]")))
+        suffix = "" if variant == "none" else f"__{variant}"
+        paths = sorted(glob.glob(str(RESULTS / args.task / f"m2r-*__{key}{suffix}__s[0-9]")))
         runs = [r for r in (load_run(Path(p)) for p in paths) if r is not None and r.state == "done"]
         if not runs:
             continue
