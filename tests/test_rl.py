@@ -387,6 +387,29 @@ def test_linear_lr_schedule_falls_to_zero_at_steps_and_carries_on_after_a_resume
     assert not (tmp_path / "bad").exists()
 
 
+def _update_rows(run: Path) -> list[dict[str, str]]:
+    """The progress.csv rows that log a PPO update."""
+    import csv
+
+    with open(run / TB_DIR / "progress.csv") as fh:
+        return [r for r in csv.DictReader(fh) if r.get("train/approx_kl")]
+
+
+@pytest.mark.parametrize("algo", ["rad_ppo", "m2curl_ppo", "ppo"])
+def test_a_kl_cap_reads_the_policy_change_on_the_rollouts_own_observations(runs, algo) -> None:
+    """Shifted minibatches against unshifted old log-probabilities have a large KL before any step; the cap must not
+    read it, or an augmented run stops every update at its first minibatch without a step."""
+    run = finetune(runs, algo, "--target-kl", "1e-9", seed=7, steps=192)
+    rows = _update_rows(run)
+    assert len(rows) == 2  # updates after 64, 128 and 192 steps; SB3 logs the last one at the next rollout
+    assert all(r["train/loss"] for r in rows)  # the first minibatch (the rollout's own policy) always steps
+    assert [float(r["train/n_updates"]) for r in rows] == [1, 2]  # and the cap ends each update in its first epoch
+    if algo == "ppo":
+        assert not any(r.get("train/rollout_kl") for r in rows)  # no augmentation: the surrogate's KL is the one
+    else:
+        assert all(float(r["train/rollout_kl"]) >= 0 for r in rows)
+
+
 def test_vecnormalize_file_errors_name_the_file(tmp_path) -> None:
     from m2r.rl.envs import make_vec_env
     from m2r.rl.normalize import load_normalization, wrap_normalization

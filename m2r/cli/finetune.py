@@ -29,8 +29,9 @@ def _net_arch(text: str) -> list[int]:
 
 
 SB3_HELP = {  # what an SB3 option does where its name does not say it
-    "target-kl": "PPO: end an update's epochs at the first minibatch whose approximate KL exceeds 1.5 × this "
-    "(the official M2CURL code: 0.1); unset: no cap",
+    "target-kl": "PPO: end an update's epochs at the first minibatch whose approximate KL from the rollout's "
+    "policy exceeds 1.5 × this (RAD-/M2CURL-PPO: measured on the unshifted observations; the official M2CURL "
+    "code: 0.1); unset: no cap",
 }
 
 

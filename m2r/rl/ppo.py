@@ -3,7 +3,10 @@
 The update follows SB3's PPO (clipped surrogate, value loss, entropy bonus, target-KL early stop,
 gradient-norm clipping) and adds, per minibatch:
 - ``augment``: the minibatch observations get random shifts before the policy evaluates them (old
-  log-probabilities and values come from the unaugmented rollout, as RAD-PPO);
+  log-probabilities and values come from the unaugmented rollout, as RAD-PPO). The ratio of shifted
+  to unshifted log-probabilities is far from 1 before any step, so the target-KL stop instead compares
+  the current policy with the rollout's on the minibatch's own, unshifted observations (one more
+  forward pass per minibatch, only when ``target_kl`` is set), logged as ``train/rollout_kl``;
 - ``contrastive``: L_MM on two independent augmentations of the minibatch (the first is also the
   policy's input, and its online features are shared with the PPO loss), added to the loss with
   weight β; the momentum side is updated after every step.
@@ -92,10 +95,10 @@ class M2RPPO(AuxiliaryLosses, PPO):
 
     def _update(self, batch: Any, clip_range: float, clip_range_vf: float | None,
                 metrics: dict[str, list[float]]) -> float:  # fmt: skip
-        """One minibatch step; returns its approximate KL (the step is skipped above 1.5 x target_kl)."""
-        obs, view2 = batch.observations, None
+        """One minibatch step; returns the KL the target-KL stop reads (the step is skipped above 1.5 x target_kl)."""
+        raw = obs = batch.observations
+        view2 = None
         if self.augmentation is not None:
-            raw = obs
             obs = self.augmentation(raw)
             if self.m2curl is not None:
                 view2 = self.augmentation(raw)
@@ -116,15 +119,17 @@ class M2RPPO(AuxiliaryLosses, PPO):
         entropy_loss = -torch.mean(-log_prob) if entropy is None else -torch.mean(entropy)
         loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
         with torch.no_grad():
-            log_ratio = log_prob - batch.old_log_prob
-            kl = float(torch.mean((torch.exp(log_ratio) - 1) - log_ratio))
+            kl = stop_kl = approx_kl(log_prob - batch.old_log_prob)
+            if self.target_kl is not None and self.augmentation is not None:
+                stop_kl = approx_kl(self._evaluate(raw, actions)[1] - batch.old_log_prob)
+                metrics["train/rollout_kl"].append(stop_kl)
         metrics["train/policy_gradient_loss"].append(policy_loss.item())
         metrics["train/value_loss"].append(value_loss.item())
         metrics["train/entropy_loss"].append(entropy_loss.item())
         metrics["train/approx_kl"].append(kl)
         metrics["train/clip_fraction"].append(float(torch.mean((torch.abs(ratio - 1) > clip_range).float())))
-        if self.target_kl is not None and kl > 1.5 * self.target_kl:
-            return kl
+        if self.target_kl is not None and stop_kl > 1.5 * self.target_kl:
+            return stop_kl
         if self.m2curl is not None:
             online = self.policy.pi_features_extractor.split_image_features(pi_features)
             terms = contrastive_loss(self.m2curl, None, view2, self.image_keys, online_features=online)
@@ -138,4 +143,9 @@ class M2RPPO(AuxiliaryLosses, PPO):
         self.policy.optimizer.step()
         if self.m2curl is not None:
             self.m2curl.momentum_update()
-        return kl
+        return stop_kl
+
+
+def approx_kl(log_ratio: torch.Tensor) -> float:
+    """SB3's estimate of KL(old || new) from log(new / old) probabilities of the same actions."""
+    return float(torch.mean((torch.exp(log_ratio) - 1) - log_ratio))
