@@ -11,13 +11,14 @@ sfv() {
   ft $r $L/${LANE}_ft.log --config rl/surface_follow_vert_ppo.yaml --algo $1 --seed $3 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --variant 100k
   if grep -q '"done"' $r/status.json && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev $r $L/${LANE}_eval.log; fi
 }
-# capped TASK ENV ALGO MODE SEED LATEST_START CAP [OBS_MODE]: TASK's PPO preset (rl/TASK_ppo.yaml) on m2r/ENV-v0 to
-# 100k with --target-kl CAP, then its 50 fresh episodes (lanes AF*; kl below for the 0.1 lanes).
+# capped TASK ENV ALGO MODE SEED LATEST_START CAP [OBS_MODE] [SUFFIX]: TASK's PPO preset (rl/TASK_ppo.yaml) on
+# m2r/ENV-v0 to 100k with --target-kl CAP (variant 100k-target-kl-CAP, then SUFFIX), then its 50 fresh episodes
+# (lanes AF-AH; kl below for the 0.1 lanes).
 capped() {
-  local obs=${8:-visuotactile}
-  local r=$D/rl/$1/m2r-$2-v0__$3__$4__${obs}__100k-target-kl-$7__s$5
-  if [ "$(date +%H%M)" -ge "$6" ]; then log "no time for $1 $3 $obs s$5 target-kl $7"; return 0; fi
-  ft $r $L/${LANE}_ft.log --config rl/$1_ppo.yaml --algo $3 --mode $4 --obs-mode $obs --seed $5 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --target-kl $7 --variant 100k-target-kl-$7
+  local obs=${8:-visuotactile} variant=100k-target-kl-$7${9:-}
+  local r=$D/rl/$1/m2r-$2-v0__$3__$4__${obs}__${variant}__s$5
+  if [ "$(date +%H%M)" -ge "$6" ]; then log "no time for $1 $3 $obs s$5 $variant"; return 0; fi
+  ft $r $L/${LANE}_ft.log --config rl/$1_ppo.yaml --algo $3 --mode $4 --obs-mode $obs --seed $5 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --target-kl $7 --variant $variant
   if grep -q '"done"' $r/status.json && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev $r $L/${LANE}_eval.log; fi
 }
 # kl ALGO MODE SEED LATEST_START: EdgeFollow to 100k with --target-kl 0.1 (lanes Z5, AA1-AA4, AB*). Those lanes ran
