@@ -1,9 +1,10 @@
 """The pixel PPO methods to 100k, every seed of each variant: on EdgeFollow constant against linearly decaying
 learning rate and against a KL cap (docs/study.md, "A decaying learning rate does not stop the drops"), on
-SurfaceFollowVert the preset's constant rate.
+SurfaceFollowVert the preset's constant rate, on ObjectPush the KL cap 0.02.
 
     python docs/results/study/plot_ppo_lr.py    # docs/results/rl/edge_follow -> ppo_lr_100k.png here
     python docs/results/study/plot_ppo_lr.py --task surface_follow_vert --out ppo_100k_surface_follow_vert.png
+    python docs/results/study/plot_ppo_lr.py --task object_push --out ppo_100k_object_push.png
 """
 
 import argparse
@@ -24,7 +25,8 @@ VARIANTS = [  # run-folder variant, label, colour; a variant with no run folder 
     ("100k", "constant 3e-4", "tab:blue"),
     ("100k-linear-lr", "linear 3e-4 → 0 at 100k", "tab:orange"),
     ("100k-target-kl-0.1", "constant 3e-4, target_kl 0.1", "tab:green"),
-    ("100k-target-kl-0.02", "constant 3e-4, target_kl 0.02", "tab:red"),
+    ("100k-target-kl-0.02", "constant 3e-4, target_kl 0.02 (RAD/M2CURL: on shifted images)", "tab:red"),
+    ("100k-target-kl-0.02-rollout-kl", "constant 3e-4, target_kl 0.02 on the rollout's images", "tab:purple"),
 ]
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
