@@ -358,12 +358,17 @@ def test_stop_at_score_ends_training_at_the_evaluation_that_reached_it(runs) -> 
     assert [float(r.split(",")[0]) for r in rows] == [0.0, 1.0]
 
 
-def _learning_rates(run: Path) -> list[float]:
-    """The learning rate of each PPO update, as SB3 logged it in the run's progress.csv."""
+def _update_rows(run: Path) -> list[dict[str, str]]:
+    """The progress.csv rows that log a PPO update."""
     import csv
 
     with open(run / TB_DIR / "progress.csv") as fh:
-        return [float(r["train/learning_rate"]) for r in csv.DictReader(fh) if r.get("train/learning_rate")]
+        return [r for r in csv.DictReader(fh) if r.get("train/approx_kl")]
+
+
+def _learning_rates(run: Path) -> list[float]:
+    """The learning rate of each PPO update, as SB3 logged it in the run's progress.csv."""
+    return [float(r["train/learning_rate"]) for r in _update_rows(run)]
 
 
 def test_linear_lr_schedule_falls_to_zero_at_steps_and_carries_on_after_a_resume(tmp_path) -> None:
@@ -385,14 +390,6 @@ def test_linear_lr_schedule_falls_to_zero_at_steps_and_carries_on_after_a_resume
     with pytest.raises(InputError, match="--lr-schedule: expected one of constant, linear, got 'cosine'"):
         train(env=ENV, algo="ppo", obs_mode="state", lr_schedule="cosine", out=str(tmp_path / "bad"))
     assert not (tmp_path / "bad").exists()
-
-
-def _update_rows(run: Path) -> list[dict[str, str]]:
-    """The progress.csv rows that log a PPO update."""
-    import csv
-
-    with open(run / TB_DIR / "progress.csv") as fh:
-        return [r for r in csv.DictReader(fh) if r.get("train/approx_kl")]
 
 
 @pytest.mark.parametrize("algo", ["rad_ppo", "m2curl_ppo", "ppo"])

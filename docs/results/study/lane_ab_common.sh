@@ -24,3 +24,18 @@ capped() {
 # kl ALGO MODE SEED LATEST_START: EdgeFollow to 100k with --target-kl 0.1 (lanes Z5, AA1-AA4, AB*). Those lanes ran
 # the command without --mode and --obs-mode; the values passed here are the ones their config.yaml files record.
 kl() { capped edge_follow EdgeFollow "$1" "$2" "$3" "$4" 0.1; }
+# claim_jobs CLAIMS JOB...: walk the jobs in order and run each one this worker claims first (mkdir CLAIMS/INDEX is
+# atomic, so two workers can share one list); a job is "TASK ENV ALGO MODE SEED LATEST_START [OBS_MODE] [SUFFIX]",
+# run by capped with the cap 0.02 (lanes AF-AH).
+claim_jobs() {
+  local claims=$1 i=0 job task env algo mode seed latest obs suffix
+  shift; mkdir -p "$claims"
+  for job in "$@"; do
+    if mkdir "$claims/$i" 2>/dev/null; then
+      read -r task env algo mode seed latest obs suffix <<<"$job"
+      log "job $i: $job"
+      capped "$task" "$env" "$algo" "$mode" "$seed" "$latest" 0.02 "${obs:-visuotactile}" "${suffix:-}"
+    fi
+    i=$((i + 1))
+  done
+}

@@ -6,7 +6,6 @@
 # 50-episode evaluations only before EVAL_BY.
 LANE=af$1; source /work/main/docs/results/study/lane_ab_common.sh
 EVAL_BY=1320
-C=$L/af_claims; mkdir -p "$C"
 jobs=(
   "edge_follow EdgeFollow m2curl_ppo joint 2 1300"
   "object_push ObjectPush ppo scratch 0 1245"
@@ -25,10 +24,5 @@ jobs=(
   "surface_follow_vert SurfaceFollowVert rad_ppo scratch 0 1250"
   "surface_follow_vert SurfaceFollowVert m2curl_ppo joint 0 1240"
 )
-for i in "${!jobs[@]}"; do
-  mkdir "$C/$i" 2>/dev/null || continue
-  read -r task env algo mode seed latest obs <<<"${jobs[$i]}"
-  log "job $i: ${jobs[$i]}"
-  capped "$task" "$env" "$algo" "$mode" "$seed" "$latest" 0.02 "${obs:-visuotactile}"
-done
+claim_jobs "$L/af_claims" "${jobs[@]}"
 log "lane AF $1 done"
