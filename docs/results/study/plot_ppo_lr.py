@@ -24,9 +24,9 @@ METHODS = [("m2curl_ppo__joint", "M2CURL-PPO (joint)"), ("rad_ppo__scratch", "RA
 VARIANTS = [  # run-folder variant, label, colour; a variant with no run folder is left out
     ("100k", "constant 3e-4", "tab:blue"),
     ("100k-linear-lr", "linear 3e-4 → 0 at 100k", "tab:orange"),
-    ("100k-target-kl-0.1", "constant 3e-4, target_kl 0.1", "tab:green"),
-    ("100k-target-kl-0.02", "constant 3e-4, target_kl 0.02 (RAD/M2CURL: on shifted images)", "tab:red"),
-    ("100k-target-kl-0.02-rollout-kl", "constant 3e-4, target_kl 0.02 on the rollout's images", "tab:purple"),
+    ("100k-target-kl-0.1", "target_kl 0.1", "tab:green"),
+    ("100k-target-kl-0.02", "target_kl 0.02 (RAD/M2CURL: unfixed)", "tab:red"),
+    ("100k-target-kl-0.02-rollout-kl", "target_kl 0.02, fixed (rollout KL)", "tab:purple"),
 ]
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
