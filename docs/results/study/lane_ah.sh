@@ -4,12 +4,11 @@
 # cap left about four in five of their updates without a step (lane AF's runs of them). Runs from its own snapshot
 # (EXP=/work/exp2), one worker per core (the argument), after the AF and AG workers on that core; lane AF's
 # unstarted jobs and all of lane AG's were claimed by hand at 11:31 so that those lanes end after their current run.
-# Same job format as lane AF, with the variant suffix last.
+# Same job format as lane AF, with the variant suffix last (claim_jobs in lane_ab_common.sh).
 export EXP=/work/exp2
 LANE=ah$1; source /work/main/docs/results/study/lane_ab_common.sh
 EVAL_BY=1325
 while pgrep -f "lane_a[fg].sh $1" >/dev/null; do sleep 20; done
-C=$L/ah_claims; mkdir -p "$C"
 jobs=(
   "edge_follow EdgeFollow rad_ppo scratch 0 1300 visuotactile -rollout-kl"
   "edge_follow EdgeFollow m2curl_ppo joint 0 1255 visuotactile -rollout-kl"
@@ -21,10 +20,5 @@ jobs=(
   "object_push ObjectPush m2curl_ppo joint 0 1240 visuotactile -rollout-kl"
   "object_push ObjectPush ppo scratch 2 1245 visuotactile"
 )
-for i in "${!jobs[@]}"; do
-  mkdir "$C/$i" 2>/dev/null || continue
-  read -r task env algo mode seed latest obs suffix <<<"${jobs[$i]}"
-  log "job $i: ${jobs[$i]}"
-  capped "$task" "$env" "$algo" "$mode" "$seed" "$latest" 0.02 "$obs" "${suffix:-}"
-done
+claim_jobs "$L/ah_claims" "${jobs[@]}"
 log "lane AH $1 done"
