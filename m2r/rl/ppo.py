@@ -63,8 +63,7 @@ class M2RPPO(AuxiliaryLosses, PPO):
         continue_training = True
         for _ in range(self.n_epochs):
             for batch in self.rollout_buffer.get(self.batch_size):
-                kl = self._update(batch, clip_range, clip_range_vf, metrics)
-                if self.target_kl is not None and kl > 1.5 * self.target_kl:
+                if not self._update(batch, clip_range, clip_range_vf, metrics):
                     continue_training = False
                     break
             self._n_updates += 1
@@ -94,8 +93,8 @@ class M2RPPO(AuxiliaryLosses, PPO):
         return values, distribution.log_prob(actions), distribution.entropy(), pi_features
 
     def _update(self, batch: Any, clip_range: float, clip_range_vf: float | None,
-                metrics: dict[str, list[float]]) -> float:  # fmt: skip
-        """One minibatch step; returns the KL the target-KL stop reads (the step is skipped above 1.5 x target_kl)."""
+                metrics: dict[str, list[float]]) -> bool:  # fmt: skip
+        """One minibatch step; False (and no step) where the KL the cap reads exceeds 1.5 x target_kl."""
         raw = obs = batch.observations
         view2 = None
         if self.augmentation is not None:
@@ -129,7 +128,7 @@ class M2RPPO(AuxiliaryLosses, PPO):
         metrics["train/approx_kl"].append(kl)
         metrics["train/clip_fraction"].append(float(torch.mean((torch.abs(ratio - 1) > clip_range).float())))
         if self.target_kl is not None and stop_kl > 1.5 * self.target_kl:
-            return stop_kl
+            return False
         if self.m2curl is not None:
             online = self.policy.pi_features_extractor.split_image_features(pi_features)
             terms = contrastive_loss(self.m2curl, None, view2, self.image_keys, online_features=online)
@@ -143,7 +142,7 @@ class M2RPPO(AuxiliaryLosses, PPO):
         self.policy.optimizer.step()
         if self.m2curl is not None:
             self.m2curl.momentum_update()
-        return stop_kl
+        return True
 
 
 def approx_kl(log_ratio: torch.Tensor) -> float:
