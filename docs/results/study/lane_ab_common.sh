@@ -39,3 +39,20 @@ claim_jobs() {
     i=$((i + 1))
   done
 }
+# to500k ALGO MODE SEED LATEST_START [SUFFIX]: ObjectPush's capped 100k run (variant 100k-target-kl-0.02, then SUFFIX)
+# to 500k in its own folder, then its 50 fresh episodes if it is done before EVAL_BY (lanes AM, AN). The new folder
+# starts as a copy of the finished 100k one (model, VecNormalize statistics, tb and small files, not the 50-episode
+# eval of the 100k policy), renamed to variant 500k-... in its config.yaml, and goes on from 100k with
+# `m2r finetune --out RUN --resume --steps 500000`; the 100k folder stays as it was.
+to500k() {
+  local run=$D/rl/object_push/m2r-ObjectPush-v0__$1__$2__visuotactile
+  local src=${run}__100k-target-kl-0.02${5:-}__s$3 new=${run}__500k-target-kl-0.02${5:-}__s$3
+  if [ "$(date +%H%M)" -ge "$4" ]; then log "no time for $1 s$3 to 500k"; return 0; fi
+  if [ ! -d "$new" ]; then
+    rm -rf "$new.tmp" && cp -a "$src" "$new.tmp" && rm -f "$new.tmp/eval_50_episodes.csv" &&
+      sed -i -e "s/^variant: 100k-/variant: 500k-/" -e "s|^out: .*|out: $new|" "$new.tmp/config.yaml" &&
+      mv "$new.tmp" "$new" && log "copied $src to $new"
+  fi
+  ext "$new" "$L/${LANE}_ft.log" 500000
+  if grep -q '"done"' "$new/status.json" && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev "$new" "$L/${LANE}_eval.log"; fi
+}
