@@ -12,7 +12,7 @@ benchmarks agree on it; importable without torch or SB3 (``m2r report`` stays li
         replay_buffer.npz   SAC's replay buffer (arrays only)
         vecnormalize.json   observation / reward normalisation statistics
         encoder.pt          the frozen encoder of a run with cached features
-        tb/                 TensorBoard and CSV logs
+        tb/                 TensorBoard events and progress.csv (SB3's training metrics, kept across resumes)
 """
 
 from __future__ import annotations

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import signal
@@ -360,8 +361,6 @@ def test_stop_at_score_ends_training_at_the_evaluation_that_reached_it(runs) -> 
 
 def _update_rows(run: Path) -> list[dict[str, str]]:
     """The progress.csv rows that log a PPO update."""
-    import csv
-
     with open(run / TB_DIR / "progress.csv") as fh:
         return [r for r in csv.DictReader(fh) if r.get("train/approx_kl")]
 
@@ -384,12 +383,39 @@ def test_linear_lr_schedule_falls_to_zero_at_steps_and_carries_on_after_a_resume
     assert _learning_rates(tmp_path / "constant") == pytest.approx([1e-3] * 3)
     assert _learning_rates(tmp_path / "linear") == pytest.approx([7.5e-4, 5e-4, 2.5e-4])
     assert yaml.safe_load((tmp_path / "linear" / "config.yaml").read_text())["lr_schedule"] == "linear"
-    # resumed to a new target, the rate follows the steps done against that target, not a fresh line
+    # resumed to a new target, the rate follows the steps done against that target, not a fresh line; progress.csv
+    # keeps the rows before the resume (SB3's own CSV writer would start it afresh)
     assert main(["finetune", "--out", str(tmp_path / "linear"), "--resume", "--steps", "512"]) == 0
-    assert _learning_rates(tmp_path / "linear") == pytest.approx([3.75e-4, 2.5e-4, 1.25e-4])  # 320, 384, 448 of 512
+    before, after = [7.5e-4, 5e-4, 2.5e-4], [3.75e-4, 2.5e-4, 1.25e-4]  # 64, 128, 192 of 256; 320, 384, 448 of 512
+    assert _learning_rates(tmp_path / "linear") == pytest.approx(before + after)
+    with open(tmp_path / "linear" / TB_DIR / "progress.csv") as fh:
+        assert [float(r["time/total_timesteps"]) for r in csv.DictReader(fh)] == [64 * i for i in range(1, 9)]
     with pytest.raises(InputError, match="--lr-schedule: expected one of constant, linear, got 'cosine'"):
         train(env=ENV, algo="ppo", obs_mode="state", lr_schedule="cosine", out=str(tmp_path / "bad"))
     assert not (tmp_path / "bad").exists()
+
+
+def test_a_resumed_progress_csv_drops_the_rows_after_its_checkpoint_and_appends(tmp_path) -> None:
+    from m2r.rl.training_log import training_logger
+
+    progress = tmp_path / "tb" / "progress.csv"
+    progress.parent.mkdir()
+    progress.write_text('time/total_timesteps,train/loss\n64,0.5\n128,"0.25"\n192,0.125\n')  # logged past 128
+    logger = training_logger(tmp_path / "tb", resumed_at=128)
+    logger.record("time/total_timesteps", 192)
+    logger.record("train/loss", 0.75)
+    logger.record("train/approx_kl", 0.01)  # a key the old rows lack: SB3 pads them
+    logger.dump(192)
+    logger.record("time/total_timesteps", 256)
+    logger.dump(256)
+    logger.close()
+    with open(progress) as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:2] == ["time/total_timesteps", "train/loss"] and rows[0][2] == "train/approx_kl"
+    assert rows[1:] == [["64", "0.5", ""], ["128", "0.25", ""], ["192", "0.75", "0.01"], ["256", "", ""]]
+    assert any(p.name.startswith("events.out.tfevents") for p in progress.parent.iterdir())
+    training_logger(tmp_path / "fresh", resumed_at=0).close()  # a resume without a progress.csv starts one
+    assert (tmp_path / "fresh" / "progress.csv").read_text() == ""
 
 
 @pytest.mark.parametrize("algo", ["rad_ppo", "m2curl_ppo", "ppo"])

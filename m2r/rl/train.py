@@ -35,6 +35,7 @@ from m2r.rl.features import FrozenFeatures
 from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
 from m2r.rl.sb3_zip import read_model_zip, restore, run_config
 from m2r.rl.settings import FinetuneSettings, complete_config
+from m2r.rl.training_log import training_logger
 from m2r.run_folder import (
     BUFFER_FILE,
     CONFIG_FILE,
@@ -383,10 +384,8 @@ def finetune(
         drop_evaluations_after(run_dir, model.num_timesteps)
     else:
         model = build_model(cfg, venv)
-    from stable_baselines3.common.logger import configure
-
-    model.set_logger(configure(str(run_dir / TB_DIR), ["tensorboard", "csv"]))
     done = model.num_timesteps
+    model.set_logger(training_logger(run_dir / TB_DIR, done if resuming else None))
     progress = tqdm(total=cfg["steps"], initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
     logger = RunLogger(
         eval_env, run_dir, cfg["steps"], cfg["eval_freq"], cfg["eval_episodes"], cfg["seed"] + 10_000,
