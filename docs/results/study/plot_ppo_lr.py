@@ -1,10 +1,12 @@
 """The pixel PPO methods to 100k, every seed of each variant: on EdgeFollow constant against linearly decaying
 learning rate and against a KL cap (docs/study.md, "A decaying learning rate does not stop the drops"), on
-SurfaceFollowVert the preset's constant rate, on ObjectPush the KL cap 0.02.
+SurfaceFollowVert the preset's constant rate, on ObjectPush the KL cap 0.02; with --steps 500000 the runs of the
+500k variants.
 
     python docs/results/study/plot_ppo_lr.py    # docs/results/rl/edge_follow -> ppo_lr_100k.png here
     python docs/results/study/plot_ppo_lr.py --task surface_follow_vert --out ppo_100k_surface_follow_vert.png
     python docs/results/study/plot_ppo_lr.py --task object_push --out ppo_100k_object_push.png
+    python docs/results/study/plot_ppo_lr.py --task object_push --steps 500000 --out ppo_500k_object_push.png
 """
 
 import argparse
@@ -27,17 +29,20 @@ VARIANTS = [  # run-folder variant, label, colour; a variant with no run folder 
     ("100k-target-kl-0.1", "target_kl 0.1", "tab:green"),
     ("100k-target-kl-0.02", "target_kl 0.02 (RAD/M2CURL: unfixed)", "tab:red"),
     ("100k-target-kl-0.02-rollout-kl", "target_kl 0.02, fixed (rollout KL)", "tab:purple"),
+    ("500k-target-kl-0.02", "target_kl 0.02", "tab:red"),
+    ("500k-target-kl-0.02-rollout-kl", "target_kl 0.02, fixed (rollout KL)", "tab:purple"),
 ]
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--task", default="edge_follow", help="a folder of docs/results/rl (default: edge_follow)")
 parser.add_argument("--out", default="ppo_lr_100k.png", help="file name, written next to this script")
+parser.add_argument("--steps", type=int, default=100_000, help="the variants of this budget (100000 or 500000)")
 args = parser.parse_args()
 runs_dir = HERE.parent / "rl" / args.task
 lowest, env = -0.2, args.task
 fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
 for ax, (key, title) in zip(axes, METHODS):
-    for variant, label, colour in VARIANTS:
+    for variant, label, colour in (v for v in VARIANTS if v[0].startswith(f"{args.steps // 1000}k")):
         paths = sorted(glob.glob(str(runs_dir / f"m2r-*__{key}__visuotactile__{variant}__s[0-9]")))
         for i, path in enumerate(paths):
             run = load_run(Path(path))
@@ -49,7 +54,7 @@ for ax, (key, title) in zip(axes, METHODS):
     ax.axhline(1, ls="--", c="k", lw=0.8)
     ax.axhline(0.9, ls=":", c="grey", lw=0.8)
     ax.axhline(0, ls=":", c="k", lw=0.8)
-    ax.set(title=title, xlabel="env steps", xlim=(0, 102_000))
+    ax.set(title=title, xlabel="env steps", xlim=(0, args.steps * 1.02))
     ax.legend(fontsize=8, loc="lower left")
     ax.grid(alpha=0.3)
 axes[0].set_ylim(max(lowest - 0.1, -2.0), 1.2)
