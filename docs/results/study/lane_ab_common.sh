@@ -4,12 +4,16 @@
 source /work/main/data/results/queue/common.sh
 L=$D/queue/logs
 EVAL_BY=1325
+# ev_if_done RUN_DIR: the run's 50 fresh episodes (ev) if it is done and the time is before EVAL_BY.
+ev_if_done() {
+  if grep -q '"done"' "$1/status.json" && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev "$1" "$L/${LANE}_eval.log"; fi
+}
 # sfv ALGO MODE SEED LATEST_START: SurfaceFollowVert to 100k, the same command as lanes Z1-Z4 and AA1/AA2.
 sfv() {
   local r=$D/rl/surface_follow_vert/m2r-SurfaceFollowVert-v0__$1__$2__visuotactile__100k__s$3
   if [ "$(date +%H%M)" -ge "$4" ]; then log "no time for $1 s$3"; return 0; fi
   ft $r $L/${LANE}_ft.log --config rl/surface_follow_vert_ppo.yaml --algo $1 --seed $3 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --variant 100k
-  if grep -q '"done"' $r/status.json && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev $r $L/${LANE}_eval.log; fi
+  ev_if_done $r
 }
 # capped TASK ENV ALGO MODE SEED LATEST_START CAP [OBS_MODE] [SUFFIX]: TASK's PPO preset (rl/TASK_ppo.yaml) on
 # m2r/ENV-v0 to 100k with --target-kl CAP (variant 100k-target-kl-CAP, then SUFFIX), then its 50 fresh episodes
@@ -19,7 +23,7 @@ capped() {
   local r=$D/rl/$1/m2r-$2-v0__$3__$4__${obs}__${variant}__s$5
   if [ "$(date +%H%M)" -ge "$6" ]; then log "no time for $1 $3 $obs s$5 $variant"; return 0; fi
   ft $r $L/${LANE}_ft.log --config rl/$1_ppo.yaml --algo $3 --mode $4 --obs-mode $obs --seed $5 --steps 100000 --eval-freq 10000 --no-subproc --threads 1 --target-kl $7 --variant $variant
-  if grep -q '"done"' $r/status.json && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev $r $L/${LANE}_eval.log; fi
+  ev_if_done $r
 }
 # kl ALGO MODE SEED LATEST_START: EdgeFollow to 100k with --target-kl 0.1 (lanes Z5, AA1-AA4, AB*). Those lanes ran
 # the command without --mode and --obs-mode; the values passed here are the ones their config.yaml files record.
@@ -54,5 +58,5 @@ to500k() {
       mv "$new.tmp" "$new" && log "copied $src to $new"
   fi
   ext "$new" "$L/${LANE}_ft.log" 500000
-  if grep -q '"done"' "$new/status.json" && [ "$(date +%H%M)" -lt $EVAL_BY ]; then ev "$new" "$L/${LANE}_eval.log"; fi
+  ev_if_done "$new"
 }
