@@ -3,10 +3,12 @@
 # 270k to 500k (lane AN's run, stopped with the nineteenth session); then both workers share the seeds 1 and 2 of the
 # frozen-encoder ablation's two one-seed encoder rows (the encoders re-made by the first session's commands, as in
 # lane Y3): "60-episode 2k-step encoder" (60 noisy-expert episodes) and "2k-step encoder" (the 12 expert episodes).
-# Time guards are epoch seconds, since this session runs past midnight.
+# Time guards are epoch seconds, since this session runs past midnight. (Its first start, 22:00, found no
+# $P and so claimed nothing; both workers were stopped, RAD-PPO's python left running, and the lane restarted as
+# worker 1 alone, lane AQ taking core 0 after RAD-PPO.)
 LANE=ao$1; source /work/main/docs/results/study/lane_ab_common.sh
 EVAL_BY=2359
-P=$D/pretrain/edge_follow; R=$D/rl/edge_follow
+P=$D/pretrain/edge_follow; R=$D/rl/edge_follow; mkdir -p $P
 PRE="--config pretrain/default.yaml --batch-size 64 --features-dim 64 --hidden-dim 256 --seed 0 --threads 1"
 SAC="--config rl/edge_follow_sac.yaml --algo sac --mode frozen --steps 20000 --eval-freq 5000"
 LAST_PRE=$(date -d '2026-12-22 00:05' +%s); LAST_SAC=$(date -d '2026-12-22 00:30' +%s)
