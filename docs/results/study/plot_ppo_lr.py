@@ -1,12 +1,14 @@
 """The pixel PPO methods to 100k, every seed of each variant: on EdgeFollow constant against linearly decaying
 learning rate and against a KL cap (docs/study.md, "A decaying learning rate does not stop the drops"), on
 SurfaceFollowVert the preset's constant rate, on ObjectPush the KL cap 0.02; with --steps 500000 the runs of the
-500k variants.
+500k variants; with --obs-mode the runs of that observation mode (default visuotactile).
 
     python docs/results/study/plot_ppo_lr.py    # docs/results/rl/edge_follow -> ppo_lr_100k.png here
     python docs/results/study/plot_ppo_lr.py --task surface_follow_vert --out ppo_100k_surface_follow_vert.png
     python docs/results/study/plot_ppo_lr.py --task object_push --out ppo_100k_object_push.png
     python docs/results/study/plot_ppo_lr.py --task object_push --steps 500000 --out ppo_500k_object_push.png
+    python docs/results/study/plot_ppo_lr.py --task object_push --obs-mode visuotactile_and_feature \
+      --out ppo_100k_object_push_feature.png
 """
 
 import argparse
@@ -37,13 +39,14 @@ parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--task", default="edge_follow", help="a folder of docs/results/rl (default: edge_follow)")
 parser.add_argument("--out", default="ppo_lr_100k.png", help="file name, written next to this script")
 parser.add_argument("--steps", type=int, default=100_000, help="the variants of this budget (100000 or 500000)")
+parser.add_argument("--obs-mode", default="visuotactile", help="the runs' observation mode (default: visuotactile)")
 args = parser.parse_args()
 runs_dir = HERE.parent / "rl" / args.task
 lowest, env = -0.2, args.task
 fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
 for ax, (key, title) in zip(axes, METHODS):
     for variant, label, colour in (v for v in VARIANTS if v[0].startswith(f"{args.steps // 1000}k")):
-        paths = sorted(glob.glob(str(runs_dir / f"m2r-*__{key}__visuotactile__{variant}__s[0-9]")))
+        paths = sorted(glob.glob(str(runs_dir / f"m2r-*__{key}__{args.obs_mode}__{variant}__s[0-9]")))
         for i, path in enumerate(paths):
             run = load_run(Path(path))
             score = normalized_score(run.returns, reference_returns(run.env))
@@ -59,7 +62,7 @@ for ax, (key, title) in zip(axes, METHODS):
     ax.grid(alpha=0.3)
 axes[0].set_ylim(max(lowest - 0.1, -2.0), 1.2)
 axes[0].set_ylabel("expert-normalised score, each seed (10 episodes)")
-fig.suptitle(env)
+fig.suptitle(env if args.obs_mode == "visuotactile" else f"{env}, {args.obs_mode}")
 fig.tight_layout()
 fig.savefig(HERE / args.out, dpi=110)
 print(HERE / args.out)
