@@ -3,7 +3,8 @@ per method and variant, the scores at 10k, 50k and 100k (mean ± std over seeds)
 from 20k to 60k and from 70k to 100k, the mean of all from 20k, and the 50-fresh-episode score of the 100k
 policies where it was measured.
 
-    python docs/results/study/ppo_drops.py [--task TASK] [VARIANT ...]    # default: edge_follow, 100k 100k-linear-lr
+    python docs/results/study/ppo_drops.py [--task TASK] [--obs-mode MODE] [VARIANT ...]
+    # default: edge_follow, visuotactile, 100k 100k-linear-lr
 
 The variant "none" stands for the runs without one (such as the presets' PPO-state runs).
 """
@@ -42,13 +43,17 @@ def pm(values: list[float]) -> str:
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("--task", default="edge_follow", help="a folder of docs/results/rl (default: edge_follow)")
+parser.add_argument(
+    "--obs-mode", default="visuotactile", help="the pixel methods' observation mode (default: visuotactile)"
+)
 parser.add_argument("variants", nargs="*", default=["100k", "100k-linear-lr"])
 args = parser.parse_args()
+methods = [(key.replace("__visuotactile", f"__{args.obs_mode}"), name) for key, name in METHODS]
 print("| method | variant | seeds | 10k | 50k | 100k (last) | evaluations ≥ 0.9, 20k–60k | 70k–100k | mean from 20k | "
       "100k policy, 50 fresh episodes |")  # fmt: skip
 print("|---|---|---|---|---|---|---|---|---|---|")
 for variant in args.variants:
-    for key, name in METHODS:
+    for key, name in methods:
         suffix = "" if variant == "none" else f"__{variant}"
         paths = sorted(glob.glob(str(RESULTS / args.task / f"m2r-*__{key}{suffix}__s[0-9]")))
         runs = [r for r in (load_run(Path(p)) for p in paths) if r is not None and r.state == "done"]
