@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Lane AT (twentieth session, core 1): replaces lane AS (stopped at 23:18, 7 min into RAD-PPO seed 1's 100k -> 500k,
+# Lane AT (twentieth session, core 1): replaces lane AS (stopped at 23:11, 7 min into RAD-PPO seed 1's 100k -> 500k,
 # its folder removed) once RAD-PPO with the extended feature had learned ObjectPush by 80k on seed 0 (lane AR): seeds 1
 # and 2 of that row, then plain PPO with the feature seed 1. Guards in epoch seconds (the lane runs past midnight;
 # capped's own HHMM guard is given 2400, which never stops it).
