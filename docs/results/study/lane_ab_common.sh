@@ -60,3 +60,6 @@ to500k() {
   ext "$new" "$L/${LANE}_ft.log" 500000
   ev_if_done "$new"
 }
+# before EPOCH: true while the time is before EPOCH (seconds since 1970), for guards across midnight, where the HHMM
+# guards above break (0010 -ge 2350 is false); lanes AO and AT, written before this, define it themselves.
+before() { [ "$(date +%s)" -lt "$1" ]; }
