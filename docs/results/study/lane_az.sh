@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Lane AZ (twenty-first session): once lane AX or AY is done (the first of them to finish; its core is free, as
-# taskset is given by the launch), M2CURL-PPO seed 1 on tactile_and_feature, the claim list's last job, which their
+# Lane AZ (twenty-first session): once lane AX or AY is done (the first of them to finish; launched without
+# taskset, so it takes the freed core), M2CURL-PPO seed 1 on tactile_and_feature, the claim list's last job, which their
 # 03:05 guard skips; started only before 03:20, so it ends before the session does.
 LANE=az; source /work/main/docs/results/study/lane_ab_common.sh
 EVAL_BY=0345
