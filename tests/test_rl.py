@@ -123,6 +123,17 @@ def test_a_resume_drops_the_evaluations_and_episodes_after_its_checkpoint(tmp_pa
     drop_evaluations_after(tmp_path / "none", 0)  # a run without evaluations yet: nothing to do
 
 
+def test_same_seed_same_run_other_seed_other_run(tmp_path) -> None:
+    """A run is a function of its command and seed: M2CURL's random shifts, the sampled actions and the envs all
+    draw from the seed, so the same command gives the same evaluations, episode by episode."""
+    returns = {}
+    for name, seed in (("a", 5), ("b", 5), ("c", 6)):
+        run = finetune(tmp_path / name, "m2curl_ppo", seed=seed, steps=128)
+        returns[name] = [(e["timesteps"], e["return"]) for e in read_eval_csv(run / "eval_episodes.csv")]
+    assert len(returns["a"]) == 3 and returns["a"] == returns["b"]
+    assert [r for _, r in returns["a"][1:]] != [r for _, r in returns["c"][1:]]
+
+
 @pytest.mark.parametrize("algo", ["sac", "ppo", "rad_sac", "rad_ppo"])
 def test_scratch_baselines_train_save_load_evaluate(runs, algo) -> None:
     run = finetune(runs, algo)
