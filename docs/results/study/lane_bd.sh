@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Lane BD (twenty-second session, core 0, 04:08): seed 2 of m2curl_ppo on tactile_and_feature to 100k, lane BC's run
+# Lane BD (twenty-second session, core 0, 04:05): seed 2 of m2curl_ppo on tactile_and_feature to 100k, lane BC's run
 # redone from the start: this session's machine is new and has no data/, so BC's model.zip at 90k is gone. Then its
 # 50 fresh episodes.
 LANE=bd; source /work/main/docs/results/study/lane_ab_common.sh

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Lane BE (twenty-second session, core 1, 04:08): seed 2 of rad_ppo on tactile_and_feature to 100k, lane BB's run
+# Lane BE (twenty-second session, core 1, 04:05): seed 2 of rad_ppo on tactile_and_feature to 100k, lane BB's run
 # redone from the start for its 50 fresh episodes (its model.zip went with the last machine). Its eval.csv is compared
 # with the one lane BB committed: the same seed and command should give the same evaluations.
 LANE=be; source /work/main/docs/results/study/lane_ab_common.sh
