@@ -13,4 +13,4 @@ for status in $(find "$src" -name status.json); do
     if [ -f "$run/$extra" ]; then cp "$run/$extra" "$dest"/; fi
   done
 done
-m2r report docs/results/rl --out docs/results/rl --milestones 5000 10000 20000 40000 100000 240000
+m2r report docs/results/rl --out docs/results/rl --milestones 5000 10000 20000 40000 100000 240000 500000
