@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Lane BI N (twenty-fourth session, one per core; N = 0 or 1): lane BH again, with this session's clock guards, because
-# data/ did not outlive the twenty-third session's machine and lane BH's runs were lost with it. Lane BH: the SAC family from pixels
+# Lane BI N (twenty-fourth session, one per core; N = 0 or 1): lane BH (commit c41f66d) again, with this session's
+# clock guards, because data/ did not outlive the twenty-third session's machine and lane BH's runs were lost with it.
+# The SAC family from pixels
 # on SurfaceFollowVert lacked the two pretrained-encoder rows at the batch of 64 its other pixel rows ran at
 # (EdgeFollow has them). Lane 0 first makes rl-tuning.md's SurfaceFollowVert encoder again (12 expert episodes, 200
 # pretraining steps: the encoder of the frozen batch-256 row); lane 1 waits for it
