@@ -28,21 +28,24 @@ capped() {
 # kl ALGO MODE SEED LATEST_START: EdgeFollow to 100k with --target-kl 0.1 (lanes Z5, AA1-AA4, AB*). Those lanes ran
 # the command without --mode and --obs-mode; the values passed here are the ones their config.yaml files record.
 kl() { capped edge_follow EdgeFollow "$1" "$2" "$3" "$4" 0.1; }
-# claim_jobs CLAIMS JOB...: walk the jobs in order and run each one this worker claims first (mkdir CLAIMS/INDEX is
-# atomic, so two workers can share one list); a job is "TASK ENV ALGO MODE SEED LATEST_START [OBS_MODE] [SUFFIX]",
-# run by capped with the cap 0.02 (lanes AF-AH).
-claim_jobs() {
-  local claims=$1 i=0 job task env algo mode seed latest obs suffix
-  shift; mkdir -p "$claims"
+# claim_each CLAIMS RUNNER JOB...: walk the jobs in order and run each one this worker claims first (mkdir
+# CLAIMS/INDEX is atomic, so two workers can share one list) as `RUNNER JOB`, the job split into its words.
+claim_each() {
+  local claims=$1 runner=$2 i=0 job
+  shift 2; mkdir -p "$claims"
   for job in "$@"; do
     if mkdir "$claims/$i" 2>/dev/null; then
-      read -r task env algo mode seed latest obs suffix <<<"$job"
       log "job $i: $job"
-      capped "$task" "$env" "$algo" "$mode" "$seed" "$latest" 0.02 "${obs:-visuotactile}" "${suffix:-}"
+      # shellcheck disable=SC2086
+      $runner $job
     fi
     i=$((i + 1))
   done
 }
+# capped_job TASK ENV ALGO MODE SEED LATEST_START [OBS_MODE] [SUFFIX]: capped with the cap 0.02 (lanes AF-AH).
+capped_job() { capped "$1" "$2" "$3" "$4" "$5" "$6" 0.02 "${7:-visuotactile}" "${8:-}"; }
+# claim_jobs CLAIMS JOB...: claim_each with capped_job, a job being "TASK ENV ALGO MODE SEED LATEST_START [OBS_MODE] [SUFFIX]".
+claim_jobs() { local claims=$1; shift; claim_each "$claims" capped_job "$@"; }
 # to500k ALGO MODE SEED LATEST_START [SUFFIX]: ObjectPush's capped 100k run (variant 100k-target-kl-0.02, then SUFFIX)
 # to 500k in its own folder, then its 50 fresh episodes if it is done before EVAL_BY (lanes AM, AN). The new folder
 # starts as a copy of the finished 100k one (model, VecNormalize statistics, tb and small files, not the 50-episode

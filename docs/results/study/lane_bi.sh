@@ -31,9 +31,5 @@ sac_run() {
     --steps 10000 --eval-freq 5000 --batch-size 64 --variant "batch 64" --seed $2 --threads 1
   ev_if_done $r
 }
-i=0
-for job in "finetune 0 1035" "finetune 1 1035" "finetune 2 1035" "frozen 0 1055" "frozen 1 1055" "frozen 2 1055"; do
-  if mkdir -p $L/bi_claims && mkdir $L/bi_claims/$i 2>/dev/null; then log "job $i: $job"; sac_run $job; fi
-  i=$((i + 1))
-done
+claim_each $L/bi_claims sac_run "finetune 0 1035" "finetune 1 1035" "finetune 2 1035" "frozen 0 1055" "frozen 1 1055" "frozen 2 1055"
 log "lane BI$1 done"

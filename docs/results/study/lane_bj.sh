@@ -13,9 +13,5 @@ joint_one() {
   ft $r $L/${LANE}_ft.log --config rl/edge_follow_sac.yaml --algo m2curl_sac --obs-mode $1 --steps 15000 \
     --eval-freq 5000 --batch-size 64 --variant "batch 64" --seed $2 --threads 1
 }
-i=0
-for job in "visual 0 1000" "tactile 0 1000" "visual 1 1040" "tactile 1 1040" "visual 2 1040" "tactile 2 1040"; do
-  if mkdir -p $L/bj_claims && mkdir $L/bj_claims/$i 2>/dev/null; then log "job $i: $job"; joint_one $job; fi
-  i=$((i + 1))
-done
+claim_each $L/bj_claims joint_one "visual 0 1000" "tactile 0 1000" "visual 1 1040" "tactile 1 1040" "visual 2 1040" "tactile 2 1040"
 log "lane BJ$1 done"
