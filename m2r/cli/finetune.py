@@ -54,6 +54,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--subproc", action=argparse.BooleanOptionalAction, default=D.subproc,
                    help="run the envs in subprocesses (SubprocVecEnv) when n_envs > 1")  # fmt: skip
     g.add_argument("--frame-stack", type=int, default=D.frame_stack)
+    g.add_argument("--feature-stack", type=int, default=D.feature_stack,
+                   help="frozen mode with cached features: stack the k most recent feature vectors (motion for "
+                   "a one-frame encoder)")  # fmt: skip
     g.add_argument("--eval-freq", type=int, default=D.eval_freq, help="evaluate every N env steps")
     g.add_argument(
         "--stop-at-score",

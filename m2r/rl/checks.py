@@ -18,8 +18,8 @@ from m2r.run_folder import is_variant
 WIDTH = Number(int, 1, 65_536)
 NUMBERS: dict[str, Number] = {
     "steps": POSITIVE_INT, "n_envs": Number(int, 1, 256), "frame_stack": POSITIVE_INT, "eval_freq": POSITIVE_INT,
-    "eval_episodes": POSITIVE_INT, "save_freq": POSITIVE_INT, "image_size": POSITIVE_INT, "seed": SEED,
-    "threads": THREADS, "features_dim": WIDTH, "learning_rate": POSITIVE, "batch_size": POSITIVE_INT,
+    "feature_stack": POSITIVE_INT, "eval_episodes": POSITIVE_INT, "save_freq": POSITIVE_INT, "image_size": POSITIVE_INT,
+    "seed": SEED, "threads": THREADS, "features_dim": WIDTH, "learning_rate": POSITIVE, "batch_size": POSITIVE_INT,
     "gamma": UNIT, "buffer_size": POSITIVE_INT, "learning_starts": COUNT, "tau": UNIT, "train_freq": POSITIVE_INT,
     "target_update_interval": POSITIVE_INT, "n_steps": POSITIVE_INT, "n_epochs": POSITIVE_INT, "gae_lambda": UNIT,
     "clip_range": POSITIVE, "vf_coef": NON_NEGATIVE, "max_grad_norm": POSITIVE, "target_kl": POSITIVE,
@@ -95,6 +95,12 @@ def check_encoder_fits(encoder: Any, source: str, space: Any, cfg: Mapping[str, 
 def check_config(cfg: Mapping[str, Any]) -> None:
     """All of the above for a new run (a resumed run keeps the config it was checked with)."""
     check_numbers(cfg)
+    stack = int(cfg.get("feature_stack") or 1)
+    if stack > 1 and not (cfg.get("mode") == "frozen" and cfg.get("cache_features", True)):
+        raise InputError(
+            f"--feature-stack {stack} stacks cached frozen features: expected --mode frozen with --cache-features, "
+            f"got --mode {cfg.get('mode')} (for images, use --frame-stack)"
+        )
     if cfg.get("resume"):
         return
     space = observation_space(cfg)

@@ -36,6 +36,7 @@ class FinetuneSettings:
     n_envs: int = 1
     subproc: bool = True
     frame_stack: int = 1
+    feature_stack: int = 1  # frozen, cached features: the policy sees the k most recent feature vectors
     eval_freq: int = 10_000
     stop_at_score: float | None = None
     eval_episodes: int = 10

@@ -22,6 +22,7 @@ import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.utils import LinearSchedule
+from stable_baselines3.common.vec_env import VecFrameStack
 
 from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
 from m2r.config import save_effective_config
@@ -140,6 +141,8 @@ def make_run_env(
     venv = make_vec_env(cfg["env"], env_kwargs, n_envs, seed, cfg["frame_stack"], subproc)
     if caches_features(cfg):
         venv = FrozenFeatures(venv, load_encoder(Path(run_dir) / ENCODER_FILE))
+        if int(cfg.get("feature_stack") or 1) > 1:
+            venv = VecFrameStack(venv, int(cfg["feature_stack"]), channels_order="last")
     venv = wrap_normalization(venv, cfg, training)
     if (Path(run_dir) / NORMALIZE_FILE).exists() and uses_normalization(cfg):
         load_normalization(venv, Path(run_dir) / NORMALIZE_FILE)
