@@ -41,6 +41,7 @@ LIGHTNING_CONFIG_KEY = "encoder_config"
 LIGHTNING_ENCODER_PREFIX = "model.encoder."
 
 EXPECTED = (
+    "an encoder folder from `m2r export` (config.json + model.safetensors), "
     "an m2r encoder export (m2r.checkpoint.save_encoder, e.g. <run>/encoder.pt), "
     "a Lightning checkpoint from `m2r pretrain` (<run>/checkpoints/*.ckpt), "
     "or an SB3 model zip from `m2r finetune`"
@@ -155,13 +156,21 @@ def load_encoder(
 ) -> torch.nn.Module:
     """The encoder in ``path`` as a :class:`MultimodalEncoder` (``features_dim``, obs dict → features).
 
-    Accepts an m2r export, a Lightning ``.ckpt`` from ``m2r pretrain`` or an SB3 model zip from
+    Accepts an encoder folder from ``m2r export`` (:mod:`m2r.export`), an m2r export, a Lightning
+    ``.ckpt`` from ``m2r pretrain`` or an SB3 model zip from
     ``m2r finetune``, all read as tensors and plain values only. The module is returned in eval mode;
     ``freeze=True`` also turns off its gradients. ``allow_pickle=True`` also reads a foreign SB3 zip
     (one m2r did not write) by letting SB3 unpickle it: that runs any code the file's author put in
     it, so pass it only for a file you trust as much as a program.
     """
     path = Path(path)
+    if path.is_dir():
+        from m2r.export import CONFIG_JSON, is_encoder_folder, load_pretrained
+
+        if not is_encoder_folder(path):
+            raise CheckpointError(f"{path}: a folder without {CONFIG_JSON}; expected {EXPECTED}")
+        encoder = load_pretrained(path, map_location).eval()
+        return encoder.requires_grad_(False) if freeze else encoder
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file; expected {EXPECTED}")
     encoder: torch.nn.Module | None = None

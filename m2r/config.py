@@ -1,6 +1,7 @@
 """Presets: YAML files of the same options the CLI flags take.
 
-``m2r <command> --config preset.yaml --flag value``: the preset sets defaults, flags override them,
+``m2r <command> --config PRESET --flag value`` (a file, or the name of a preset shipped with m2r,
+see :mod:`m2r.presets`): the preset sets defaults, flags override them,
 and :func:`save_effective_config` writes what a run actually used, so that
 ``m2r <command> --config <run>/config.yaml`` reruns it exactly.
 """
@@ -39,6 +40,16 @@ def load_yaml(path: str | os.PathLike) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ConfigError(f"preset {path} must be a mapping of option: value, got {type(data).__name__}")
     return {str(k).replace("-", "_"): v for k, v in data.items()}
+
+
+def resolve_preset(value: str | os.PathLike, command: str | None = None) -> Path:
+    """The file ``--config value`` names: a path, or a preset shipped with m2r (:mod:`m2r.presets`)."""
+    from m2r.presets import PresetNotFound, find_preset
+
+    try:
+        return find_preset(value, command)
+    except PresetNotFound as err:
+        raise ConfigError(str(err)) from None
 
 
 def _subparser(parser: argparse.ArgumentParser, command: str) -> argparse.ArgumentParser:
@@ -120,6 +131,7 @@ def apply_preset(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argpar
         args = parser.parse_args(argv)
         args._given, args._from_preset = given_options(sub, argv), set()
         return args
+    preset = str(resolve_preset(preset, command))
     values = upgrade_keys(load_yaml(preset))  # a preset or config.yaml may use an option's older name
     known = option_names(sub)
     unknown = sorted(set(values) - known)

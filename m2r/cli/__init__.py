@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import importlib.util
 import os
 import shutil
 import sys
@@ -25,6 +26,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "eval": ("m2r.cli.evaluate", "evaluate a trained SB3 model"),
     "baselines": ("m2r.cli.baselines", "reference returns (zero action, expert) behind the expert-normalised score"),
     "report": ("m2r.cli.report", "tables and learning curves from run folders"),
+    "presets": ("m2r.cli.presets", "list the presets shipped with m2r, or print one (m2r presets show NAME)"),
+    "export": ("m2r.cli.export", "write an encoder as a shareable folder: config.json, model.safetensors, README.md"),
     "quickstart": ("m2r.cli.quickstart", "collect -> pretrain -> finetune -> report, tiny scale"),
     "bench": ("m2r.cli.bench", "benchmarks: env | data | pretrain | rl"),
 }
@@ -49,7 +52,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module, helptext) in _available().items():
         p = sub.add_parser(name, help=helptext, description=helptext)
         p.set_defaults(_module=module)
-        p.add_argument("--config", metavar="YAML", help="preset file of these options; flags override it")
+        p.add_argument("--config", metavar="PRESET", help="a shipped preset's name (m2r presets) or a YAML file "
+                       "of these options; flags override it")  # fmt: skip
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the traceback of an error")
         importlib.import_module(module).add_arguments(p)
     return parser

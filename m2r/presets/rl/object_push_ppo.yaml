@@ -1,3 +1,4 @@
+# PPO family (ppo, rad_ppo, m2curl_ppo; PPO-state with --obs-mode state) on m2r/ObjectPush-v0.
 # PPO family on m2r/ObjectPush-v0: shared by ppo, rad_ppo, m2curl_ppo (pick with --algo) and the
 # state baseline (--obs-mode state). The settings of docs/rl-tuning.md, the paper's values in comments
 # beside them (docs/rl.md); PPO needs more env steps than SAC here (rl-tuning.md).

@@ -1,7 +1,8 @@
-# PPO family on m2r/EdgeFollow-v0: shared by ppo, rad_ppo, m2curl_ppo (pick with --algo) and the
+# PPO family (ppo, rad_ppo, m2curl_ppo; PPO-state with --obs-mode state) on m2r/SurfaceFollowVert-v0.
+# PPO family on m2r/SurfaceFollowVert-v0: shared by ppo, rad_ppo, m2curl_ppo (pick with --algo) and the
 # state baseline (--obs-mode state). The settings of docs/rl-tuning.md, the paper's values in comments
 # beside them (docs/rl.md); PPO needs more env steps than SAC here (rl-tuning.md).
-env: m2r/EdgeFollow-v0
+env: m2r/SurfaceFollowVert-v0
 obs_mode: visuotactile
 image_size: 64             # the paper: 128
 frame_stack: 1

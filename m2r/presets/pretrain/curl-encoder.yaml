@@ -1,3 +1,4 @@
+# The paper's loss settings with the CURL / DrQ conv encoder instead of NatureCNN.
 # The paper's loss settings (default.yaml) with m2r's alternative encoder: the CURL / DrQ conv stack
 # (4 convs of 32 filters, Linear -> LayerNorm -> tanh) instead of NatureCNN. On the expert datasets
 # of docs/pretrain.md its M2CURL features probe better than every random encoder on ObjectPush and

@@ -1,8 +1,9 @@
-# SAC family on m2r/ObjectPush-v0: shared by sac, rad_sac, m2curl_sac (pick with --algo) and the
+# SAC family (sac, rad_sac, m2curl_sac; SAC-state with --obs-mode state) on m2r/SurfaceFollowVert-v0.
+# SAC family on m2r/SurfaceFollowVert-v0: shared by sac, rad_sac, m2curl_sac (pick with --algo) and the
 # state baseline (--obs-mode state). The settings of docs/rl-tuning.md, the paper's values in comments beside
 # them; elsewhere Paper / Tactile Gym 2 settings, and where the official configs
 # gave a method and its baseline different values, the one below is used for both (docs/rl.md).
-env: m2r/ObjectPush-v0
+env: m2r/SurfaceFollowVert-v0
 obs_mode: visuotactile
 image_size: 64             # the paper: 128 (docs/rl-tuning.md: 64 px is what 2 cores afford)
 frame_stack: 1
@@ -16,9 +17,9 @@ architecture: nature
 net_arch: [256, 256]
 learning_rate: 0.0003
 batch_size: 256            # the paper: 64
-buffer_size: 20000
+buffer_size: 100000
 learning_starts: 2000      # the paper: 10000
-gamma: 0.95                # the paper: 0.99
+gamma: 0.95
 tau: 0.005
 train_freq: 1
 gradient_steps: 1

@@ -1,0 +1,1 @@
+m2r/presets/rl
