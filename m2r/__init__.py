@@ -17,6 +17,18 @@ from m2r.tasks import register_tasks as _register_tasks
 _register_tasks()  # m2r's tasks become gymnasium.make-able; string entry points: pybullet loads on first make
 
 
+_SUBPACKAGES = ("data", "envs", "export", "nn", "pretrain", "report", "rl", "viz")
+
+
+def __getattr__(name: str) -> Any:
+    """``m2r.rl``, ``m2r.data``, ...: subpackages import on first use (``m2r.rl.M2RExtractor`` after ``import m2r``)."""
+    if name in _SUBPACKAGES:
+        import importlib
+
+        return importlib.import_module(f"m2r.{name}")
+    raise AttributeError(f"module 'm2r' has no attribute {name!r}")
+
+
 def load_encoder(path: str, **kwargs: Any):
     """Load an encoder from an m2r checkpoint, a Lightning ``.ckpt`` or an SB3 model zip.
 
