@@ -1,7 +1,7 @@
 """``m2r finetune``: SAC/PPO on a task with frozen, fine-tuned or jointly trained (M2CURL) encoders.
 
-    m2r finetune --config rl/edge_follow_sac.yaml --algo m2curl_sac --seed 0
-    m2r finetune --config rl/edge_follow_sac.yaml --algo sac --mode frozen --encoder data/pretrain/edge/encoder.pt
+    m2r finetune --config edge_follow_sac --algo m2curl_sac --seed 0
+    m2r finetune --config edge_follow_sac --algo sac --mode frozen --encoder data/pretrain/edge/encoder.pt
 
 The presets in ``rl/`` hold one family's settings (SAC or PPO) per task, shared by the method and its
 baselines; ``--algo`` picks which. Rerun an interrupted run with the same command plus ``--resume``.

@@ -1,6 +1,6 @@
 """``m2r pretrain``: M2CURL pretraining on an HDF5 rollout dataset with Lightning.
 
-    m2r pretrain --config pretrain/default.yaml --data data/edge.h5 --out data/pretrain/edge --max-steps 5000
+    m2r pretrain --config default --data data/edge.h5 --out data/pretrain/edge --max-steps 5000
 
 The run folder holds ``config.yaml`` (the effective options), ``checkpoints/`` (Lightning's, with
 ``last.ckpt``), ``tensorboard/`` and ``csv/`` logs, ``encoder.pt`` (the m2r encoder export that

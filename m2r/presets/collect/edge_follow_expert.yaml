@@ -1,6 +1,6 @@
 # Expert rollouts of m2r/EdgeFollow-v0 for pretraining: visuotactile, 64x64.
-#   m2r collect --config collect/edge_follow_expert.yaml                  # -> data/edge_follow_expert/
-#   m2r collect --config collect/edge_follow_expert.yaml --resume         # after an interruption
+#   m2r collect --config edge_follow_expert                  # -> data/edge_follow_expert/
+#   m2r collect --config edge_follow_expert --resume         # after an interruption
 env: m2r/EdgeFollow-v0
 policy: expert
 expert_noise: 0.1      # Gaussian action noise of the scripted expert: more varied contacts

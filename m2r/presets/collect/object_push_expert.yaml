@@ -1,6 +1,6 @@
 # Expert rollouts of m2r/ObjectPush-v0 for pretraining: visuotactile, 64x64.
-#   m2r collect --config collect/object_push_expert.yaml                  # -> data/object_push_expert/
-#   m2r collect --config collect/object_push_expert.yaml --resume         # after an interruption
+#   m2r collect --config object_push_expert                  # -> data/object_push_expert/
+#   m2r collect --config object_push_expert --resume         # after an interruption
 env: m2r/ObjectPush-v0
 policy: expert
 expert_noise: 0.1      # Gaussian action noise of the scripted expert: more varied contacts

@@ -1,6 +1,6 @@
 # Expert rollouts of m2r/SurfaceFollowVert-v0 for pretraining: visuotactile, 64x64.
-#   m2r collect --config collect/surface_follow_vert_expert.yaml                  # -> data/surface_follow_vert_expert/
-#   m2r collect --config collect/surface_follow_vert_expert.yaml --resume         # after an interruption
+#   m2r collect --config surface_follow_vert_expert                  # -> data/surface_follow_vert_expert/
+#   m2r collect --config surface_follow_vert_expert --resume         # after an interruption
 env: m2r/SurfaceFollowVert-v0
 policy: expert
 expert_noise: 0.1      # Gaussian action noise of the scripted expert: more varied contacts

@@ -1,5 +1,5 @@
 # m2r pretrain: the paper's M2CURL settings (method section; "Implementation Details").
-#   m2r pretrain --config pretrain/default.yaml --data data/edge.h5 --out data/pretrain/edge
+#   m2r pretrain --config default --data data/edge.h5 --out data/pretrain/edge
 # Any option here can be overridden on the command line (--lambda-vt 0, --max-steps 2000, ...).
 
 # data
