@@ -8,12 +8,12 @@ import lightning.pytorch  # noqa: F401
 import pytest
 
 # Lightning's logger writes to the sys.stderr of the moment it is first imported. Imported here, that is
-# pytest's session-wide capture; imported inside a test, it was that test's capsys stream, closed at its
+# pytest's run-wide capture; imported inside a test, it was that test's capsys stream, closed at its
 # end, and every later Lightning log line printed "--- Logging error --- ... I/O operation on closed
 # file" into the next test's stderr (tests/test_safety.py then tests/test_errors.py failed that way).
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def edge_rollouts(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """16 short EdgeFollow episodes (31 frames each), visuotactile at 64x64, from the noisy expert."""
     import m2r.envs  # noqa: F401  (registers the tasks)
@@ -35,7 +35,7 @@ def edge_rollouts(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def tiny_quickstart(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """What ``m2r quickstart`` writes (``dataset/``, ``pretrain/``, ``runs/`` with its two runs), made by the
     same real commands at tiny budgets: 4 EdgeFollow episodes of 30 steps, 3 pretraining steps, 16 RL steps
