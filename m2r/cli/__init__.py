@@ -26,6 +26,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "baselines": ("m2r.cli.baselines", "reference returns (zero action, expert) behind the expert-normalised score"),
     "report": ("m2r.cli.report", "tables and learning curves from run folders"),
     "quickstart": ("m2r.cli.quickstart", "collect -> pretrain -> finetune -> report, tiny scale"),
+    "study": ("m2r.cli.study", "a study file's whole experiment grid: run (and resume), status, report"),
     "bench": ("m2r.cli.bench", "benchmarks: env | data | pretrain | rl"),
 }
 

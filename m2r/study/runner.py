@@ -1,0 +1,113 @@
+"""``m2r study run`` and ``status``: the plan of a study, then its jobs that are not done, in dependency order.
+
+Each job's state is read from its folder first (:func:`m2r.study.jobs.job_state`): a finished job is
+skipped, an interrupted one continued, and a folder that holds other settings stops the study before
+anything runs. The jobs left go to a backend (:mod:`m2r.study.backends`), and each one that ends prints
+a line with its rate and the study's estimated time left.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from concurrent.futures import as_completed
+from pathlib import Path
+
+from m2r.study.jobs import CONFLICT, DONE, State, is_running, job_state
+from m2r.study.progress import completion_line, fmt_duration, measured_rates, plan_table, seconds_left
+from m2r.study.spec import Study, StudyError
+
+Print = Callable[[str], None]
+
+
+def _print(text: str) -> None:
+    print(text, flush=True)
+
+
+def study_states(study: Study, root: Path) -> dict[str, State]:
+    """Every job's state (by folder), marked running where a process holds its log."""
+    states = {}
+    for job in study.jobs:
+        state = job_state(job, root)
+        state.running = state.state != DONE and is_running(job, root)
+        states[job.folder] = state
+    return states
+
+
+def default_workers(study: Study) -> int:
+    """Usable CPUs ÷ torch threads per job (at least 1)."""
+    from m2r.study.backends import usable_cpus
+
+    return max(1, usable_cpus() // study.threads)
+
+
+def show_plan(study: Study, workers: int, out: Print = _print) -> dict[str, State]:
+    """Print the study's table (each job: state, progress, estimate); returns the states."""
+    root = study.out.absolute()
+    states = study_states(study, root)
+    out(f"study {study.name}: {study.file} -> {study.out}")
+    out(plan_table(study.jobs, states, measured_rates(study.jobs, root), workers))
+    return states
+
+
+def run_study(
+    study: Study,
+    workers: int | None = None,
+    backend: str = "local",
+    address: str | None = None,
+    dry_run: bool = False,
+    out: Print = _print,
+) -> int:
+    """Run every job of ``study`` that is not done; returns the exit code (0: all done, 1: some failed).
+
+    Raises :class:`StudyError` before running anything when a job's folder holds other settings.
+    """
+    from m2r.study.backends import failure, local_futures, ray_futures
+
+    root = study.out.absolute()
+    workers = workers or default_workers(study)
+    states = show_plan(study, workers, out)
+    conflicts = [s for s in states.values() if s.state == CONFLICT]
+    if conflicts:
+        more = f" (and {len(conflicts) - 1} more job(s) like it)" if len(conflicts) > 1 else ""
+        raise StudyError(conflicts[0].detail + more)
+    todo = [job for job in study.jobs if states[job.folder].state != DONE]
+    if dry_run:
+        return 0
+    if not todo:
+        out("nothing to do: every job is done")
+        return 0
+    root.mkdir(parents=True, exist_ok=True)
+    if backend == "ray":
+        futures_of = ray_futures(todo, str(root), address)
+    else:
+        futures_of = local_futures(todo, str(root), workers)
+    start, failed, ran = time.monotonic(), [], 0
+    with futures_of as futures:
+        if backend == "ray":
+            from m2r.study.backends import cluster_cpus
+
+            workers = max(1, cluster_cpus() // study.threads)
+        out(f"running {len(todo)} job(s) on {backend} ({workers} at a time); logs in {study.out / 'logs'}")
+        job_of = {future: study.job(folder) for folder, future in futures.items()}
+        finished: set[str] = set()
+        for index, future in enumerate(as_completed(job_of), 1):
+            job = job_of[future]
+            finished.add(job.folder)
+            rates = measured_rates(study.jobs, root)
+            left = sum(seconds_left(j, states[j.folder], rates) for j in todo if j.folder not in finished)
+            try:
+                result = future.result()
+            except Exception as err:
+                failed.append(job.folder)
+                out(f"[{index}/{len(todo)}] failed {failure(err, job.folder)}")
+                continue
+            ran += result.ran
+            out(completion_line(index, len(todo), job, result.seconds, result.work, left, workers))
+    took = fmt_duration(time.monotonic() - start)
+    if failed:
+        out(f"study {study.name}: {len(todo) - len(failed)} of {len(todo)} job(s) done, {len(failed)} failed, in "
+            f"{took}; fix what their logs say and rerun the same command to continue")  # fmt: skip
+        return 1
+    out(f"study {study.name}: {len(todo)} job(s) done in {took} ({ran} run, {len(todo) - ran} found done)")
+    return 0

@@ -1,0 +1,417 @@
+"""The study file: reading it, checking it against the stages' options, and resolving it into jobs.
+
+A study file (YAML) names ``datasets`` (``m2r collect`` options), ``encoders`` (``m2r pretrain`` options and
+``dataset: <name>``) and ``runs`` grids (``m2r finetune`` options; the axes ``env``, ``algo``, ``mode``,
+``obs_mode``, ``encoder``, ``seed`` and ``steps`` may be lists, one value per cell; ``overrides`` set options
+of the cells they ``match``; ``encoder: <name>`` names an encoder), and the ``report`` it makes (docs/studies.md).
+Each entry may start from a preset (``config: rl/edge_follow_sac.yaml``). Options are checked with the
+stage's own parser (the command line's types and choices), so anything a flag sets can be set here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import itertools
+import os
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from m2r.errors import InputError
+from m2r.study.jobs import STAGES, Job, digest
+
+SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune"}
+TOP_KEYS = ("name", "description", "threads", *SECTIONS, "report")
+AXES = ("env", "algo", "mode", "obs_mode", "encoder", "seed", "steps")  # run grid keys that may be lists
+REPORT_KEYS = ("name", "grids", "milestones", "reference", "precision", "plots")
+# Options the study sets itself: a preset's are dropped, the study file's are refused.
+OWNED = {
+    "collect": ("out", "resume", "overwrite"),
+    "pretrain": ("out", "resume", "overwrite", "data"),
+    "finetune": ("out", "runs_dir", "resume", "overwrite"),
+}
+_SKIP = ("help", "config", "debug")
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+DEFAULT_OUT = Path("data") / "studies"
+ROOT = Path(__file__).resolve().parents[2]  # the source checkout m2r runs from (presets: rl/, pretrain/, collect/)
+
+
+class StudyError(InputError):
+    """A study file that cannot be run as written: the message names the file, the entry and the key."""
+
+
+@dataclass(frozen=True)
+class ReportSpec:
+    """One report of the study: which run grids, read at which milestones, against which reference."""
+
+    name: str | None
+    grids: tuple[str, ...]
+    milestones: tuple[int, ...]
+    reference: str | None = None
+    precision: int = 1
+    plots: bool = True
+
+    @property
+    def folder(self) -> str:
+        return "report" if self.name is None else f"report/{self.name}"
+
+
+@dataclass
+class Study:
+    """A study file resolved: its jobs in dependency order (datasets, encoders, runs) and its reports."""
+
+    name: str
+    file: Path
+    out: Path
+    threads: int
+    jobs: list[Job]
+    reports: list[ReportSpec] = field(default_factory=list)
+
+    def job(self, folder: str) -> Job:
+        return next(j for j in self.jobs if j.folder == folder)
+
+
+def load_study(
+    path: str | os.PathLike, parsers: Mapping[str, argparse.ArgumentParser], out: str | os.PathLike | None = None
+) -> Study:
+    """Read and resolve a study file; ``parsers``: the ``m2r collect``, ``pretrain`` and ``finetune`` parsers
+    (their options, types and choices are what the file may set). ``out``: the study folder (default
+    ``data/studies/<name>``). Raises :class:`StudyError` naming the file, the entry and the key."""
+    import yaml
+
+    file = Path(path)
+    try:
+        data = yaml.safe_load(file.read_text())
+    except FileNotFoundError:
+        raise StudyError(f"{file}: no such study file") from None
+    except (OSError, yaml.YAMLError) as err:
+        raise StudyError(f"{file}: not readable as YAML: {' '.join(str(err).split())}") from None
+    if not isinstance(data, dict):
+        raise StudyError(f"{file}: expected a mapping with datasets, encoders, runs and report")
+    unknown = sorted(set(map(str, data)) - set(TOP_KEYS))
+    if unknown:
+        raise StudyError(f"{file}: unknown key(s) {', '.join(unknown)}; a study file has {', '.join(TOP_KEYS)}")
+    missing = sorted(set(STAGES) - set(parsers))
+    if missing:
+        raise ValueError(f"load_study needs the parsers of {', '.join(missing)}")
+    name = str(data.get("name") or file.stem)
+    _check_name(name, f"{file}: name")
+    threads = data.get("threads", 1)
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise StudyError(f"{file}: threads={threads!r}: expected a whole number of torch threads per job >= 1")
+    resolver = _Resolver(file, parsers, threads)
+    jobs = resolver.datasets(_section(data, "datasets", file))
+    jobs += resolver.encoders(_section(data, "encoders", file))
+    jobs += resolver.runs(_section(data, "runs", file))
+    if not jobs:
+        raise StudyError(f"{file}: no jobs: give datasets, encoders or runs")
+    reports = _reports(data.get("report"), resolver.grid_steps, file)
+    return Study(name, file, Path(out) if out is not None else DEFAULT_OUT / name, threads, jobs, reports)
+
+
+def _section(data: Mapping[str, Any], key: str, file: Path) -> dict[str, dict[str, Any]]:
+    section = data.get(key) or {}
+    if not isinstance(section, dict):
+        raise StudyError(f"{file}: {key} must be a mapping of name: settings, got {type(section).__name__}")
+    for name, value in section.items():
+        _check_name(str(name), f"{file}: {key}")
+        if not isinstance(value, dict):
+            raise StudyError(f"{file}: {key} '{name}' must be a mapping of option: value, got {type(value).__name__}")
+    return {str(k): dict(v) for k, v in section.items()}
+
+
+def _check_name(name: str, where: str) -> None:
+    if not _NAME.match(name):
+        raise StudyError(f"{where}: {name!r} is not a usable name (letters, digits, '.', '_', '-'; it names a folder)")
+
+
+def find_preset(value: str, file: Path) -> Path:
+    """The preset file ``config: value`` names: a path from the current folder, the study file's folder or
+    the m2r source checkout (``rl/edge_follow_sac.yaml``)."""
+    path = Path(str(value))
+    for candidate in (path, file.parent / path, ROOT / path):
+        if candidate.is_file():
+            return candidate
+    raise StudyError(f"preset {value} not found (looked in the current folder, {file.parent} and {ROOT})")
+
+
+def _actions(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
+    """A stage parser's options by name (old, hidden flag names left out)."""
+    out: dict[str, argparse.Action] = {}
+    for action in parser._actions:
+        if not action.option_strings or action.dest in _SKIP or action.dest.startswith("_"):
+            continue
+        if action.default is argparse.SUPPRESS:
+            continue
+        out.setdefault(action.dest, action)
+    return out
+
+
+def _typed(action: argparse.Action, value: Any, where: str) -> Any:
+    """``value`` converted and checked by its flag's type and choices, as the command line and presets do."""
+    from m2r.checks import Number
+
+    if value is None:
+        return None
+    key = action.dest
+    if action.nargs == 0 and isinstance(action.default, bool):  # --flag / --no-flag
+        if not isinstance(value, bool):
+            raise StudyError(f"{where}: {key}={value!r}: expected true or false")
+        return value
+    several = action.nargs in ("+", "*") or isinstance(action.nargs, int)
+    items = value if several and isinstance(value, list) else [value]
+    if isinstance(action.type, Number) or action.type in (int, float):
+        converted = []
+        for item in items:
+            if isinstance(item, (bool, list, dict)):
+                raise StudyError(f"{where}: {key}={value!r}: {item!r} is not a number")
+            try:
+                converted.append(action.type(str(item)))
+            except (argparse.ArgumentTypeError, ValueError) as err:
+                raise StudyError(f"{where}: {key}={value!r}: {err}") from None
+        items = converted
+        value = converted if several and isinstance(value, list) else converted[0]
+    if action.choices is not None:
+        bad = [v for v in items if v not in action.choices]
+        if bad:
+            raise StudyError(f"{where}: {key}={bad[0]!r} is not one of {', '.join(map(str, action.choices))}")
+    return value
+
+
+class _Resolver:
+    """Turns the study file's entries into jobs, checking every option with its stage's parser."""
+
+    def __init__(self, file: Path, parsers: Mapping[str, argparse.ArgumentParser], threads: int) -> None:
+        self.file, self.threads = file, threads
+        self.actions = {stage: _actions(parsers[stage]) for stage in STAGES}
+        self.dataset_jobs: dict[str, Job] = {}
+        self.encoder_jobs: dict[str, Job] = {}
+        self.grid_steps: dict[str, list[int]] = {}
+        self.grid_jobs: dict[str, list[Job]] = {}
+
+    # -- options ---------------------------------------------------------------------------------
+    def _check_keys(self, stage: str, keys: Any, where: str, extra: tuple[str, ...] = ()) -> None:
+        known = self.actions[stage]
+        for key in keys:
+            if key in extra:
+                continue
+            if key in OWNED[stage]:
+                raise StudyError(f"{where}: {key} is set by the study (each job gets its own folder), not in the file")
+            if key not in known:
+                close = difflib.get_close_matches(key, [*known, *extra], n=2)
+                hint = f" (did you mean {' or '.join(close)}?)" if close else ""
+                raise StudyError(f"{where}: unknown m2r {stage} option {key!r}{hint}")
+
+    def _preset(self, stage: str, value: Any, where: str) -> dict[str, Any]:
+        """A preset's options, less those the study sets itself."""
+        from m2r.config import ConfigError, load_yaml
+        from m2r.settings import upgrade_keys
+
+        if value is None:
+            return {}
+        path = find_preset(str(value), self.file)
+        try:
+            values = upgrade_keys(load_yaml(path))
+        except ConfigError as err:
+            raise StudyError(f"{where}: {err}") from None
+        unknown = sorted(set(values) - set(self.actions[stage]) - set(OWNED[stage]))
+        if unknown:
+            raise StudyError(f"{where}: preset {value}: unknown m2r {stage} option(s) {', '.join(unknown)}")
+        return {k: v for k, v in values.items() if k not in OWNED[stage]}
+
+    def _options(self, stage: str, values: Mapping[str, Any], where: str) -> dict[str, Any]:
+        """Every option of the stage: its default, or the value given (converted and checked)."""
+        actions = self.actions[stage]
+        options = {dest: action.default for dest, action in actions.items() if dest not in OWNED[stage]}
+        for key, value in values.items():
+            options[key] = _typed(actions[key], value, where) if key in actions else value
+        return options
+
+    def _defaults(self, stage: str) -> dict[str, Any]:
+        return {dest: action.default for dest, action in self.actions[stage].items()}
+
+    # -- sections --------------------------------------------------------------------------------
+    def datasets(self, section: dict[str, dict[str, Any]]) -> list[Job]:
+        for name, spec in section.items():
+            where = f"{self.file}: dataset '{name}'"
+            given = {k.replace("-", "_"): v for k, v in spec.items() if k != "config"}
+            self._check_keys("collect", given, where)
+            values = {**self._preset("collect", spec.get("config"), where), **given}
+            values.setdefault("no_progress", True)
+            options = self._options("collect", values, where)
+            if not options.get("env"):
+                raise StudyError(f"{where}: needs env (the task to collect from)")
+            job = self._job("collect", f"datasets/{name}", options, (), name, where, int(options["workers"]))
+            self.dataset_jobs[name] = job
+        return list(self.dataset_jobs.values())
+
+    def encoders(self, section: dict[str, dict[str, Any]]) -> list[Job]:
+        for name, spec in section.items():
+            where = f"{self.file}: encoder '{name}'"
+            given = {k.replace("-", "_"): v for k, v in spec.items() if k not in ("config", "dataset")}
+            self._check_keys("pretrain", given, where)
+            dataset = spec.get("dataset")
+            if dataset not in self.dataset_jobs:
+                known = ", ".join(self.dataset_jobs) or "none"
+                raise StudyError(f"{where}: dataset {dataset!r} is not one of the study's datasets ({known})")
+            values = {**self._preset("pretrain", spec.get("config"), where), **given}
+            values.setdefault("threads", self.threads)
+            values.setdefault("progress_bar", False)
+            values["data"] = self.dataset_jobs[dataset].folder
+            options = self._options("pretrain", values, where)
+            deps = (self.dataset_jobs[dataset].folder,)
+            job = self._job("pretrain", f"encoders/{name}", options, deps, name, where, int(options["threads"] or 1))
+            self.encoder_jobs[name] = job
+        return list(self.encoder_jobs.values())
+
+    def runs(self, section: dict[str, dict[str, Any]]) -> list[Job]:
+        jobs: list[Job] = []
+        for grid, spec in section.items():
+            jobs += self._grid(grid, spec)
+        return jobs
+
+    def _grid(self, grid: str, spec: dict[str, Any]) -> list[Job]:
+        where = f"{self.file}: runs '{grid}'"
+        spec = {k.replace("-", "_"): v for k, v in spec.items()}
+        overrides = spec.pop("overrides", None) or []
+        if not isinstance(overrides, list) or not all(isinstance(o, dict) and "match" in o for o in overrides):
+            raise StudyError(f"{where}: overrides must be a list of mappings, each with a match: {{option: value}}")
+        preset = self._preset("finetune", spec.pop("config", None), where)
+        self._check_keys("finetune", spec, where)
+        axes = {k: v for k, v in spec.items() if k in AXES and isinstance(v, list)}
+        for key, values in axes.items():
+            if not values:
+                raise StudyError(f"{where}: {key}: an empty list makes no cells")
+        shared = {k: v for k, v in spec.items() if k not in axes}
+        for i, override in enumerate(overrides):
+            here = f"{where}: overrides[{i}]"
+            if not isinstance(override["match"], dict) or not override["match"]:
+                raise StudyError(f"{here}: match must be a mapping of option: value (or a list of values)")
+            self._check_keys("finetune", override["match"], here)
+            self._check_keys("finetune", {k for k in override if k != "match"}, here)
+        used = [False] * len(overrides)
+        jobs, slots = [], {}
+        for combo in itertools.product(*axes.values()):
+            cell = dict(zip(axes, combo))
+            label = ", ".join(f"{k}={v}" for k, v in cell.items())
+            here = f"{where} ({label})" if label else where
+            values = {**preset, **shared, **cell}
+            for i, override in enumerate(overrides):
+                if _matches(override["match"], values):
+                    used[i] = True
+                    values.update({k: v for k, v in override.items() if k != "match"})
+            job = self._run_job(grid, values, here, cell, len(axes.get("encoder", ())) > 1)
+            if job.slot in slots:
+                raise StudyError(f"{here}: the same run as {slots[job.slot]} (both would be {job.slot}); make the cells "
+                                 "differ in an axis, or give one a variant")  # fmt: skip
+            slots[job.slot] = here
+            jobs.append(job)
+        for i, override in enumerate(overrides):
+            if not used[i]:
+                raise StudyError(f"{where}: overrides[{i}] matches no cell (match {override['match']})")
+        self.grid_steps[grid] = sorted({j.total for j in jobs})
+        self.grid_jobs[grid] = jobs
+        return jobs
+
+    def _run_job(self, grid: str, values: dict[str, Any], where: str, cell: dict[str, Any], name_encoder: bool) -> Job:
+        from m2r.rl.algorithms import algorithm
+        from m2r.rl.settings import FinetuneSettings
+        from m2r.run_folder import default_run_dir
+
+        encoder = values.pop("encoder", None)
+        deps: tuple[str, ...] = ()
+        if encoder is not None:
+            if encoder not in self.encoder_jobs:
+                known = ", ".join(self.encoder_jobs) or "none"
+                raise StudyError(f"{where}: encoder {encoder!r} is not one of the study's encoders ({known})")
+            deps = (self.encoder_jobs[encoder].folder,)
+            values["encoder"] = f"{self.encoder_jobs[encoder].folder}/encoder.pt"
+        values.setdefault("threads", self.threads)
+        options = self._options("finetune", values, where)
+        for key in ("env", "algo"):
+            if not options.get(key):
+                raise StudyError(f"{where}: needs {key}")
+        if options["mode"] is None:
+            options["mode"] = algorithm(options["algo"]).default_mode(options.get("encoder"))
+        try:  # β and τ as the run will record them (the algorithm family's where unset)
+            resolved = FinetuneSettings.from_config({k: v for k, v in options.items() if k != "runs_dir"}).resolved()
+        except (ValueError, TypeError) as err:
+            raise StudyError(f"{where}: {err}") from None
+        options = {k: v for k, v in resolved.config().items() if k not in OWNED["finetune"]}
+        base = default_run_dir({**options, "runs_dir": ""}).name
+        from m2r.report import fmt_steps
+
+        name = f"{base}__{fmt_steps(int(options['steps']))}" + (f"__{encoder}" if name_encoder and encoder else "")
+        cpus = max(int(options["threads"] or 1), int(options["n_envs"]) if options["subproc"] else 1)
+        return self._job("finetune", f"runs/{grid}/{name}", options, deps, grid, where, cpus, cell)
+
+    def _job(self, stage: str, slot: str, options: dict[str, Any], deps: tuple[str, ...], group: str, where: str,
+             cpus: int, label: dict[str, Any] | None = None) -> Job:  # fmt: skip
+        from m2r.study.jobs import EXECUTION
+
+        identity = {k: v for k, v in options.items() if k not in EXECUTION[stage]}
+        return Job(stage, slot, digest(stage, identity, self._defaults(stage)), options, deps, group, where, max(1, cpus),
+                   dict(label or {}))  # fmt: skip
+
+
+def _matches(match: Mapping[str, Any], values: Mapping[str, Any]) -> bool:
+    """A cell matches when each option of ``match`` has that value (or one of a list of values)."""
+    for key, wanted in match.items():
+        value = values.get(key)
+        if isinstance(wanted, list) and not isinstance(value, list):
+            if value not in wanted:
+                return False
+        elif value != wanted:
+            return False
+    return True
+
+
+def _reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> list[ReportSpec]:
+    """The report section: one mapping (one report of every grid by default), or a list of them with names."""
+    if value is None:
+        if not grid_steps:
+            return []
+        value = {}
+    several = isinstance(value, list)
+    entries = value if several else [value]
+    reports, names = [], set()
+    for i, entry in enumerate(entries):
+        where = f"{file}: report" + (f"[{i}]" if several else "")
+        if not isinstance(entry, dict):
+            raise StudyError(f"{where}: expected a mapping of {', '.join(REPORT_KEYS)}")
+        unknown = sorted(set(map(str, entry)) - set(REPORT_KEYS))
+        if unknown:
+            raise StudyError(f"{where}: unknown key(s) {', '.join(unknown)}; a report has {', '.join(REPORT_KEYS)}")
+        name = entry.get("name")
+        if several:
+            if name is None:
+                raise StudyError(f"{where}: several reports need a name each (their folder under report/)")
+            _check_name(str(name), where)
+            if name in names:
+                raise StudyError(f"{where}: two reports are named {name!r}")
+            names.add(name)
+        grids = entry.get("grids", list(grid_steps))
+        grids = [grids] if isinstance(grids, str) else grids
+        bad = [g for g in grids if g not in grid_steps]
+        if bad or not isinstance(grids, list):
+            raise StudyError(f"{where}: grids: {bad or grids} not among the study's run grids ({', '.join(grid_steps)})")
+        default = sorted({s for g in grids for s in grid_steps[g]})
+        milestones = entry.get("milestones", default)
+        milestones = [milestones] if isinstance(milestones, int) else milestones
+        if not isinstance(milestones, list) or not all(
+            isinstance(m, int) and not isinstance(m, bool) and m > 0 for m in milestones
+        ):
+            raise StudyError(f"{where}: milestones must be positive whole numbers of env steps, got {milestones!r}")
+        precision = entry.get("precision", 1)
+        if isinstance(precision, bool) or not isinstance(precision, int) or not 0 <= precision <= 12:
+            raise StudyError(f"{where}: precision must be a whole number of decimals 0-12, got {precision!r}")
+        plots = entry.get("plots", True)
+        if not isinstance(plots, bool):
+            raise StudyError(f"{where}: plots must be true or false, got {plots!r}")
+        reference = entry.get("reference")
+        reports.append(ReportSpec(str(name) if several else None, tuple(grids), tuple(sorted(set(milestones))),
+                                  None if reference is None else str(reference), precision, plots))  # fmt: skip
+    return reports
