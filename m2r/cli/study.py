@@ -23,21 +23,43 @@ STAGE_COMMANDS = ("collect", "pretrain", "finetune")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="action", metavar="ACTION", required=True)
-    run = sub.add_parser("run", help="run every job of the study that is not done", description="run every job of "
-                         "the study that is not done, in dependency order; rerun to continue an interrupted study")  # fmt: skip
-    status = sub.add_parser("status", help="each job's state and progress", description="each job's state (done, "
-                            "running, partial, missing, conflict), progress and estimated time left")  # fmt: skip
-    report = sub.add_parser("report", help="the study's tables and learning curves",
-                            description="the study's tables (Markdown, CSV) and learning curves (PNG)")  # fmt: skip
+    run = sub.add_parser(
+        "run",
+        help="run every job of the study that is not done",
+        description="run every job of "
+        "the study that is not done, in dependency order; rerun to continue an interrupted study",
+    )
+    status = sub.add_parser(
+        "status",
+        help="each job's state and progress",
+        description="each job's state (done, running, partial, missing, conflict), progress and estimated time left",
+    )
+    report = sub.add_parser(
+        "report",
+        help="the study's tables and learning curves",
+        description="the study's tables (Markdown, CSV) and learning curves (PNG)",
+    )
     for p in (run, status, report):
         p.add_argument("file", metavar="FILE", help="study file (YAML)")
         p.add_argument("--out", type=Path, default=None, help="study folder (default: data/studies/<study name>)")
-    run.add_argument("--workers", type=POSITIVE_INT, default=None,
-                     help="jobs at a time on the local backend (default: usable CPUs ÷ the study's threads per job)")  # fmt: skip
-    run.add_argument("--backend", choices=("local", "ray"), default="local",
-                     help="local: a process pool on this machine; ray: Ray tasks (pip install 'm2r[ray]')")  # fmt: skip
-    run.add_argument("--address", default=None, help="--backend ray: the cluster to join (auto: the one this "
-                     "machine is part of; default: RAY_ADDRESS, else a local Ray)")  # fmt: skip
+    run.add_argument(
+        "--workers",
+        type=POSITIVE_INT,
+        default=None,
+        help="jobs at a time on the local backend (default: usable CPUs ÷ the study's threads per job)",
+    )
+    run.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="local: a process pool on this machine; ray: Ray tasks (pip install 'm2r[ray]')",
+    )
+    run.add_argument(
+        "--address",
+        default=None,
+        help="--backend ray: the cluster to join (auto: the one this "
+        "machine is part of; default: RAY_ADDRESS, else a local Ray)",
+    )
     run.add_argument("--dry-run", action="store_true", help="print the plan and cost estimate; run nothing")
 
 

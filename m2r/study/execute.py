@@ -113,14 +113,19 @@ def execute(job: Job, root: str | os.PathLike) -> Result:
         start = time.monotonic()
         code = subprocess.call(
             [sys.executable, "-c", _CHILD, str(os.getpid()), *argv],
-            cwd=root, stdin=subprocess.DEVNULL, stdout=fd, stderr=fd, env=child_env(job),
-        )  # fmt: skip
+            cwd=root,
+            stdin=subprocess.DEVNULL,
+            stdout=fd,
+            stderr=fd,
+            env=child_env(job),
+        )
         seconds = time.monotonic() - start
         after = job_state(job, root)
         if code != 0 or after.state != DONE:
             why = f"exit code {code}" if code else f"it ended {after.state}"
-            raise JobFailed(job.folder, f"{job.folder}: m2r {job.stage} failed ({why}): {last_line(log)} "
-                                        f"(log: {job.log_file})")  # fmt: skip
+            raise JobFailed(
+                job.folder, f"{job.folder}: m2r {job.stage} failed ({why}): {last_line(log)} (log: {job.log_file})"
+            )
         work = max(0, after.done - before.done)
         timing = {"seconds": round(seconds, 3), "work": work, "unit": job.unit}
         atomic_write_text(root / job.timing_file, json.dumps(timing, sort_keys=True) + "\n")

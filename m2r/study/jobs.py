@@ -10,6 +10,7 @@ writes it (:mod:`m2r.run_folder` for runs); light to import (no torch).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import fcntl
 import hashlib
@@ -171,8 +172,10 @@ def _show(value: Any) -> str:
 def _conflict(job: Job, folder: Path, root: Path, changes: list[str]) -> str:
     shown = "; ".join(changes[:4]) + (f"; and {len(changes) - 4} more" if len(changes) > 4 else "")
     where = folder.relative_to(root)
-    return (f"{job.where}: {where} holds another job's settings ({shown}); nothing was changed: remove that "
-            "folder to redo the job with the study's settings, or run the study into another --out")  # fmt: skip
+    return (
+        f"{job.where}: {where} holds another job's settings ({shown}); nothing was changed: remove that "
+        "folder to redo the job with the study's settings, or run the study into another --out"
+    )
 
 
 def _other_folders(job: Job, root: Path) -> list[Path]:
@@ -257,12 +260,11 @@ def _finetune_state(job: Job, folder: Path, configured: bool) -> State:
     from m2r.run_folder import DONE as RUN_DONE
     from m2r.run_folder import MODEL_FILE, RUN_FILES, STATUS_FILE
 
-    status: dict[str, Any] = {}
-    try:
+    status: Any = {}
+    with contextlib.suppress(OSError, ValueError):
         status = json.loads((folder / STATUS_FILE).read_text())
-    except (OSError, ValueError):
-        pass
-    done = int(status.get("timesteps", 0)) if isinstance(status, dict) else 0
+    status = status if isinstance(status, dict) else {}
+    done = int(status.get("timesteps", 0))
     if status.get("state") == RUN_DONE:
         return State(DONE, done, job.total)
     if configured and (folder / MODEL_FILE).is_file():

@@ -12,7 +12,7 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from m2r.study.jobs import DONE, Job, State
+from m2r.study.jobs import CONFLICT, DONE, Job, State
 
 # Work per second when the study has measured none (rough CPU figures at 64 px, one thread per job):
 # collect in episodes/s, pretrain in steps/s, finetune in env steps/s per algorithm family.
@@ -59,14 +59,14 @@ def rate_of(job: Job, rates: Mapping[str, float]) -> tuple[float, bool]:
 
 def seconds_left(job: Job, state: State, rates: Mapping[str, float]) -> float:
     """Estimated seconds of work left in ``job``."""
-    if state.state == DONE:
+    if state.state in (DONE, CONFLICT):
         return 0.0
     return max(0, state.total - state.done) / rate_of(job, rates)[0]
 
 
 def fmt_duration(seconds: float) -> str:
     """``0:42``, ``12:05``, ``3:02:10``."""
-    s = int(round(seconds))
+    s = round(seconds)
     h, rest = divmod(s, 3600)
     m, s = divmod(rest, 60)
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
@@ -86,7 +86,7 @@ def plan_table(jobs: Sequence[Job], states: Mapping[str, State], rates: Mapping[
         counts[state.label] = counts.get(state.label, 0) + 1
         left = seconds_left(job, state, rates)
         total_left += left
-        if state.state == DONE:
+        if state.state in (DONE, CONFLICT):
             estimate = "-"
         else:
             rate, measured = rate_of(job, rates)
@@ -98,15 +98,19 @@ def plan_table(jobs: Sequence[Job], states: Mapping[str, State], rates: Mapping[
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)) + "  " + r[4] for r in rows]
     order = ("done", "running", "partial", "missing", "conflict")
     summary = ", ".join(f"{counts[k]} {k}" for k in order if k in counts)
-    lines.append(f"{len(jobs)} jobs: {summary}; work left: about {fmt_duration(total_left)}"
-                 f" ({fmt_duration(total_left / max(1, workers))} on {workers} worker{'s' * (workers != 1)})")  # fmt: skip
+    lines.append(
+        f"{len(jobs)} jobs: {summary}; work left: about {fmt_duration(total_left)}"
+        f" ({fmt_duration(total_left / max(1, workers))} on {workers} worker{'s' * (workers != 1)})"
+    )
     return "\n".join(line.rstrip() for line in lines)
 
 
-def completion_line(index: int, count: int, job: Job, seconds: float, work: int, left: float, workers: int) -> str:
+def completion_line(
+    index: int, count: int, job: Job, seconds: float, work: int, left: float, workers: int, ran: bool = True
+) -> str:
     """``[3/6] done runs/...: 300 env steps in 0:12 (25 env steps/s); 3 jobs left, ETA 0:30``."""
     rate = f" ({fmt_rate(work / seconds)} {job.unit}/s)" if seconds > 0 and work > 0 else ""
     jobs_left = count - index
     eta = f"ETA {fmt_duration(left / max(1, workers))}" if jobs_left else "study done"
-    return (f"[{index}/{count}] done {job.folder}: {work} {job.unit} in {fmt_duration(seconds)}{rate}; "
-            f"{jobs_left} job{'s' * (jobs_left != 1)} left, {eta}")  # fmt: skip
+    what = f"{work} {job.unit} in {fmt_duration(seconds)}{rate}" if ran else "found done (another study finished it)"
+    return f"[{index}/{count}] done {job.folder}: {what}; {jobs_left} job{'s' * (jobs_left != 1)} left, {eta}"

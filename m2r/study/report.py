@@ -29,8 +29,11 @@ def _inside(folder: Path) -> Iterator[None]:
 def run_folders(study: Study, spec: ReportSpec) -> list[str]:
     """The folders of the report's runs that exist (study-relative), in the study file's order."""
     root = study.out
-    return [j.folder for j in study.jobs
-            if j.stage == "finetune" and j.group in spec.grids and (root / j.folder / CONFIG_FILE).is_file()]  # fmt: skip
+    return [
+        j.folder
+        for j in study.jobs
+        if j.stage == "finetune" and j.group in spec.grids and (root / j.folder / CONFIG_FILE).is_file()
+    ]
 
 
 def write_study_report(study: Study, note: Callable[[str], None] = print) -> list[Path]:

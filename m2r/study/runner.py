@@ -103,11 +103,13 @@ def run_study(
                 out(f"[{index}/{len(todo)}] failed {failure(err, job.folder)}")
                 continue
             ran += result.ran
-            out(completion_line(index, len(todo), job, result.seconds, result.work, left, workers))
+            out(completion_line(index, len(todo), job, result.seconds, result.work, left, workers, result.ran))
     took = fmt_duration(time.monotonic() - start)
     if failed:
-        out(f"study {study.name}: {len(todo) - len(failed)} of {len(todo)} job(s) done, {len(failed)} failed, in "
-            f"{took}; fix what their logs say and rerun the same command to continue")  # fmt: skip
+        out(
+            f"study {study.name}: {len(todo) - len(failed)} of {len(todo)} job(s) done, {len(failed)} failed, in "
+            f"{took}; fix what their logs say and rerun the same command to continue"
+        )
         return 1
     out(f"study {study.name}: {len(todo)} job(s) done in {took} ({ran} run, {len(todo) - ran} found done)")
     return 0

@@ -305,8 +305,10 @@ class _Resolver:
                     values.update({k: v for k, v in override.items() if k != "match"})
             job = self._run_job(grid, values, here, cell, len(axes.get("encoder", ())) > 1)
             if job.slot in slots:
-                raise StudyError(f"{here}: the same run as {slots[job.slot]} (both would be {job.slot}); make the cells "
-                                 "differ in an axis, or give one a variant")  # fmt: skip
+                raise StudyError(
+                    f"{here}: the same run as {slots[job.slot]} (both would be {job.slot}); make the cells "
+                    "differ in an axis, or give one a variant"
+                )
             slots[job.slot] = here
             jobs.append(job)
         for i, override in enumerate(overrides):
@@ -348,13 +350,31 @@ class _Resolver:
         cpus = max(int(options["threads"] or 1), int(options["n_envs"]) if options["subproc"] else 1)
         return self._job("finetune", f"runs/{grid}/{name}", options, deps, grid, where, cpus, cell)
 
-    def _job(self, stage: str, slot: str, options: dict[str, Any], deps: tuple[str, ...], group: str, where: str,
-             cpus: int, label: dict[str, Any] | None = None) -> Job:  # fmt: skip
+    def _job(
+        self,
+        stage: str,
+        slot: str,
+        options: dict[str, Any],
+        deps: tuple[str, ...],
+        group: str,
+        where: str,
+        cpus: int,
+        label: dict[str, Any] | None = None,
+    ) -> Job:
         from m2r.study.jobs import EXECUTION
 
         identity = {k: v for k, v in options.items() if k not in EXECUTION[stage]}
-        return Job(stage, slot, digest(stage, identity, self._defaults(stage)), options, deps, group, where, max(1, cpus),
-                   dict(label or {}))  # fmt: skip
+        return Job(
+            stage,
+            slot,
+            digest(stage, identity, self._defaults(stage)),
+            options,
+            deps,
+            group,
+            where,
+            max(1, cpus),
+            dict(label or {}),
+        )
 
 
 def _matches(match: Mapping[str, Any], values: Mapping[str, Any]) -> bool:
@@ -397,7 +417,9 @@ def _reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> lis
         grids = [grids] if isinstance(grids, str) else grids
         bad = [g for g in grids if g not in grid_steps]
         if bad or not isinstance(grids, list):
-            raise StudyError(f"{where}: grids: {bad or grids} not among the study's run grids ({', '.join(grid_steps)})")
+            raise StudyError(
+                f"{where}: grids: {bad or grids} not among the study's run grids ({', '.join(grid_steps)})"
+            )
         default = sorted({s for g in grids for s in grid_steps[g]})
         milestones = entry.get("milestones", default)
         milestones = [milestones] if isinstance(milestones, int) else milestones
@@ -412,6 +434,14 @@ def _reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> lis
         if not isinstance(plots, bool):
             raise StudyError(f"{where}: plots must be true or false, got {plots!r}")
         reference = entry.get("reference")
-        reports.append(ReportSpec(str(name) if several else None, tuple(grids), tuple(sorted(set(milestones))),
-                                  None if reference is None else str(reference), precision, plots))  # fmt: skip
+        reports.append(
+            ReportSpec(
+                str(name) if several else None,
+                tuple(grids),
+                tuple(sorted(set(milestones))),
+                None if reference is None else str(reference),
+                precision,
+                plots,
+            )
+        )
     return reports

@@ -1,0 +1,256 @@
+"""``m2r study``: the smoke study (studies/smoke.yaml) run for real with 2 workers, rerun, refused when its
+settings change under an existing folder, killed with SIGKILL mid-study and finished by a rerun, run on a
+local Ray, and reported byte-identically. One run of the study is shared by the tests (module scope)."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from m2r.cli import main
+from m2r.run_folder import EPISODES_FILE, EVAL_FILE, MODEL_FILE, read_eval_csv, run_state
+
+REPO = Path(__file__).resolve().parents[1]
+SMOKE = REPO / "studies" / "smoke.yaml"
+STATES = ("done", "running", "partial", "missing", "conflict")
+
+
+def _env() -> dict[str, str]:
+    """This environment, with this checkout's m2r first on the path (the study's subprocesses inherit it)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(REPO), *filter(None, env.get("PYTHONPATH", "").split(os.pathsep))])
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def _command(*args: str) -> list[str]:
+    return [sys.executable, "-m", "m2r", "study", *args]
+
+
+def _study(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(_command(*args), cwd=REPO, env=_env(), capture_output=True, text=True, timeout=600)
+
+
+def _load(out: Path, file: Path = SMOKE):
+    from m2r.cli.study import stage_parsers
+    from m2r.study import load_study
+
+    return load_study(file, stage_parsers(), out=out)
+
+
+def _files(root: Path) -> dict[str, tuple[int, int]]:
+    """Every file under ``root``: (size, mtime in ns), to tell that nothing was written."""
+    return {str(p.relative_to(root)): (p.stat().st_size, p.stat().st_mtime_ns) for p in root.rglob("*") if p.is_file()}
+
+
+def _rows(run: Path) -> list[dict[str, float]]:
+    """eval.csv's rows without the wall clock."""
+    return [{k: v for k, v in row.items() if k != "wall_clock"} for row in read_eval_csv(run / EVAL_FILE)]
+
+
+def _table(text: str) -> dict[str, tuple[str, str]]:
+    """The plan table's rows: job folder -> (state, progress)."""
+    rows = {}
+    for line in text.splitlines():
+        cells = [c for c in line.split("  ") if c.strip()]
+        if len(cells) >= 4 and cells[2].strip() in STATES:
+            rows[cells[0].strip()] = (cells[2].strip(), cells[3].strip())
+    return rows
+
+
+def _check_eval_files(run: Path) -> list[float]:
+    """eval.csv and eval_episodes.csv parse whole (no torn row) with no repeated evaluation; returns the steps."""
+    with (run / EVAL_FILE).open() as fh:
+        rows = list(csv.reader(fh))
+    assert all(len(r) == len(rows[0]) for r in rows), f"{run / EVAL_FILE}: a torn row"
+    steps = [row["timesteps"] for row in read_eval_csv(run / EVAL_FILE)]
+    assert steps == sorted(set(steps)), f"{run / EVAL_FILE}: repeated or unordered evaluations {steps}"
+    episodes = [(r["timesteps"], r["episode"]) for r in read_eval_csv(run / EPISODES_FILE)]
+    assert len(episodes) == len(set(episodes)) and {t for t, _ in episodes} == set(steps)
+    return steps
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """studies/smoke.yaml run uninterrupted with 2 workers: (its folder, what the command printed)."""
+    out = tmp_path_factory.mktemp("study") / "smoke"
+    proc = _study("run", str(SMOKE), "--workers", "2", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return out, proc.stdout
+
+
+def test_the_smoke_study_runs_every_job_with_two_workers(smoke) -> None:
+    out, printed = smoke
+    study = _load(out)
+    assert [j.stage for j in study.jobs] == ["collect", "pretrain"] + ["finetune"] * 4
+    lines = [line for line in printed.splitlines() if line.startswith("[")]
+    assert len(lines) == 6 and all(" done " in line for line in lines), printed
+    assert all("ETA" in line for line in lines[:-1]) and lines[-1].endswith("study done")
+    assert all("/s)" in line for line in lines), "each finished job prints its rate"
+    from m2r.study.runner import study_states
+
+    assert {s.state for s in study_states(study, out).values()} == {"done"}
+    frozen = [j for j in study.jobs if j.stage == "finetune" and j.options["mode"] == "frozen"]
+    assert len(frozen) == 2 and all(j.deps == (study.jobs[1].folder,) for j in frozen)
+    for job in study.jobs[2:]:
+        assert _check_eval_files(out / job.folder) == [0.0, 100.0, 200.0]
+    # a job's files name the study's folders relative to it: nothing absolute, nothing of where it ran
+    for path in [*out.glob("jobs/**/*.yaml"), *out.glob("**/config.yaml")]:
+        text = path.read_text()
+        assert str(out) not in text and str(REPO) not in text, path
+    config = yaml.safe_load((out / frozen[0].folder / "config.yaml").read_text())
+    assert config["encoder"] == f"{study.jobs[1].folder}/encoder.pt" and config["out"] == frozen[0].folder
+
+
+def test_a_finished_study_reruns_as_a_no_op(smoke, capsys) -> None:
+    out, _ = smoke
+    before = _files(out)
+    assert main(["study", "run", str(SMOKE), "--workers", "2", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "nothing to do: every job is done" in printed
+    assert {state for state, _ in _table(printed).values()} == {"done"}
+    assert _files(out) == before
+
+
+def test_a_changed_setting_is_refused_for_an_existing_folder(smoke, tmp_path, capsys) -> None:
+    out, _ = smoke
+    changed = tmp_path / "smoke.yaml"
+    changed.write_text(SMOKE.read_text().replace("eval_episodes: 1", "eval_episodes: 2"))
+    before = _files(out)
+    assert main(["study", "run", str(changed), "--workers", "2", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("m2r study: error: ") and "\n" not in err
+    assert "eval_episodes: 1 → 2" in err and "holds another job's settings" in err and "nothing was changed" in err
+    assert _files(out) == before
+
+
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (
+            ("    eval_freq: 100\n", "    eval_freq: 100\n    gama: 0.9\n"),
+            r"runs 'edge': unknown m2r finetune option 'gama'",
+        ),
+        (("    dataset: edge\n", "    dataset: edgy\n"), r"encoder 'edge': dataset 'edgy' is not one of"),
+        (("    encoder: edge\n", "    encoder: other\n"), r"encoder 'other' is not one of the study's encoders"),
+        (("    episodes: 3\n", "    episodes: 3\n    out: here\n"), r"dataset 'edge': out is set by the study"),
+        (("algo: [m2curl_sac, sac]", "algo: [m2curl_sac, sacc]"), r"algo='sacc' is not one of"),
+        (("match: {algo: sac}", "match: {algo: ppo}"), r"overrides\[0\] matches no cell"),
+    ],
+)
+def test_a_bad_study_file_is_one_line_naming_file_job_and_key(tmp_path, capsys, edit, match) -> None:
+    bad = tmp_path / "bad.yaml"
+    text = SMOKE.read_text()
+    assert edit[0] in text
+    bad.write_text(text.replace(edit[0], edit[1]))
+    assert main(["study", "run", str(bad), "--dry-run", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"m2r study: error: {bad}: ") and "\n" not in err
+    assert re.search(match, err), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_report_is_regenerated_byte_identical(smoke, capsys) -> None:
+    out, _ = smoke
+    assert main(["study", "report", str(SMOKE), "--out", str(out)]) == 0
+    first = {p.name: p.read_bytes() for p in (out / "report").iterdir()}
+    assert main(["study", "report", str(SMOKE), "--out", str(out)]) == 0
+    assert {p.name: p.read_bytes() for p in (out / "report").iterdir()} == first
+    assert set(first) == {"report.md", "report.csv", "curves_EdgeFollow-v0.png"}
+    md = first["report.md"].decode()
+    assert "M2CURL-SAC (joint)" in md and "SAC (frozen)" in md and str(out) not in md
+    capsys.readouterr()
+
+
+def test_kill_9_mid_study_then_the_same_command_finishes_it(smoke, tmp_path, capsys) -> None:
+    """SIGKILL of the study process at its first run checkpoint: its jobs die with it; the plan then lists
+    done, partial and missing jobs; rerunning finishes the study with the uninterrupted run's evaluations
+    (a resumed run's up to its checkpoint: after it, the run continues on new episodes, as a resume does)."""
+    from m2r.study.jobs import is_running
+
+    reference, _ = smoke
+    out = tmp_path / "killed"
+    study = _load(out)
+    with (tmp_path / "first.log").open("w") as log:
+        proc = subprocess.Popen(_command("run", str(SMOKE), "--workers", "2", "--out", str(out)), cwd=REPO,
+                                env=_env(), stdout=log, stderr=subprocess.STDOUT)  # fmt: skip
+    deadline = time.monotonic() + 300
+    runs = [out / j.folder for j in study.jobs if j.stage == "finetune"]
+    while not any((r / MODEL_FILE).exists() and run_state(r) != "done" for r in runs):
+        assert proc.poll() is None, "the study ended before a run saved its first checkpoint"
+        assert time.monotonic() < deadline, "no run checkpoint in time"
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.monotonic() + 60  # the jobs' processes die with the study (they hold their logs locked)
+    while any(is_running(j, out) for j in study.jobs):
+        assert time.monotonic() < deadline, "a job of the killed study is still running"
+        time.sleep(0.05)
+    kept = {}  # run folder -> the steps its checkpoint holds (None: no checkpoint, the run starts again)
+    for run in runs:
+        if (run / MODEL_FILE).exists():
+            kept[run.name] = json.loads((run / "status.json").read_text())["timesteps"]
+        else:
+            kept[run.name] = None
+
+    assert main(["study", "run", str(SMOKE), "--dry-run", "--out", str(out)]) == 0
+    plan = _table(capsys.readouterr().out)
+    assert {"done", "partial", "missing"} <= {state for state, _ in plan.values()}, plan
+    assert plan[study.jobs[0].folder][0] == "done"
+    assert main(["study", "status", str(SMOKE), "--out", str(out)]) == 0
+    status = _table(capsys.readouterr().out)
+    assert any(state == "partial" and progress.endswith("/200 env steps") for state, progress in status.values())
+
+    proc2 = _study("run", str(SMOKE), "--workers", "2", "--out", str(out))
+    assert proc2.returncode == 0, proc2.stdout + proc2.stderr
+    from m2r.study.runner import study_states
+
+    assert {s.state for s in study_states(study, out).values()} == {"done"}
+    resumed = 0
+    for job in study.jobs[2:]:
+        run, ref = out / job.folder, reference / job.folder
+        assert _check_eval_files(run) == _check_eval_files(ref)
+        steps = kept[run.name]
+        if steps is None:  # started again from nothing (or first started now): the same run as uninterrupted
+            assert _rows(run) == _rows(ref), job.folder
+        else:
+            resumed += 1
+            assert "--resume" in (out / job.log_file).read_text()
+            assert [r for r in _rows(run) if r["timesteps"] <= steps] == [
+                r for r in _rows(ref) if r["timesteps"] <= steps
+            ]
+    assert resumed >= 1
+    from m2r.data.reader import read_info
+
+    assert sorted(e.index for e in read_info(out / study.jobs[0].folder).episodes) == [0, 1, 2]
+
+
+def test_the_smoke_study_on_a_local_ray(smoke, tmp_path, capsys) -> None:
+    ray = pytest.importorskip("ray")
+    reference, _ = smoke
+    out = tmp_path / "ray"
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        code = main(["study", "run", str(SMOKE), "--backend", "ray", "--out", str(out)])
+    finally:
+        ray.shutdown()
+    printed = capsys.readouterr().out
+    assert code == 0, printed
+    assert "on ray" in printed and printed.count("] done ") == 6
+    study = _load(out)
+    for job in study.jobs[2:]:  # each job is the same command in a fresh process: the same evaluations
+        assert _rows(out / job.folder) == _rows(reference / job.folder), job.folder
+    assert main(["study", "report", str(SMOKE), "--out", str(out)]) == 0
+    assert main(["study", "report", str(SMOKE), "--out", str(reference)]) == 0
+    for name in ("report.md", "report.csv"):
+        assert (out / "report" / name).read_bytes() == (reference / "report" / name).read_bytes()
