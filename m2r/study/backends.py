@@ -16,7 +16,7 @@ from collections.abc import Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
 from typing import Any
 
-from m2r.study.execute import JobFailed, Result, die_with_parent, execute, execute_after
+from m2r.study.execute import JobFailed, Result, execute, execute_after, init_worker
 from m2r.study.jobs import Job
 
 BACKENDS = ("local", "ray")
@@ -40,14 +40,22 @@ def _after(needed: Sequence[tuple[str, Future]], pool: ProcessPoolExecutor, job:
 @contextlib.contextmanager
 def local_futures(jobs: Sequence[Job], root: str, workers: int) -> Iterator[dict[str, Future]]:
     """One future per job (by folder) on a local pool of ``workers`` processes; ``jobs`` in dependency order."""
-    with ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent) as pool:
+    import multiprocessing
+
+    stopping = multiprocessing.get_context().Event()
+    with ProcessPoolExecutor(max_workers=workers, initializer=init_worker, initargs=(stopping,)) as pool:
         pool.submit(os.getpid).result()  # start the workers from this thread, before any other thread exists
         with ThreadPoolExecutor(max_workers=max(1, len(jobs)), thread_name_prefix="m2r-study") as waiters:
             futures: dict[str, Future] = {}
             for job in jobs:
                 needed = [(d, futures[d]) for d in job.deps if d in futures]
                 futures[job.folder] = waiters.submit(_after, needed, pool, job, root)
-            yield futures
+            try:
+                yield futures
+            except BaseException:  # Ctrl-C: no job starts any more; those running end with their commands
+                stopping.set()
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
 
 
 @contextlib.contextmanager
@@ -71,7 +79,12 @@ def ray_futures(jobs: Sequence[Job], root: str, address: str | None = None) -> I
             refs[job.folder] = task.options(num_cpus=job.cpus, name=job.folder, max_retries=1).remote(
                 job, root, *needed
             )
-        yield {folder: ref.future() for folder, ref in refs.items()}
+        try:
+            yield {folder: ref.future() for folder, ref in refs.items()}
+        except BaseException:  # Ctrl-C: stop the study's tasks (a Ray this study started goes with them)
+            for ref in refs.values():
+                ray.cancel(ref, force=True)
+            raise
     finally:
         if started:
             ray.shutdown()

@@ -18,6 +18,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -27,9 +28,10 @@ from m2r.study.jobs import CONFLICT, DONE, Job, job_state
 # Runs ``m2r`` in the job's process, set to be killed when its parent (the worker) dies; argv[1] is the pid
 # of that parent, which has died already if it is not the parent any more.
 _CHILD = """\
-import os, sys
+import os, signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C ends the job (its worker ignores it)
 if sys.platform.startswith("linux"):
-    import ctypes, signal
+    import ctypes
     ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
 if os.getppid() != int(sys.argv[1]):
     sys.exit("m2r study: the study that started this job has ended")
@@ -62,13 +64,21 @@ class Result:
     seconds: float
 
 
-def die_with_parent() -> None:
-    """Have this process killed when its parent dies (Linux; elsewhere nothing): a worker's initializer."""
+_stopping: Any = None  # a local worker's multiprocessing.Event: set when its study was interrupted
+
+
+def init_worker(stopping: Any = None) -> None:
+    """A local worker's initializer: killed when its parent dies (Linux), deaf to Ctrl-C (which its job's
+    command, in the same process group, gets and ends on), and starting no job once ``stopping`` is set."""
+    import signal
+
+    global _stopping
     if sys.platform.startswith("linux"):
         import ctypes
-        import signal
 
         ctypes.CDLL(None).prctl(1, signal.SIGKILL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _stopping = stopping
 
 
 def child_env(job: Job) -> dict[str, str]:
@@ -95,6 +105,8 @@ def execute(job: Job, root: str | os.PathLike) -> Result:
     from m2r.study.spec import StudyError
 
     root = Path(root)
+    if _stopping is not None and _stopping.is_set():
+        raise JobFailed(job.folder, f"{job.folder}: not run: the study was interrupted")
     log = root / job.log_file
     log.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)

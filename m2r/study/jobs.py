@@ -18,7 +18,7 @@ import json
 import os
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -64,7 +64,6 @@ class Job:
     group: str = ""  # the dataset's, encoder's or run grid's name in the study file
     where: str = ""  # where the study file declares it, for messages
     cpus: int = 1  # CPUs it keeps busy (Ray reserves them)
-    label: dict[str, Any] = field(default_factory=dict)  # what sets it apart in its group (a grid cell's axes)
 
     @property
     def folder(self) -> str:
@@ -217,17 +216,22 @@ def _saved_config(stage: str, folder: Path) -> dict[str, Any] | None:
 
 
 def _collect_state(job: Job, folder: Path, configured: bool) -> State:
+    from m2r.data.journal import journal_path
     from m2r.data.reader import scan_shard
 
     shards = sorted(folder.glob("shard-*.h5"))
     episodes: set[int] = set()
+    settled = True
     for shard in shards:
+        if journal_path(shard).exists():  # being written, or left mid-write (m2r collect --resume repairs it)
+            settled = False
+            continue
         try:
             episodes.update(e.index for e in scan_shard(shard, validate=False).episodes)
-        except Exception:  # a shard being created, or one m2r collect repairs on --resume
-            continue
+        except Exception:  # a shard being created
+            settled = False
     done = len(episodes)
-    if configured and done >= job.total:
+    if configured and settled and done >= job.total:
         return State(DONE, done, job.total)
     flags = ("--resume",) if configured or shards else ()
     return State(PARTIAL, done, job.total, flags)

@@ -98,10 +98,11 @@ def plan_table(jobs: Sequence[Job], states: Mapping[str, State], rates: Mapping[
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)) + "  " + r[4] for r in rows]
     order = ("done", "running", "partial", "missing", "conflict")
     summary = ", ".join(f"{counts[k]} {k}" for k in order if k in counts)
-    lines.append(
-        f"{len(jobs)} jobs: {summary}; work left: about {fmt_duration(total_left)}"
-        f" ({fmt_duration(total_left / max(1, workers))} on {workers} worker{'s' * (workers != 1)})"
-    )
+    left = ""
+    if any(states[job.folder].state != DONE for job in jobs):
+        on = f"{fmt_duration(total_left / max(1, workers))} on {workers} worker{'s' * (workers != 1)}"
+        left = f"; work left: about {fmt_duration(total_left)} ({on})"
+    lines.append(f"{len(jobs)} jobs: {summary}{left}")
     return "\n".join(line.rstrip() for line in lines)
 
 

@@ -303,7 +303,7 @@ class _Resolver:
                 if _matches(override["match"], values):
                     used[i] = True
                     values.update({k: v for k, v in override.items() if k != "match"})
-            job = self._run_job(grid, values, here, cell, len(axes.get("encoder", ())) > 1)
+            job = self._run_job(grid, values, here, len(axes.get("encoder", ())) > 1)
             if job.slot in slots:
                 raise StudyError(
                     f"{here}: the same run as {slots[job.slot]} (both would be {job.slot}); make the cells "
@@ -318,7 +318,8 @@ class _Resolver:
         self.grid_jobs[grid] = jobs
         return jobs
 
-    def _run_job(self, grid: str, values: dict[str, Any], where: str, cell: dict[str, Any], name_encoder: bool) -> Job:
+    def _run_job(self, grid: str, values: dict[str, Any], where: str, name_encoder: bool) -> Job:
+        from m2r.report import fmt_steps
         from m2r.rl.algorithms import algorithm
         from m2r.rl.settings import FinetuneSettings
         from m2r.run_folder import default_run_dir
@@ -344,37 +345,17 @@ class _Resolver:
             raise StudyError(f"{where}: {err}") from None
         options = {k: v for k, v in resolved.config().items() if k not in OWNED["finetune"]}
         base = default_run_dir({**options, "runs_dir": ""}).name
-        from m2r.report import fmt_steps
-
         name = f"{base}__{fmt_steps(int(options['steps']))}" + (f"__{encoder}" if name_encoder and encoder else "")
         cpus = max(int(options["threads"] or 1), int(options["n_envs"]) if options["subproc"] else 1)
-        return self._job("finetune", f"runs/{grid}/{name}", options, deps, grid, where, cpus, cell)
+        return self._job("finetune", f"runs/{grid}/{name}", options, deps, grid, where, cpus)
 
-    def _job(
-        self,
-        stage: str,
-        slot: str,
-        options: dict[str, Any],
-        deps: tuple[str, ...],
-        group: str,
-        where: str,
-        cpus: int,
-        label: dict[str, Any] | None = None,
-    ) -> Job:
+    def _job(self, stage: str, slot: str, options: dict[str, Any], deps: tuple[str, ...], group: str, where: str,
+             cpus: int) -> Job:  # fmt: skip
         from m2r.study.jobs import EXECUTION
 
         identity = {k: v for k, v in options.items() if k not in EXECUTION[stage]}
-        return Job(
-            stage,
-            slot,
-            digest(stage, identity, self._defaults(stage)),
-            options,
-            deps,
-            group,
-            where,
-            max(1, cpus),
-            dict(label or {}),
-        )
+        key = digest(stage, identity, self._defaults(stage))
+        return Job(stage, slot, key, options, deps, group, where, max(1, cpus))
 
 
 def _matches(match: Mapping[str, Any], values: Mapping[str, Any]) -> bool:
