@@ -105,13 +105,13 @@ def execute(job: Job, root: str | os.PathLike) -> Result:
     from m2r.study.spec import StudyError
 
     root = Path(root)
-    if _stopping is not None and _stopping.is_set():
-        raise JobFailed(job.folder, f"{job.folder}: not run: the study was interrupted")
     log = root / job.log_file
     log.parent.mkdir(parents=True, exist_ok=True)
     fd = os.open(log, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)  # waits while a process of an earlier study still runs this job
+        if _stopping is not None and _stopping.is_set():
+            raise JobFailed(job.folder, f"{job.folder}: not run: the study was interrupted")
         before = job_state(job, root)
         if before.state == CONFLICT:
             raise StudyError(before.detail)

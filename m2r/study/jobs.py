@@ -216,16 +216,17 @@ def _saved_config(stage: str, folder: Path) -> dict[str, Any] | None:
 
 
 def _collect_state(job: Job, folder: Path, configured: bool) -> State:
-    from m2r.data.journal import journal_path
+    from m2r.data.journal import journal_path, writer_pid
     from m2r.data.reader import scan_shard
 
     shards = sorted(folder.glob("shard-*.h5"))
     episodes: set[int] = set()
     settled = True
     for shard in shards:
-        if journal_path(shard).exists():  # being written, or left mid-write (m2r collect --resume repairs it)
-            settled = False
-            continue
+        if journal_path(shard).exists():  # being written (counted as it is), or left mid-write by a killed
+            settled = False  # collector: not opened here, since opening repairs it (m2r collect --resume does)
+            if writer_pid(shard) is None:
+                continue
         try:
             episodes.update(e.index for e in scan_shard(shard, validate=False).episodes)
         except Exception:  # a shard being created
