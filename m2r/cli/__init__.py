@@ -29,6 +29,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "presets": ("m2r.cli.presets", "list the presets shipped with m2r, or print one (m2r presets show NAME)"),
     "export": ("m2r.cli.export", "write an encoder as a shareable folder: config.json, model.safetensors, README.md"),
     "quickstart": ("m2r.cli.quickstart", "collect -> pretrain -> finetune -> report, tiny scale"),
+    "study": ("m2r.cli.study", "a study file's whole experiment grid: run (and resume), status, report"),
     "bench": ("m2r.cli.bench", "benchmarks: env | data | pretrain | rl"),
 }
 
