@@ -1,0 +1,79 @@
+"""The study summary: scores at budgets with bootstrap CIs over seeds, the fixed final evaluation, the paper."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_report import EDGE, make_run
+
+from m2r.report import load_runs
+from m2r.report.summary import (
+    cell,
+    comparisons,
+    comparisons_markdown,
+    paper_table,
+    plot_summary,
+    summarise,
+    summary_csv,
+    summary_markdown,
+)
+from m2r.scores import expert_score, reference_returns
+
+ZERO, EXPERT = reference_returns(EDGE)
+
+
+def _ret(score: float) -> float:
+    return ZERO + score * (EXPERT - ZERO)
+
+
+def test_a_cell_is_the_seed_mean_with_a_bootstrap_interval_that_repeats() -> None:
+    c = cell([0.2, 0.5, 0.8])
+    assert c.mean == pytest.approx(0.5) and c.n == 3
+    assert 0.2 - 1e-9 <= c.low < c.mean < c.high <= 0.8 + 1e-9
+    assert cell([0.2, 0.5, 0.8]) == c  # a fixed bootstrap seed: the same table every time
+    assert cell([0.4]).text() == "0.40 (1)" and cell([]) is None and cell([None, float("nan")]) is None
+    assert c.text() == f"0.50 [{c.low:.2f}, {c.high:.2f}] (3)"
+
+
+def test_summary_rows_read_budgets_final_episodes_and_the_paper(tmp_path) -> None:
+    for seed, scores in enumerate([(0.1, 0.6, 0.9), (0.3, 0.7, 0.95), (0.2, 0.8, 1.0)]):
+        run = make_run(tmp_path, f"m2curl_s{seed}", [0, 10_000, 20_000], [_ret(s) for s in scores],
+                       algo="m2curl_sac", seed=seed, steps=20_000)  # fmt: skip
+        (run / "eval_50_episodes.csv").write_text(
+            "timesteps,episode,return,length,success\n"
+            + "".join(f"20000,{i},{_ret(0.5 + 0.1 * seed)},200,0\n" for i in range(50))
+        )
+    make_run(tmp_path, "sac_s0", [0, 10_000], [_ret(0.0), _ret(0.4)], algo="sac", steps=10_000)
+    rows = summarise(load_runs([tmp_path]).runs, [10_000, 20_000, 100_000])
+    m2curl = next(r for r in rows if r.method.algo == "m2curl_sac")
+    assert m2curl.cells[10_000].mean == pytest.approx(0.7) and m2curl.cells[20_000].mean == pytest.approx(0.95)
+    assert m2curl.cells[100_000] is None  # no seed trained that far
+    assert m2curl.final.mean == pytest.approx(0.6) and m2curl.final.n == 3
+    assert m2curl.paper["100k"] == pytest.approx(expert_score(EDGE, -31.0))  # the paper's -31.0 on m2r's scale
+    sac = next(r for r in rows if r.method.algo == "sac")
+    assert sac.cells[20_000] is None and sac.final is None and sac.cells[10_000].n == 1
+    md = summary_markdown(rows, [10_000, 20_000, 100_000])
+    assert "| EdgeFollow-v0 | M2CURL-SAC (joint) | 0.70 [" in md and "paper 500k" in md
+    assert summary_csv(rows, [10_000]).splitlines()[0].startswith("task,method,10k_mean,10k_low,10k_high,10k_seeds")
+    png = plot_summary(rows, tmp_path / "summary.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert plot_summary(rows, tmp_path / "again.png").read_bytes() == png.read_bytes()
+
+
+def test_comparisons_give_mean_iqm_and_probability_of_improvement(tmp_path) -> None:
+    for seed in range(3):
+        make_run(tmp_path, f"a{seed}", [0, 10_000], [_ret(0), _ret(0.9 + 0.01 * seed)], algo="rad_sac", seed=seed,
+                 steps=10_000)  # fmt: skip
+        make_run(tmp_path, f"b{seed}", [0, 10_000], [_ret(0), _ret(0.1 + 0.01 * seed)], algo="sac", seed=seed,
+                 steps=10_000)  # fmt: skip
+    rows = summarise(load_runs([tmp_path]).runs, [10_000])
+    [result] = comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000)
+    assert result["mean"][0] == pytest.approx(0.91) and result["other_mean"][0] == pytest.approx(0.11)
+    assert result["p_improvement"][0] == pytest.approx(1.0)  # every RAD-SAC seed beats every SAC seed
+    assert "| RAD-SAC | SAC | EdgeFollow-v0 | 0.91 [" in comparisons_markdown([result])
+
+
+def test_the_paper_table_covers_three_tasks_and_eight_methods() -> None:
+    table = paper_table()
+    assert len(table) == 3 and all(len(m) == 8 for m in table.values())
+    assert all(np.isfinite(v) for m in table.values() for b in m.values() for v in b.values())
