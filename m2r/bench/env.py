@@ -17,7 +17,7 @@ from m2r.bench.common import machine, markdown_table
 from m2r.choices import BASIC_OBS_MODES
 from m2r.tasks import TASKS
 
-TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer (shared/reference)
+TACTILE_GYM_2 = {  # Tactile Gym 2 (ac-93/tactile_gym), steps/s on 2 CPU cores, 128x128, TinyRenderer
     ("m2r/ObjectPush-v0", "visuotactile"): 11.3, ("m2r/EdgeFollow-v0", "visuotactile"): 12.6,
     ("m2r/SurfaceFollowVert-v0", "visuotactile"): 12.2, ("m2r/ObjectPush-v0", "tactile"): 24.2,
     ("m2r/EdgeFollow-v0", "tactile"): 27.0, ("m2r/SurfaceFollowVert-v0", "tactile"): 26.6,
