@@ -25,15 +25,65 @@ class ConfigError(ValueError):
     """A preset that cannot be applied (unreadable, not a mapping, unknown key)."""
 
 
+class UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's SafeLoader that refuses a mapping giving one key twice (SafeLoader keeps the last silently)."""
+
+
+def _unique_mapping(loader: UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":  # ``<<: *base`` may be overridden key by key
+            continue
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (first given on line {seen[key] + 1}); expected each key once",
+                key_node.start_mark,
+            )  # fmt: skip
+        seen[key] = key_node.start_mark.line
+    loader.flatten_mapping(node)
+    return loader.construct_mapping(node, deep=deep)
+
+
+UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
+def yaml_problem(err: yaml.YAMLError) -> str:
+    """A YAML error on one line: ``line 3 column 1: duplicate key 'seed' ...``."""
+    mark = getattr(err, "problem_mark", None)
+    problem = getattr(err, "problem", None) or str(err)
+    where = f"line {mark.line + 1} column {mark.column + 1}: " if mark is not None else ""
+    return where + " ".join(str(problem).split())
+
+
+def read_yaml(path: str | os.PathLike, what: str = "preset") -> Any:
+    """A YAML file's content, read with :class:`UniqueKeyLoader`; :class:`ConfigError` (one line naming
+    ``what`` and the file) for a missing, unreadable, binary or invalid file or a folder."""
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{what} {path} is a folder; expected a YAML file")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(f"{what} {path} does not exist") from None
+    except OSError as err:
+        raise ConfigError(f"{what} {path} cannot be read: {err.strerror or err}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"{what} {path} is not a text file (byte {err.start} is not UTF-8, {len(raw)} bytes); expected a YAML file"
+        ) from None
+    try:
+        return yaml.load(text, Loader=UniqueKeyLoader)  # a SafeLoader
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{what} {path} is not valid YAML: {yaml_problem(err)}") from None
+
+
 def load_yaml(path: str | os.PathLike) -> dict[str, Any]:
     """Read a preset file into a dict with option names normalised to ``snake_case``."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"preset {path} does not exist") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"preset {path} is not valid YAML: {err}") from None
+    data = read_yaml(path)
     if data is None:
         return {}
     if not isinstance(data, dict):
@@ -86,16 +136,52 @@ def given_options(parser: argparse.ArgumentParser, argv: Sequence[str]) -> set[s
     return given - {"help", "config", "debug"}
 
 
+_TRUE, _FALSE = ("true", "yes", "on", "1"), ("false", "no", "off", "0")
+
+
+def _is_switch(action: argparse.Action) -> bool:
+    """A flag that takes no value: ``store_true``, ``store_false``, ``--x/--no-x``."""
+    if isinstance(action, argparse.BooleanOptionalAction):
+        return True
+    return action.nargs == 0 and isinstance(action.const, bool)
+
+
+def _switch(action: argparse.Action, value: Any, preset: str) -> bool:
+    """A preset's value of an on/off option: a YAML boolean, or the text true/yes/on/1, false/no/off/0."""
+    if isinstance(value, bool):
+        return value
+    text = str(value).strip().lower() if isinstance(value, (str, int)) else None
+    if text in _TRUE or text in _FALSE:
+        return text in _TRUE
+    raise ConfigError(f"preset {preset}: {action.dest}={value!r}: expected true or false")
+
+
 def _typed(action: argparse.Action, value: Any, preset: str) -> Any:
-    """A preset value converted and checked by its flag's type, as the same text on the command line would be."""
+    """A preset value converted and checked by its flag's type, as the same text on the command line would be:
+    numbers by their :class:`~m2r.checks.Number`, texts (``type=str`` or a path) from text or a number,
+    on/off options from a boolean (or true/false, yes/no, on/off), and a lone value of a list option as a list."""
     from m2r.checks import Number
 
-    if not (isinstance(action.type, Number) or action.type in (int, float)) or value is None:
+    if value is None:
         return value
+    if _is_switch(action):
+        return _switch(action, value, preset)
     several = action.nargs in ("+", "*") or isinstance(action.nargs, int)
+    if several and not isinstance(value, list) and not isinstance(value, dict):
+        value = [value]  # ``modalities: visual`` is the list [visual], not the letters of 'visual'
+    numeric = isinstance(action.type, Number) or action.type in (int, float)
+    text = action.type is str or action.type is Path
+    if not (numeric or text):
+        return value
     items = value if several and isinstance(value, list) else [value]
     out = []
     for item in items:
+        if text:
+            if isinstance(item, bool) or not isinstance(item, (str, int, float)):
+                kind = type(item).__name__
+                raise ConfigError(f"preset {preset}: {action.dest}={value!r}: expected a text, got {kind} {item!r}")
+            out.append(action.type(str(item)))
+            continue
         if isinstance(item, (bool, list, dict)):
             raise ConfigError(f"preset {preset}: {action.dest}={value!r}: {item!r} is not a number")
         try:

@@ -26,7 +26,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from m2r.config import CONFIG_FILE, atomic_write_text
+from m2r.config import CONFIG_FILE, atomic_write_text, read_yaml
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 EVAL_FILE = "eval.csv"
@@ -101,12 +101,10 @@ def default_run_dir(cfg: Mapping[str, Any]) -> Path:
 
 def read_config(run_dir: str | os.PathLike) -> dict[str, Any]:
     """The effective config a run folder saved (``config.yaml``); FileNotFoundError when it has none."""
-    import yaml
-
     path = Path(run_dir) / CONFIG_FILE
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file; expected an m2r finetune run folder")
-    return yaml.safe_load(path.read_text())
+    return read_yaml(path, "the run config")
 
 
 def read_eval_csv(path: str | os.PathLike) -> list[dict[str, float]]:

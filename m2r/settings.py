@@ -115,7 +115,35 @@ def settings_from(cls: type[T], values: Mapping[str, Any], what: str) -> T:
     required = [f.name for f in dataclasses.fields(cls) if _required(f) and f.name not in values]
     if required:
         raise InputError(f"{what} needs option(s) {', '.join(required)}")
+    for f in dataclasses.fields(cls):
+        if f.name in values:
+            values[f.name] = _of_kind(f, values[f.name], what)
     return cls(**values)
+
+
+# the annotations whose values are checked by their kind (numbers have their ranges: m2r.checks)
+_KINDS: dict[str, tuple[str, Any]] = {
+    "bool": ("true or false", lambda v: isinstance(v, bool)),
+    "str": ("a text", lambda v: isinstance(v, (str, os.PathLike))),
+    "str | None": ("a text", lambda v: v is None or isinstance(v, (str, os.PathLike))),
+    "list[str]": ("a list of texts", lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v)),
+    "dict[str, Any] | None": ("a mapping", lambda v: v is None or isinstance(v, Mapping)),
+}
+
+
+def _of_kind(f: dataclasses.Field, value: Any, what: str) -> Any:
+    """A bool, text, list-of-texts or mapping option's value checked to be one (``'false'`` as a text is not
+    false): a number for a text is its text, a lone text for a list of texts is that list."""
+    kind = _KINDS.get(str(f.type))
+    if kind is None:
+        return value
+    if kind[0] == "a text" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = str(value)
+    if kind[0] == "a list of texts" and isinstance(value, str):
+        value = [value]
+    if not kind[1](value):
+        raise InputError(f"{what} option {f.name}: expected {kind[0]}, got {type(value).__name__} {value!r}")
+    return value
 
 
 def _required(f: dataclasses.Field) -> bool:

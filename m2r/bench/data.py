@@ -33,11 +33,11 @@ def _ints(value: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="m2r/EdgeFollow-v0", help="Gymnasium id (module:EnvId works)")
+    parser.add_argument("--env", type=str, default="m2r/EdgeFollow-v0", help="Gymnasium id (module:EnvId works)")
     parser.add_argument("--env-kwargs", default=None, help='JSON or "key=value,key=value"')
     parser.add_argument("--obs-mode", default="visuotactile")
     parser.add_argument("--image-size", type=int, default=64)
-    parser.add_argument("--policy", default="random", help="expert | random | PATH.zip")
+    parser.add_argument("--policy", type=str, default="random", help="expert | random | PATH.zip")
     parser.add_argument("--episodes", type=int, default=10, help="episodes per collection arm")
     parser.add_argument("--max-episode-steps", type=int, default=None)
     parser.add_argument(
@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=_ints, default=[0, 2], help="DataLoader worker counts, e.g. 0,2")
     parser.add_argument("--frame-stack", type=int, default=1)
     parser.add_argument("--dir", default=None, help="where the benchmark's files go (default: a temp folder)")
-    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+    parser.add_argument("--out", type=str, help="also write the tables as Markdown to this file")
 
 
 class _Discard:

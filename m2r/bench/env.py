@@ -33,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
     parser.add_argument("--steps", type=int, default=300, help="timed steps per configuration")
     parser.add_argument("--workers", type=int, default=2, help="SubprocVecEnv workers (0 = skip)")
-    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+    parser.add_argument("--out", type=str, help="also write the tables as Markdown to this file")
 
 
 def _make(env_id: str, mode: str, size: int):

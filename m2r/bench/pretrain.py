@@ -25,7 +25,7 @@ def _ints(value: str) -> list[int]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data", required=True, help="an m2r HDF5 dataset (e.g. from m2r collect)")
+    parser.add_argument("--data", type=str, required=True, help="an m2r HDF5 dataset (e.g. from m2r collect)")
     parser.add_argument("--modalities", nargs="+", default=["visual", "tactile"])
     parser.add_argument("--batch-size", type=int, default=128)
     parser.add_argument("--steps", type=int, default=20, help="timed steps (and batches read) per row")
@@ -39,7 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--features-dim", type=int, default=512)
     parser.add_argument("--hidden-dim", type=int, default=2048)
     parser.add_argument("--proj-dim", type=int, default=128)
-    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+    parser.add_argument("--out", type=str, help="also write the tables as Markdown to this file")
 
 
 def _sync(device: torch.device) -> None:

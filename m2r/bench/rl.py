@@ -24,14 +24,14 @@ CONFIGS = [
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="m2r/EdgeFollow-v0")
+    parser.add_argument("--env", type=str, default="m2r/EdgeFollow-v0")
     parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
     parser.add_argument("--algos", nargs="+", default=[f"{a}:{m}" for a, m in CONFIGS], help="algo:mode pairs")
     parser.add_argument("--steps", type=int, default=256, help="timed env steps per configuration")
     parser.add_argument("--batch-size", type=int, default=64)
     parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--device", default="cpu")
-    parser.add_argument("--out", help="also write the table as Markdown to this file")
+    parser.add_argument("--device", type=str, default="cpu")
+    parser.add_argument("--out", type=str, help="also write the table as Markdown to this file")
     parser.add_argument(
         "--time-to-score",
         type=float,

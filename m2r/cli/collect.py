@@ -16,8 +16,10 @@ EPISODES = Number(int, 0, MAX_EPISODES)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env")
-    parser.add_argument("--policy", default="expert", help="expert | random | PATH to an SB3 model .zip")
+    parser.add_argument(
+        "--env", type=str, required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env"
+    )
+    parser.add_argument("--policy", type=str, default="expert", help="expert | random | PATH to an SB3 model .zip")
     parser.add_argument(
         "--trust-pickle",
         action="store_true",
@@ -26,7 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--episodes", type=EPISODES, default=10, help="episodes in the whole dataset (all shards)")
     parser.add_argument(
-        "--out", required=True, help="a .h5 file (one worker), or a folder that gets one shard per worker"
+        "--out", type=str, required=True, help="a .h5 file (one worker), or a folder that gets one shard per worker"
     )
     parser.add_argument("--workers", type=POSITIVE_INT, default=1, help="parallel processes, one shard file each")
     parser.add_argument("--seed", type=SEED, default=0, help="episode e is seeded from (seed, e) alone")

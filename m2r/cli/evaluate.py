@@ -19,7 +19,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gif", type=Path, help="write the first episode's visual | tactile streams as a GIF")
     parser.add_argument("--csv", type=Path, help="write one row per episode (the columns of eval_episodes.csv)")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing --csv file")
-    parser.add_argument("--device", default="auto")
+    parser.add_argument("--device", type=str, default="auto")
 
 
 def outputs(args: argparse.Namespace) -> list[Path]:

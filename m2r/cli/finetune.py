@@ -38,11 +38,11 @@ SB3_HELP = {  # what an SB3 option does where its name does not say it
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     D = FinetuneSettings
     g = parser.add_argument_group("run")
-    g.add_argument("--env", help="task id, e.g. m2r/EdgeFollow-v0 (or module:EnvId); required, except on "
+    g.add_argument("--env", type=str, help="task id, e.g. m2r/EdgeFollow-v0 (or module:EnvId); required, except on "
                    "--resume --out RUN, which takes it and --algo from the run's config.yaml")  # fmt: skip
     g.add_argument("--algo", choices=ALGOS, help="required (except on --resume --out RUN)")
     g.add_argument("--mode", choices=MODES, help="default: joint for m2curl_*, finetune with --encoder, else scratch")
-    g.add_argument("--encoder", help="pretrained encoder (m2r export, Lightning .ckpt or SB3 zip)")
+    g.add_argument("--encoder", type=str, help="pretrained encoder (m2r export, Lightning .ckpt or SB3 zip)")
     g.add_argument("--obs-mode", default=D.obs_mode, choices=OBS_MODES)
     g.add_argument("--cache-features", action=argparse.BooleanOptionalAction, default=D.cache_features,
                    help="frozen mode: encode each observation once, in the env, not in every update")  # fmt: skip
@@ -69,15 +69,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--save-freq", type=int, default=D.save_freq, help="checkpoint every N env steps (default: eval freq)"
     )
     g.add_argument("--save-replay-buffer", action=argparse.BooleanOptionalAction, default=D.save_replay_buffer)
-    g.add_argument("--runs-dir", default=D.runs_dir, help="parent of the run folder")
+    g.add_argument("--runs-dir", type=str, default=D.runs_dir, help="parent of the run folder")
     g.add_argument(
         "--variant",
+        type=str,
         default=D.variant,
         help="short text naming what sets this run apart from others of its method, e.g. its encoder's "
         "pretraining ('random-data encoder'): m2r report keeps such runs apart and shows it in the label",
     )
     g.add_argument(
-        "--out", help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>[__<λ>][__<variant>]__s<seed>)"
+        "--out",
+        type=str,
+        help="run folder (default: <runs-dir>/<task>__<algo>__<mode>__<obs>[__<λ>][__<variant>]__s<seed>)",
     )
     g.add_argument(
         "--resume",
@@ -85,7 +88,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="continue the interrupted run in the run folder (to --steps if given, else its own target)",
     )
     g.add_argument("--overwrite", action="store_true", help="replace an existing run folder")
-    g.add_argument("--device", default=D.device)
+    g.add_argument("--device", type=str, default=D.device)
     g.add_argument("--threads", type=int, default=D.threads, help="torch threads (default: all usable CPUs)")
 
     n = parser.add_argument_group("networks")

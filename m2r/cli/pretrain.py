@@ -40,8 +40,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     D = PretrainSettings
     bool_flag = argparse.BooleanOptionalAction
     d = parser.add_argument_group("data")
-    d.add_argument("--data", help="HDF5 dataset: a file, a folder of shards or a glob (a --resume: the run's)")
-    d.add_argument("--out", required=True, help="run folder (checkpoints, logs, encoder.pt)")
+    d.add_argument(
+        "--data", type=str, help="HDF5 dataset: a file, a folder of shards or a glob (a --resume: the run's)"
+    )
+    d.add_argument("--out", type=str, required=True, help="run folder (checkpoints, logs, encoder.pt)")
     d.add_argument(
         "--modalities",
         nargs="+",
@@ -90,10 +92,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     t = parser.add_argument_group("trainer (passed to lightning.Trainer)")
     t.add_argument("--max-steps", type=POSITIVE_INT, default=D.max_steps)
-    t.add_argument("--accelerator", default=D.accelerator)
+    t.add_argument("--accelerator", type=str, default=D.accelerator)
     t.add_argument("--devices", type=_devices, default=D.devices)
-    t.add_argument("--strategy", default=D.strategy)
-    t.add_argument("--precision", default=D.precision)
+    t.add_argument("--strategy", type=str, default=D.strategy)
+    t.add_argument("--precision", type=str, default=D.precision)
     t.add_argument("--num-nodes", type=POSITIVE_INT, default=D.num_nodes)
     t.add_argument("--accumulate-grad-batches", type=POSITIVE_INT, default=D.accumulate_grad_batches)
     t.add_argument("--gradient-clip-val", type=POSITIVE, default=D.gradient_clip_val)

@@ -18,14 +18,14 @@ from m2r.checks import OPEN_FRACTION, POSITIVE, POSITIVE_INT, SEED, THREADS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--encoder", required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
+    parser.add_argument("--encoder", type=str, required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
     parser.add_argument(
         "--trust-pickle",
         action="store_true",
         help="also read a foreign SB3 zip (not from m2r finetune) by unpickling it: this RUNS ANY CODE the file "
         "holds, so only for a file you trust as much as a program (m2r's own files never need it)",
     )
-    parser.add_argument("--data", required=True, help="HDF5 dataset with the state in it")
+    parser.add_argument("--data", type=str, required=True, help="HDF5 dataset with the state in it")
     parser.add_argument(
         "--val-fraction",
         type=OPEN_FRACTION,
@@ -48,9 +48,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--alphas", type=POSITIVE, nargs="+", default=None, help="ridge strengths to choose from")
     parser.add_argument("--batch-size", type=POSITIVE_INT, default=256)
-    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--device", type=str, default="cpu")
     parser.add_argument("--threads", type=THREADS, default=None, help="torch CPU threads")
-    parser.add_argument("--out", default=None, help="write the result as JSON here")
+    parser.add_argument("--out", type=str, default=None, help="write the result as JSON here")
 
 
 def run(args: argparse.Namespace) -> int:

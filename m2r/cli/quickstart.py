@@ -28,7 +28,7 @@ def rl_preset(env_id: str) -> Path | None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="m2r/EdgeFollow-v0")
+    parser.add_argument("--env", type=str, default="m2r/EdgeFollow-v0")
     parser.add_argument("--out", type=Path, default=Path("data/quickstart"))
     parser.add_argument("--episodes", type=POSITIVE_INT, default=12, help="expert episodes to collect")
     parser.add_argument("--pretrain-steps", type=POSITIVE_INT, default=200)

@@ -11,7 +11,7 @@ from m2r.tasks import make_env
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", required=True, help="task id, e.g. m2r/EdgeFollow-v0")
+    parser.add_argument("--env", type=str, required=True, help="task id, e.g. m2r/EdgeFollow-v0")
     parser.add_argument("--out", required=True, type=Path, help="PNG to write (a contact sheet of frames)")
     parser.add_argument("--gif", type=Path, help="also write the whole episode as a GIF")
     parser.add_argument("--image-size", type=POSITIVE_INT, default=128)

@@ -29,7 +29,9 @@ def _positive_int(text: str) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("runs", nargs="*", metavar="RUNS", help="run folders, or folders searched for them")
-    parser.add_argument("--out", default=None, help="output folder (default: <common parent of the runs>/report)")
+    parser.add_argument(
+        "--out", type=str, default=None, help="output folder (default: <common parent of the runs>/report)"
+    )
     parser.add_argument(
         "--milestones", type=_positive_int, nargs="+", default=[100_000, 500_000], metavar="STEPS",
         help="env steps at which to read the returns (default: 100000 500000, as in the paper)",

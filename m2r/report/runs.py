@@ -19,6 +19,7 @@ import numpy as np
 import yaml
 
 from m2r.choices import FEATURE_SUFFIX, OBS_MODES
+from m2r.config import ConfigError, read_yaml
 from m2r.rl.algorithms import ALGORITHMS
 from m2r.run_folder import (
     CONFIG_FILE,
@@ -206,9 +207,9 @@ def find_run_dirs(paths: Sequence[str | os.PathLike]) -> list[Path]:
 def _load_config(path: Path) -> dict[str, Any]:
     file = path / CONFIG_FILE
     try:
-        config = yaml.safe_load(file.read_text())
-    except yaml.YAMLError as err:
-        raise ReportError(f"{file} is not valid YAML: {err}") from None
+        config = read_yaml(file, "the run config")
+    except ConfigError as err:
+        raise ReportError(str(err)) from None
     if not isinstance(config, dict):
         raise ReportError(f"{file} must be a YAML mapping, got {type(config).__name__}")
     config = upgrade_keys({str(k).replace("-", "_"): v for k, v in config.items()})  # older runs' key names

@@ -262,7 +262,7 @@ def restore(model: Any, z: ModelZip) -> Any:
 
 def run_config(path: str | os.PathLike) -> dict[str, Any]:
     """The ``config.yaml`` beside an m2r run's ``model.zip`` (the run's effective options)."""
-    import yaml
+    from m2r.config import ConfigError, read_yaml
 
     path = Path(path)
     cfg_path = path.parent / CONFIG_FILE
@@ -272,9 +272,9 @@ def run_config(path: str | os.PathLike) -> dict[str, Any]:
             f"model from its run's config and loads only its tensors, never the zip's pickles"
         )
     try:
-        cfg = yaml.safe_load(cfg_path.read_text())
-    except yaml.YAMLError as err:
-        raise CheckpointError(f"{cfg_path}: not valid YAML: {' '.join(str(err).split())}") from None
+        cfg = read_yaml(cfg_path, "the run config")
+    except ConfigError as err:
+        raise CheckpointError(str(err)) from None
     if not isinstance(cfg, dict) or not {"algo", "env", "obs_mode"} <= set(cfg):
         raise CheckpointError(f"{cfg_path}: not the config of an m2r finetune run (no algo, env, obs_mode)")
     return cfg

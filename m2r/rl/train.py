@@ -18,14 +18,13 @@ from typing import Any
 
 import numpy as np
 import torch
-import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecFrameStack
 
 from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
-from m2r.config import save_effective_config
+from m2r.config import read_yaml, save_effective_config
 from m2r.errors import M2RWarning, one_line
 from m2r.rl.algorithms import ALGOS, MODES, algorithm
 from m2r.rl.checks import check_config
@@ -255,7 +254,7 @@ def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[s
         if not (run_dir / MODEL_FILE).exists() or not saved.is_file():
             raise FinetuneError(f"--resume: nothing to resume at {_where(run_dir, cfg)}: no {MODEL_FILE} and "
                                 f"{CONFIG_FILE} there; start it without --resume")  # fmt: skip
-        prev = yaml.safe_load(saved.read_text())
+        prev = read_yaml(saved, "the run config")
         if not isinstance(prev, dict) or "steps" not in prev:
             raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
         prev = complete_config(prev)
