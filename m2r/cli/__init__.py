@@ -52,6 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--config", metavar="YAML", help="preset file of these options; flags override it")
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the traceback of an error")
         importlib.import_module(module).add_arguments(p)
+        if "--env" in p._option_string_actions or name == "eval":  # commands that build an env
+            p.add_argument("--trust-env-module", dest="_trust_env_module", action="store_true",
+                           help="import the module of a module:EnvId env that a file (a preset, a run's config.yaml) "
+                           "names: this RUNS ITS CODE, so only for files you trust as much as a program; a module "
+                           "named by --env on the command line needs no flag")  # fmt: skip
     return parser
 
 
@@ -152,14 +157,39 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     module = importlib.import_module(args._module)
     created = _new_outputs(module, args)
-    with _one_line_warnings(args.command), _debug(args.debug):
+    with _one_line_warnings(args.command), _debug(args.debug), _env_modules(args):
         try:
+            _check_preset_env(args)
             result = module.run(args)
         except Exception as err:
             if not is_input_error(err):
                 raise
             return _fail(args.command, err, created)
     return int(result or 0)
+
+
+def _named_envs(args: argparse.Namespace) -> list[str]:
+    env = getattr(args, "env", None)
+    return [e for e in (env if isinstance(env, list) else [env]) if isinstance(e, str)]
+
+
+def _env_modules(args: argparse.Namespace) -> contextlib.AbstractContextManager[None]:
+    """The env modules this command may import: those of ``--env`` given on the command line (not by a preset),
+    or all with ``--trust-env-module`` (:func:`m2r.tasks.trusting`)."""
+    from m2r.tasks import trusting
+
+    on_command_line = "env" in getattr(args, "_given", set()) - getattr(args, "_from_preset", set())
+    named = _named_envs(args) if on_command_line else []
+    return trusting(*named, all_modules=getattr(args, "_trust_env_module", False))
+
+
+def _check_preset_env(args: argparse.Namespace) -> None:
+    """A preset's ``env: module:EnvId`` is refused unless trusted (so the message names the preset)."""
+    from m2r.tasks import check_env_module
+
+    if "env" in getattr(args, "_from_preset", set()):
+        for env in _named_envs(args):
+            check_env_module(env, f"preset {args.config}")
 
 
 @contextlib.contextmanager

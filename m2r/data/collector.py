@@ -135,7 +135,12 @@ def collect(
     it runs the file's code). ``config`` (the CLI's effective options) is written beside the dataset
     before collection starts:
     ``<out stem>.config.yaml`` for a file, ``config.yaml`` (``config-shard-<i>.yaml``) in a folder.
+    The module of a ``module:EnvId`` ``env_id`` is imported (the caller names it: see
+    :func:`m2r.tasks.check_env_module` for ids read from files).
     """
+    from m2r.tasks import trust_env_module
+
+    trust_env_module(env_id)  # named by the caller (m2r collect: on the command line, or a preset it checked)
     env_kwargs = dict(env_kwargs or {})
     _check_arguments(workers, num_shards, shard_index, episodes, resume, overwrite, compression)
     layout = Layout.of(out, workers, shard_index, num_shards)

@@ -50,6 +50,7 @@ from m2r.run_folder import (
     read_config,
 )
 from m2r.scores import format_score
+from m2r.tasks import check_env_module, trust_env_module
 
 
 class FinetuneError(ValueError):
@@ -316,6 +317,7 @@ def load_run_model(
     evaluation env (the run's observation normalisation, frozen; raw rewards). Close the env when done."""
     path = Path(path)
     cfg = dict(run_config(path) if cfg is None else cfg)
+    check_env_module(cfg.get("env") or "", str(path.parent / CONFIG_FILE))  # never a module the folder names
     env = make_run_env(cfg, path.parent, 1, seed, subproc=False, training=False)
     try:
         return load_model(path, env, cfg, device=device), env
@@ -363,6 +365,10 @@ def finetune(
     if given is None:  # what the caller set: the keys of cfg and the keywords
         given = set(values) | set(options)
     values = _with_saved_options({**values, **options}, given)
+    if "env" in given or not (values.get("resume") and values.get("out")):
+        trust_env_module(values.get("env") or "")  # the caller named it
+    else:  # a resume's env from the run's config.yaml: its module is imported only when trusted
+        check_env_module(values.get("env") or "", str(Path(values["out"]) / CONFIG_FILE))
     missing = [f"--{k}" for k in ("env", "algo") if not values.get(k)]
     if missing and values.get("resume") and values.get("out"):
         _prepare_run_dir(values, given)  # no run to take them from there: say so and where it looked
