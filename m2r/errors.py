@@ -64,7 +64,13 @@ def one_line(err: BaseException) -> str:
             text += " (free some space, or write elsewhere)"
     else:
         text = str(err) or type(err).__name__
-    return " ".join(line.strip() for line in text.splitlines() if line.strip())
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    if lines and _WORKER.match(lines[0]):  # torch re-raises a DataLoader worker's error with its traceback
+        lines = [re.sub(r"^[\w.]+: ", "", lines[-1], count=1)]
+    return " ".join(lines)
+
+
+_WORKER = re.compile(r"Caught \w+ in DataLoader worker process \d+\.")
 
 
 class M2RWarning(UserWarning):

@@ -197,6 +197,23 @@ def check_encoder_fits(encoder: nn.Module, info: Any) -> None:
                              f"{size[0]}x{size[1]}")  # fmt: skip
 
 
+def check_finite(dataset: Any, features: np.ndarray, states: np.ndarray, names: Sequence[str] | None) -> None:
+    """Every state and feature finite; else an error naming the frame (the R² would be nan)."""
+    for what, values in (("state", states), ("features", features)):
+        bad = np.argwhere(~np.isfinite(values))
+        if not len(bad):
+            continue
+        i, j = (int(v) for v in bad[0])
+        ref, t = dataset.episode_index(i)
+        where = f"{ref.path} [{ref.name}/observations/state frame {t}]"
+        if what == "state":
+            field = names[j] if names and j < len(names) else f"state[{j}]"
+            raise InputError(f"{where}: {field} is {values[i, j]}; expected finite numbers (a damaged or edited "
+                             f"file? {len(bad)} non-finite value(s)): the probe's R² would be nan")  # fmt: skip
+        raise InputError(f"the encoder gives non-finite features ({values[i, j]}) for {ref.path} {ref.name} frame "
+                         f"{t}; expected finite ones (do its weights or normalisation statistics hold nan or inf?)")  # fmt: skip
+
+
 def probe_encoder(
     encoder: nn.Module,
     data: Any,
@@ -232,7 +249,9 @@ def probe_encoder(
 
     def features(refs: list) -> tuple[np.ndarray, np.ndarray]:
         ds = FrameDataset(data, keys=(*modalities, "state"), episodes=refs, frame_stack=stack)
-        return extract_features(encoder, ds, batch_size, device)
+        x, y = extract_features(encoder, ds, batch_size, device)
+        check_finite(ds, x, y, info.state_names)
+        return x, y
 
     unscored = {} if all_fields else unscored_state(info.env_id)
     splits = features(fit_refs), features(sel_refs), features(test_refs)

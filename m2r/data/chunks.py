@@ -25,12 +25,26 @@ import h5py
 import numpy as np
 from h5py import h5z
 
+from m2r.data.format import DatasetError
+
 try:
     from isal import isal_zlib
 except ImportError:  # pragma: no cover - isal is a declared dependency; zlib still works
     isal_zlib = None
 
 _inflate = zlib.decompress if isal_zlib is None else isal_zlib.decompress
+_INFLATE_ERRORS: tuple[type[BaseException], ...] = (zlib.error,) if isal_zlib is None else (zlib.error, isal_zlib.error)
+
+
+def damaged(path: str | Path, key: str, t: int | None, err: BaseException) -> DatasetError:
+    """The error for frame ``t`` (``None``: some frame) of dataset ``key`` of ``path`` whose stored bytes do not
+    decode."""
+    why = " ".join(str(err).split()) or type(err).__name__
+    frame = "" if t is None else f" frame {t}"
+    return DatasetError(
+        f"{path} [{key.lstrip('/')}{frame}]: damaged data ({why}); the file changed after m2r wrote it (a disk, "
+        "copy or download error?): copy it again, or collect that episode again"
+    )
 
 
 def deflate(frame: np.ndarray, level: int) -> bytes:
@@ -93,12 +107,20 @@ def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callab
     written, are read by h5py.
     """
     shape = ds.shape[1:]
+    path, key = ds.file.filename, ds.name
     per_frame = ds.chunks == (1, *shape) and ds.dtype == np.uint8
     plist = ds.id.get_create_plist()
     filters = [plist.get_filter(i)[0] for i in range(plist.get_nfilters())]
     table = chunk_table(ds) if per_frame and filters in ([], [h5z.FILTER_DEFLATE]) else None
+
+    def read_h5py(t: int) -> np.ndarray:
+        try:
+            return ds[t]
+        except OSError as err:  # a filter (lzf, deflate) that fails on damaged bytes
+            raise damaged(path, key, t, err) from None
+
     if table is None:
-        return ds.__getitem__
+        return read_h5py
     inflate = bool(filters)
     raw_size = None if inflate else int(np.prod(shape))
     mapped = file_map is not None and _fits_map(table, file_map, raw_size)
@@ -107,7 +129,10 @@ def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callab
 
         def read_mapped(t: int) -> np.ndarray:
             start, size = spans[t]
-            return np.frombuffer(_inflate(file_map[start : start + size]), np.uint8).reshape(shape)
+            try:
+                return np.frombuffer(_inflate(file_map[start : start + size]), np.uint8).reshape(shape)
+            except (*_INFLATE_ERRORS, ValueError) as err:  # a stream that does not inflate, or not to a frame
+                raise damaged(path, key, t, err) from None
 
         return read_mapped
     if mapped:  # raw chunks: the frame is a view of the map
@@ -124,8 +149,11 @@ def frame_reader(ds: h5py.Dataset, file_map: np.ndarray | None = None) -> Callab
     def read(t: int) -> np.ndarray:
         mask, data = read_chunk((t, *zeros))
         if mask:  # HDF5 stored this chunk without its filter: let h5py decode it
-            return ds[t]
-        raw = _inflate(data) if inflate else data
-        return np.frombuffer(raw, np.uint8).reshape(shape)
+            return read_h5py(t)
+        try:
+            raw = _inflate(data) if inflate else data
+            return np.frombuffer(raw, np.uint8).reshape(shape)
+        except (*_INFLATE_ERRORS, ValueError) as err:
+            raise damaged(path, key, t, err) from None
 
     return read

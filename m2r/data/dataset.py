@@ -17,7 +17,7 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from m2r.data.chunks import frame_reader, map_file
+from m2r.data.chunks import damaged, frame_reader, map_file
 from m2r.data.format import fail, is_image
 from m2r.data.reader import DatasetInfo, EpisodeRef, Spec, open_h5
 
@@ -137,7 +137,11 @@ class FrameDataset(Dataset):
         for e in range(len(self.episodes)):
             lo, hi = self._starts[e], self._starts[e + 1]
             for k in keys:
-                self._dataset(e, k).read_direct(cache[k], dest_sel=np.s_[lo:hi])
+                ds = self._dataset(e, k)
+                try:
+                    ds.read_direct(cache[k], dest_sel=np.s_[lo:hi])
+                except OSError as err:  # a filter that fails on damaged bytes
+                    raise damaged(self.episodes[e].path, ds.name, None, err) from None
         self._drop_handles()  # close: workers open their own
         return cache
 
