@@ -210,8 +210,10 @@ def check_finite(dataset: Any, features: np.ndarray, states: np.ndarray, names: 
             field = names[j] if names and j < len(names) else f"state[{j}]"
             raise InputError(f"{where}: {field} is {values[i, j]}; expected finite numbers (a damaged or edited "
                              f"file? {len(bad)} non-finite value(s)): the probe's R² would be nan")  # fmt: skip
-        raise InputError(f"the encoder gives non-finite features ({values[i, j]}) for {ref.path} {ref.name} frame "
-                         f"{t}; expected finite ones (do its weights or normalisation statistics hold nan or inf?)")  # fmt: skip
+        raise InputError(
+            f"the encoder gives non-finite features ({values[i, j]}) for {ref.path} {ref.name} frame {t}; expected "
+            "finite ones (do its weights or normalisation statistics hold nan or inf?)"
+        )
 
 
 def probe_encoder(
