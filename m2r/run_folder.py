@@ -107,14 +107,42 @@ def read_config(run_dir: str | os.PathLike) -> dict[str, Any]:
     return read_yaml(path, "the run config")
 
 
-def read_eval_csv(path: str | os.PathLike) -> list[dict[str, float]]:
-    """The rows of an ``eval.csv`` (or ``eval_episodes.csv``) as floats (``[]`` when there is none); the
-    report validates eval.csv strictly."""
+def read_eval_csv(path: str | os.PathLike, drop_torn_last: bool = False) -> list[dict[str, float]]:
+    """The rows of an ``eval.csv`` (or ``eval_episodes.csv``) as floats (``[]`` when there is none).
+
+    A row without a number for each column of the header is an :class:`~m2r.errors.InputError` naming the
+    file and line; ``drop_torn_last`` leaves out a torn last row instead (a write cut short), with a warning.
+    (The report validates eval.csv more strictly.)
+    """
+    import warnings
+
+    from m2r.errors import InputError, M2RWarning
+
     path = Path(path)
     if not path.exists():
         return []
-    with path.open() as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+    lines = path.read_text().splitlines()
+    header = next(csv.reader(lines[:1]), [])
+    rows = []
+    for lineno, line in enumerate(lines[1:], start=2):
+        cells = next(csv.reader([line]), [])
+        if not any(c.strip() for c in cells):
+            continue
+        try:
+            if len(cells) != len(header):
+                raise ValueError(f"{len(cells)} of the header's {len(header)} columns")
+            rows.append({k: float(v) for k, v in zip(header, cells)})
+        except ValueError as err:
+            problem = " ".join(str(err).split())
+            if drop_torn_last and lineno == len(lines):
+                note = "a resume redoes the evaluations after its last checkpoint"
+                warnings.warn(f"{path} line {lineno}: left out its torn last row {line.strip()!r} ({problem}); {note}",
+                              M2RWarning, stacklevel=2)  # fmt: skip
+                continue
+            expected = f"expected numbers for all {len(header)} columns ({','.join(header)})"
+            got = f"got {line.strip()!r}: {problem} (a torn row?)"
+            raise InputError(f"{path} line {lineno}: {expected}, {got}") from None
+    return rows
 
 
 def write_eval_csv(
@@ -132,7 +160,8 @@ def drop_evaluations_after(run_dir: str | os.PathLike, timesteps: int) -> None:
     for name, columns in ((EVAL_FILE, EVAL_COLUMNS), (EPISODES_FILE, EPISODE_COLUMNS)):
         path = Path(run_dir) / name
         if path.exists():
-            write_eval_csv(path, [r for r in read_eval_csv(path) if r["timesteps"] <= timesteps], columns)
+            rows = read_eval_csv(path, drop_torn_last=True)
+            write_eval_csv(path, [r for r in rows if r["timesteps"] <= timesteps], columns)
 
 
 def write_status(run_dir: str | os.PathLike, state: str, timesteps: int, total_steps: int) -> None:
