@@ -63,6 +63,29 @@ def _conv_trunk(architecture: str, in_channels: int) -> nn.Sequential:
     raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
 
 
+def min_image_size(architecture: str) -> int:
+    """The smallest square image the ``architecture``'s convolutions leave at least one pixel of (nature: 36)."""
+    convs = [m for m in _conv_trunk(architecture, 1) if isinstance(m, nn.Conv2d)]
+    size = 1
+    for conv in reversed(convs):  # the input that gives ``size`` out of each layer, last to first
+        size = (size - 1) * conv.stride[0] + conv.kernel_size[0]
+    return size
+
+
+def check_image_size(image_size: int, architecture: str, flag: str = "--image-size") -> None:
+    """An :class:`~m2r.errors.InputError` naming ``flag`` when the images are too small for the encoder."""
+    from m2r.errors import InputError
+
+    smallest = min_image_size(architecture)
+    if image_size < smallest:
+        others = [a for a in ARCHITECTURES if a != architecture and min_image_size(a) <= image_size]
+        alt = f", or --architecture {others[0]}" if others else ""
+        raise InputError(
+            f"{flag} {image_size}: the {architecture!r} encoder needs images of at least {smallest}x{smallest} (its "
+            f"convolutions leave nothing of {image_size}x{image_size}); expected {flag} {smallest} or more{alt}"
+        )
+
+
 class ImageEncoder(nn.Module):
     """Conv trunk + linear projection to ``features_dim`` for one image modality.
 
@@ -89,12 +112,9 @@ class ImageEncoder(nn.Module):
         self.register_buffer("mean", torch.tensor(mean).view(1, -1, 1, 1))
         self.register_buffer("std", torch.tensor(std).view(1, -1, 1, 1))
         self.trunk = _conv_trunk(architecture, in_channels)
-        try:
-            with torch.no_grad():
-                n_flat = self.trunk(torch.zeros(1, in_channels, image_size, image_size)).shape[1]
-        except RuntimeError:
-            msg = f"images of {image_size}x{image_size} are too small for the {architecture!r} encoder"
-            raise ValueError(msg) from None
+        check_image_size(image_size, architecture, "image_size")
+        with torch.no_grad():
+            n_flat = self.trunk(torch.zeros(1, in_channels, image_size, image_size)).shape[1]
         if architecture == "nature":
             self.project = nn.Sequential(nn.Linear(n_flat, features_dim), nn.ReLU())
         else:

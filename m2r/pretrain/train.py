@@ -48,8 +48,17 @@ def module_kwargs(args: PretrainSettings, encoder_config: dict[str, Any]) -> dic
 def encoder_config_for(args: PretrainSettings, datamodule: Any) -> dict[str, Any]:
     """Encoder config from the data (channels, image size, statistics) and the model options."""
     from m2r.nn import MultimodalEncoder
+    from m2r.nn.encoders import min_image_size
 
     spec = datamodule.image_spec()
+    smallest = min_image_size(args.architecture)
+    for m, s in spec.items():
+        if s["image_size"] < smallest:
+            raise InputError(
+                f"--data {args.data}: its {m} images are {s['image_size']}x{s['image_size']}, and the "
+                f"{args.architecture!r} encoder needs at least {smallest}x{smallest}; expected another --architecture "
+                f"or a dataset of larger images (m2r collect --image-size {smallest} or more)"
+            )
     if args.normalize == "dataset":
         for name, stats in datamodule.channel_stats(args.norm_frames).items():
             spec[name].update(stats)

@@ -104,6 +104,12 @@ def check_config(cfg: Mapping[str, Any]) -> None:
     if cfg.get("resume"):
         return
     space = observation_space(cfg)
+    if not cfg.get("encoder"):  # a new encoder of --architecture: the images must be large enough for it
+        from m2r.nn.encoders import check_image_size
+
+        for key, s in getattr(space, "spaces", {}).items():
+            if len(s.shape) == 3 and key in ("visual", "tactile"):
+                check_image_size(min(s.shape[:2]), cfg.get("architecture") or "nature")
     if cfg.get("encoder"):
         from m2r.checkpoint import load_encoder
 
