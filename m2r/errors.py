@@ -73,5 +73,14 @@ def one_line(err: BaseException) -> str:
 _WORKER = re.compile(r"Caught \w+ in DataLoader worker process \d+\.")
 
 
+class Interrupted(Exception):
+    """A run stopped by a signal before its end, what it saved kept (to resume); ``code`` is the exit status the
+    command ends with (128 + the signal's number, as a shell reports a process the signal ended)."""
+
+    def __init__(self, message: str, code: int) -> None:
+        super().__init__(message)
+        self.code = int(code)
+
+
 class M2RWarning(UserWarning):
     """Something the user should know (an option a resume ignores, a value shrunk to fit); one line on the CLI."""

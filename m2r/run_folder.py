@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from m2r.config import CONFIG_FILE, atomic_write_text, read_yaml
+from m2r.errors import InputError
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 EVAL_FILE = "eval.csv"
@@ -179,3 +180,85 @@ def run_state(run_dir: str | os.PathLike) -> str:
     """``status.json``'s state (``running`` or ``done``), :data:`MISSING` when the run has none yet."""
     path = Path(run_dir) / STATUS_FILE
     return json.loads(path.read_text())["state"] if path.exists() else MISSING
+
+
+LOCK_FILE = ".m2r.lock"  # held (flock) by the process training in a run folder; its pid and command inside
+
+
+class FolderInUse(InputError):
+    """A run folder another process trains in (what the failed command found there is not its to remove)."""
+
+
+class RunLock:
+    """An exclusive ``flock`` on ``<folder>/.m2r.lock`` while a process trains in the folder (``m2r finetune``,
+    ``m2r pretrain``): a second process that would write the same run is refused. The kernel releases the lock
+    when its process ends, however it ends, so a lock file left by a dead process blocks nothing."""
+
+    def __init__(self, folder: str | os.PathLike) -> None:
+        self.folder = Path(folder)
+        self.path = self.folder / LOCK_FILE
+        self._fd: int | None = None
+
+    def holder(self) -> str:
+        """What the lock file says of the process holding it (``pid 123: m2r finetune ...``)."""
+        try:
+            return " ".join(self.path.read_text().split()) or "unknown"
+        except OSError:
+            return "unknown"
+
+    def acquire(self) -> RunLock:
+        """Take the lock, or raise :class:`~m2r.errors.InputError` naming the process that holds it."""
+        import fcntl
+        import sys
+
+        if self._fd is not None:
+            return self
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise FolderInUse(
+                f"{self.folder} is in use by another process ({self.holder()}): two processes would both write the "
+                "run; wait for it to end, or stop it first"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"pid {os.getpid()}: {' '.join(['m2r', *sys.argv[1:]])}\n".encode())
+        self._fd = fd
+        return self
+
+    def release(self) -> None:
+        """Remove the lock file and let the lock go (idempotent)."""
+        if self._fd is None:
+            return
+        try:
+            if self.path.exists() and os.path.samestat(os.stat(self.path), os.fstat(self._fd)):
+                self.path.unlink()
+        except OSError:
+            pass
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> RunLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def folder_entries(folder: str | os.PathLike) -> list[Path]:
+    """What a folder holds, but its lock file (a run folder that holds only one is empty)."""
+    return sorted(p for p in Path(folder).iterdir() if p.name != LOCK_FILE)
+
+
+def clear_folder(folder: str | os.PathLike, keep: Sequence[str] = ()) -> None:
+    """Remove what ``folder`` holds but the names in ``keep`` and its lock file (which its holder keeps)."""
+    import shutil
+
+    for p in folder_entries(folder):
+        if p.name in keep:
+            continue
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink()

@@ -126,7 +126,7 @@ def _fail(command: str, err: BaseException, created: Sequence[Path]) -> int:
     message = one_line(err)
     if is_disk_error(err):  # work done before the disk filled up is kept, to be resumed
         message += "; what was written is kept: rerun with --resume once there is space"
-    else:
+    elif type(err).__name__ != "FolderInUse":  # another process's run folder (made while this one started)
         _remove(created)
     print(f"m2r {command}: error: {message}", file=sys.stderr)
     return 2
@@ -140,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``--debug`` or ``M2R_DEBUG=1`` also prints the traceback.
     """
     from m2r.config import ConfigError, apply_preset
-    from m2r.errors import is_input_error
+    from m2r.errors import Interrupted, is_input_error
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -161,6 +161,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             _check_preset_env(args)
             result = module.run(args)
+        except Interrupted as err:  # stopped by a signal: what it saved is kept, to resume
+            print(f"m2r {args.command}: interrupted: {err}", file=sys.stderr)
+            return err.code
         except Exception as err:
             if not is_input_error(err):
                 raise

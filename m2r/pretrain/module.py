@@ -55,7 +55,7 @@ class MomentumUpdate(L.Callback):
 
 
 class LastCheckpoint(Checkpoint):
-    """``<dirpath>/last.ckpt`` every ``every_n_train_steps`` optimizer steps and at ``max_steps``.
+    """``<dirpath>/last.ckpt`` every ``every_n_train_steps`` optimizer steps, at ``max_steps`` and on SIGTERM.
 
     Written from ``on_train_batch_end`` (Lightning runs checkpoint callbacks last, so after
     :class:`MomentumUpdate`), through a temporary file and a rename. Every save therefore holds a
@@ -69,9 +69,15 @@ class LastCheckpoint(Checkpoint):
         self.every = max(1, int(every_n_train_steps))
         self._saved_step = -1
 
+    @property
+    def saved_step(self) -> int:
+        """The step of the last checkpoint this callback wrote (-1: none yet)."""
+        return self._saved_step
+
     def on_train_batch_end(self, trainer: L.Trainer, pl_module: L.LightningModule, *args: Any) -> None:
         step = trainer.global_step
-        due = step % self.every == 0 or step >= trainer.max_steps > 0
+        # and on SIGTERM, after which Lightning ends the loop: the run continues from exactly this step
+        due = step % self.every == 0 or step >= trainer.max_steps > 0 or trainer.received_sigterm
         if step > 0 and step != self._saved_step and due:
             tmp = self.path.with_name(f".{self.path.name}.tmp")
             trainer.save_checkpoint(tmp, weights_only=False)

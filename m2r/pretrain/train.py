@@ -12,14 +12,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import shutil
+import signal
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from m2r.errors import InputError, M2RWarning
+from m2r.errors import InputError, Interrupted, M2RWarning
 from m2r.pretrain.settings import MODALITIES, PretrainSettings
+from m2r.run_folder import RunLock, clear_folder, folder_entries
 from m2r.settings import upgrade_keys
 
 # Options a resume takes from the checkpoint: they define the model, its loss and the data it sees.
@@ -153,10 +154,10 @@ def _check_out(args: PretrainSettings, out: Path, resume: Path | None) -> bool:
         return False
     if out.exists() and not out.is_dir():
         raise InputError(f"--out {out} is a file; expected a run folder (new, empty, or one of m2r pretrain)")
-    if not out.is_dir() or not any(out.iterdir()):
+    if not out.is_dir() or not folder_entries(out):
         return False
     if not is_run_folder(out):
-        names = sorted(p.name for p in out.iterdir())
+        names = [p.name for p in folder_entries(out)]
         shown = ", ".join(names[:5]) + (", ..." if len(names) > 5 else "")
         raise InputError(f"--out {out} holds files that are not an m2r pretrain run ({shown}); give a new or empty "
                          "folder")  # fmt: skip
@@ -281,16 +282,6 @@ def pretrain(
     the user set (a resume warns about those of them that the checkpoint overrides, all differing ones when
     ``None``, and takes the others from the run).
     """
-    import lightning as L
-    from lightning.pytorch.callbacks import LearningRateMonitor
-
-    from m2r.augment import modality_shifts
-    from m2r.checkpoint import save_encoder
-    from m2r.config import atomic_write_text, save_effective_config
-    from m2r.pretrain.datamodule import RolloutDataModule
-    from m2r.pretrain.module import LastCheckpoint
-    from m2r.runtime import configure_torch
-
     values = settings.config() if isinstance(settings, PretrainSettings) else dict(settings or {})
     values = {**values, **options}
     saved = _run_config(values)
@@ -304,6 +295,37 @@ def pretrain(
     out = Path(args.out)
     resume = _resume_path(args, out)
     replace = _check_out(args, out, resume)
+    lock = None if is_launched_rank() else RunLock(out)  # rank 0 holds it for the run
+    if lock is not None and out.is_dir():
+        lock.acquire()  # not while another process trains in it (a second --resume)
+    try:
+        return _run(args, out, resume, replace, saved, given, lock)
+    finally:
+        if lock is not None:
+            lock.release()
+
+
+def _run(
+    args: PretrainSettings,
+    out: Path,
+    resume: Path | None,
+    replace: bool,
+    saved: Mapping[str, Any],
+    given: set[str] | None,
+    lock: RunLock | None,
+) -> Path:
+    """The checked run of :func:`pretrain`, its folder locked (``lock``, taken here for a new folder)."""
+    import lightning as L
+    from lightning.pytorch.callbacks import LearningRateMonitor
+    from lightning.pytorch.utilities.exceptions import SIGTERMException
+
+    from m2r.augment import modality_shifts
+    from m2r.checkpoint import save_encoder
+    from m2r.config import atomic_write_text, save_effective_config
+    from m2r.pretrain.datamodule import RolloutDataModule
+    from m2r.pretrain.module import LastCheckpoint
+    from m2r.runtime import configure_torch
+
     ckpt = _read_checkpoint(resume) if resume is not None else None
     if ckpt is not None:  # the model and data are the checkpoint's; only trainer options may change
         _adopt_checkpoint(args, ckpt, saved, given)
@@ -335,19 +357,24 @@ def pretrain(
     checkpoint = LastCheckpoint(dirpath=out / "checkpoints", every_n_train_steps=args.ckpt_every)
     trainer = _trainer(args, out, [checkpoint, LearningRateMonitor(logging_interval="step")])
     if replace:  # every option checked: only now is the old run replaced
-        shutil.rmtree(out)
+        clear_folder(out)
         print(f"m2r pretrain: --overwrite: replaced the run in {out}")
     out.mkdir(parents=True, exist_ok=True)
+    if lock is not None:
+        lock.acquire()
     save_effective_config({k: v for k, v in args.config().items() if k not in ("resume", "overwrite")}, out)
     # RolloutDataModule resumes mid-epoch itself (its sampler skips the batches already trained on).
     warnings.filterwarnings("ignore", message=".*resuming from a checkpoint that ended before the epoch ended")
     summary_path = out / "summary.json"
-    if resume is None:  # the starting point of the curves (step 0) and of summary.json
-        initial = _validate(trainer, module, datamodule)
-    else:
-        initial = json.loads(summary_path.read_text()).get("initial", {}) if summary_path.is_file() else {}
-    trainer.fit(module, datamodule=datamodule, ckpt_path=resume, weights_only=True)
-    final = _validate(trainer, module, datamodule)
+    try:
+        if resume is None:  # the starting point of the curves (step 0) and of summary.json
+            initial = _validate(trainer, module, datamodule)
+        else:
+            initial = json.loads(summary_path.read_text()).get("initial", {}) if summary_path.is_file() else {}
+        trainer.fit(module, datamodule=datamodule, ckpt_path=resume, weights_only=True)
+        final = _validate(trainer, module, datamodule)
+    except SIGTERMException:  # Lightning ends its loops on SIGTERM with a SystemExit of status 0
+        raise _stopped(out, checkpoint, args) from None
     if trainer.is_global_zero:
         summary = {
             "global_step": trainer.global_step,
@@ -363,6 +390,17 @@ def pretrain(
             start = f"  (step 0: {initial[key]:.4f})" if key in initial else ""
             print(f"  {key}: {value:.4f}{start}")
     return out
+
+
+def _stopped(out: Path, checkpoint: Any, args: PretrainSettings) -> Interrupted:
+    """What a SIGTERM left: the checkpoint it saved (the run continues with ``--resume``), or none yet."""
+    if checkpoint.path.is_file():
+        step = f" at step {checkpoint.saved_step}" if checkpoint.saved_step > 0 else ""
+        what = (f"{checkpoint.path} holds it{step} of {args.max_steps}; no encoder.pt yet: continue with m2r pretrain "
+                f"--out {out} --resume")  # fmt: skip
+    else:
+        what = f"it saved no checkpoint yet: start it again with m2r pretrain --out {out} --overwrite"
+    return Interrupted(f"stopped by SIGTERM before the end of the run; {what}", 128 + signal.SIGTERM)
 
 
 def _check_shifts(shifts: dict[str, int], sizes: dict[str, int]) -> None:

@@ -103,7 +103,7 @@ class AuxiliaryLosses:
             optimizer.add_param_group({"params": [p for p in self.m2curl.heads.parameters() if p.requires_grad]})
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "m2curl", "m2curl_settings", "augmentation", "image_keys"]
+        return [*super()._excluded_save_params(), "m2curl", "m2curl_settings", "augmentation", "image_keys", "m2r_run"]
 
     def save(self, path: Any, exclude: Iterable[str] | None = None, include: Iterable[str] | None = None) -> None:
         """SB3's ``save``, plus ``m2r.json`` (the policy's encoder config, the logs' episode statistics)."""

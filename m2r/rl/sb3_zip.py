@@ -51,6 +51,10 @@ M2R_FORMAT, M2R_FORMAT_VERSION = "m2r-sb3-model", 1
 VARIABLES_ENTRY = "pytorch_variables.pth"
 # Plain values of ``data`` that a rebuilt model takes over: the training progress (whole numbers >= 0).
 RESTORED = ("num_timesteps", "_n_updates", "_episode_num")
+# The options that say what a model's numbers mean (its task, episode limit, observations, networks): m2r.json
+# records them as :func:`run_identity`, and a config.yaml that differs in one is not the model's.
+RUN_IDENTITY = ("env", "env_kwargs", "obs_mode", "image_size", "frame_stack", "feature_stack", "algo", "mode",
+                "cache_features", "normalize_obs", "architecture", "features_dim", "net_arch")  # fmt: skip
 # Plain values of ``data`` that must equal the rebuilt model's: a config.yaml that is not the zip's is refused.
 COMPARED = ("seed", "learning_rate", "gamma", "batch_size", "tau", "learning_starts", "gradient_steps",
             "target_update_interval", "ent_coef", "n_steps", "n_epochs", "gae_lambda", "vf_coef", "max_grad_norm",
@@ -77,8 +81,9 @@ def _json_entry(archive: zipfile.ZipFile, name: str, path: Path) -> Any:
         raise CheckpointError(f"{path}: its '{name}' entry is not valid JSON ({type(err).__name__}: {err})") from None
 
 
-def read_model_zip(path: str | os.PathLike) -> ModelZip:
-    """Read ``path`` without unpickling: ``.pth`` entries weights-only, ``data`` as plain JSON values."""
+def read_model_zip(path: str | os.PathLike, tensors: bool = True) -> ModelZip:
+    """Read ``path`` without unpickling: ``.pth`` entries weights-only, ``data`` as plain JSON values
+    (``tensors=False``: the JSON entries alone, ``params`` empty)."""
     path = Path(path)
     try:
         archive = zipfile.ZipFile(path)
@@ -100,7 +105,7 @@ def read_model_zip(path: str | os.PathLike) -> ModelZip:
                     data[key] = value
         params, variables = {}, None
         for name in names:
-            if not name.endswith(".pth"):
+            if not name.endswith(".pth") or not tensors:
                 continue
             try:
                 obj = torch.load(io.BytesIO(archive.read(name)), map_location="cpu", weights_only=True)
@@ -125,6 +130,13 @@ def read_model_zip(path: str | os.PathLike) -> ModelZip:
 
 
 # --- writing m2r's entry -------------------------------------------------------------------------------
+def run_identity(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """The :data:`RUN_IDENTITY` options of a complete run config, as JSON gives them back."""
+    values = {k: cfg.get(k) for k in RUN_IDENTITY}
+    values["env_kwargs"] = dict(values["env_kwargs"] or {})
+    return json.loads(json.dumps(values, default=str))
+
+
 def policy_extractor(model: Any) -> Any:
     """The extractor whose encoder :func:`m2r.load_encoder` returns: SAC's actor's, PPO's (shared) one."""
     actor = getattr(model, "actor", None)
@@ -156,6 +168,7 @@ def m2r_entry(model: Any) -> dict[str, Any]:
         "m2r_version": __version__,
         "algorithm": type(model).__name__,
         "encoder_config": encoder.config() if isinstance(encoder, MultimodalEncoder) else None,
+        "run": getattr(model, "m2r_run", None),  # run_identity of the config it was trained with
         "ep_info_buffer": _episode_stats(getattr(model, "ep_info_buffer", None)),
         "ep_success_buffer": _episode_stats(getattr(model, "ep_success_buffer", None)),
     }

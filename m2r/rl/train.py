@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import inspect
 import os
-import shutil
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -26,14 +25,14 @@ from stable_baselines3.common.vec_env import VecFrameStack
 from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
 from m2r.config import read_yaml, save_effective_config
 from m2r.errors import M2RWarning, one_line
-from m2r.rl.algorithms import ALGOS, MODES, algorithm
+from m2r.rl.algorithms import ALGOS, FAMILIES, MODES, algorithm
 from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import RunLogger
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import FrozenFeatures
 from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
-from m2r.rl.sb3_zip import read_model_zip, restore, run_config
+from m2r.rl.sb3_zip import ModelZip, read_model_zip, restore, run_config, run_identity
 from m2r.rl.settings import FinetuneSettings, complete_config
 from m2r.rl.training_log import training_logger
 from m2r.run_folder import (
@@ -45,8 +44,11 @@ from m2r.run_folder import (
     OLD_BUFFER_FILE,
     RUN_FILES,
     TB_DIR,
+    RunLock,
+    clear_folder,
     default_run_dir,
     drop_evaluations_after,
+    folder_entries,
     read_config,
 )
 from m2r.scores import format_score
@@ -109,21 +111,32 @@ def _sb3_default(cls: type, name: str) -> Any:
     raise ValueError(f"{cls.__name__} has no default {name}")
 
 
-def warn_replay_memory(env: Any, buffer_size: int) -> int:
-    """Bytes a uint8 replay buffer of ``buffer_size`` needs (obs and next obs); warns when it exceeds RAM."""
-    per = sum(int(np.prod(s.shape)) * np.dtype(s.dtype).itemsize for s in env.observation_space.spaces.values())
-    need = 2 * per * int(buffer_size)
+def available_memory() -> int | None:
+    """Bytes of RAM available to a new allocation (``MemAvailable``), ``None`` where it cannot be read."""
     try:
         with open("/proc/meminfo") as fh:
-            available = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
-    except (OSError, StopIteration):
+            return next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
+    except (OSError, StopIteration, ValueError):
+        return None
+
+
+def check_replay_memory(env: Any, buffer_size: int) -> int:
+    """Bytes SB3's replay buffer of ``buffer_size`` takes (observations and next observations, actions, rewards):
+    a :class:`FinetuneError` before anything is allocated when they exceed the available RAM, a warning above 80%."""
+    per = sum(int(np.prod(s.shape)) * np.dtype(s.dtype).itemsize for s in env.observation_space.spaces.values())
+    per = 2 * per + int(np.prod(env.action_space.shape)) * 4 + 3 * 4  # float32 actions; reward, done, timeout
+    need = per * int(buffer_size)  # SB3 splits the transitions over the envs
+    available = available_memory()
+    if available is None:
         return need
+    what = f"the replay buffer of --buffer-size {buffer_size} needs {need / 2**30:.1f} GiB ({per} bytes a transition)"
+    if need > available:
+        fits = max(1, int(0.8 * available) // per)
+        raise FinetuneError(f"{what}, but only {available / 2**30:.1f} GiB of memory are available; expected "
+                            f"--buffer-size {fits} or less (80% of it)")  # fmt: skip
     if need > 0.8 * available:
-        warnings.warn(
-            f"the replay buffer needs {need / 2**30:.1f} GiB ({buffer_size} transitions x {2 * per} bytes) but only "
-            f"{available / 2**30:.1f} GiB are available; lower --buffer-size",
-            stacklevel=2,
-        )
+        warnings.warn(f"{what}, {100 * need / available:.0f}% of the {available / 2**30:.1f} GiB available; lower "
+                      "--buffer-size to leave room for the rest", M2RWarning, stacklevel=2)  # fmt: skip
     return need
 
 
@@ -177,7 +190,7 @@ def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] |
     }
     cls = algorithm(cfg["algo"]).cls
     if issubclass(cls, OffPolicyAlgorithm):  # SAC: its replay buffer is held in memory
-        warn_replay_memory(venv, cfg["buffer_size"])
+        check_replay_memory(venv, cfg["buffer_size"])
     model = cls(
         "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=cfg["seed"], device=cfg["device"],
         tensorboard_log=None, verbose=0, **_algo_kwargs(cfg),
@@ -245,35 +258,84 @@ def _with_saved_options(values: dict[str, Any], given: set[str]) -> dict[str, An
     return {**values, **{k: v for k, v in prev.items() if k not in given}}
 
 
-def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[str, Any], bool]:
-    """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
+def _saved_run_config(saved: Path) -> dict[str, Any]:
+    prev = read_yaml(saved, "the run config")
+    if not isinstance(prev, dict) or "steps" not in prev:
+        raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
+    return complete_config(prev)
+
+
+def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[str, Any], bool, RunLock]:
+    """(run dir, effective config, resuming?, the folder's lock, held) — never silently reuses or overwrites a
+    run folder, nor one another process trains in. A ``--resume`` of a run killed before its first checkpoint
+    (a config.yaml, no model.zip) starts it again from step 0 with its config."""
     run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
     saved = run_dir / CONFIG_FILE
     if cfg.get("resume"):
         if cfg.get("overwrite"):
             raise FinetuneError("--resume and --overwrite exclude each other")
-        if not (run_dir / MODEL_FILE).exists() or not saved.is_file():
+        if not saved.is_file():
             raise FinetuneError(f"--resume: nothing to resume at {_where(run_dir, cfg)}: no {MODEL_FILE} and "
                                 f"{CONFIG_FILE} there; start it without --resume")  # fmt: skip
-        prev = read_yaml(saved, "the run config")
-        if not isinstance(prev, dict) or "steps" not in prev:
-            raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
-        prev = complete_config(prev)
-        return run_dir, _resumed_config(cfg, prev, run_dir, given), True
+        prev = _saved_run_config(saved)
+        lock = RunLock(run_dir).acquire()
+        resumed = _resumed_config(cfg, prev, run_dir, given)
+        if (run_dir / MODEL_FILE).exists():
+            return run_dir, resumed, True, lock
+        warnings.warn(f"--resume: {run_dir} has saved no checkpoint yet (it stopped before its first one): "
+                      f"starting it again from step 0 with its {CONFIG_FILE}", M2RWarning, stacklevel=3)  # fmt: skip
+        clear_folder(run_dir, keep=(CONFIG_FILE,))
+        return run_dir, {**resumed, "resume": False}, False, lock
     if run_dir.exists() and not run_dir.is_dir():
         raise FinetuneError(f"--out {run_dir} is a file; expected a run folder")
-    if run_dir.exists() and any(run_dir.iterdir()):
+    lock = None
+    if run_dir.exists() and folder_entries(run_dir):
         if not any((run_dir / name).exists() for name in RUN_FILES):
-            names = ", ".join(sorted(p.name for p in run_dir.iterdir())[:5])
+            names = ", ".join(p.name for p in folder_entries(run_dir)[:5])
             raise FinetuneError(f"{run_dir} holds files that are not an m2r finetune run ({names}); refusing to "
                                 "use or replace it: give a new or empty folder")  # fmt: skip
         if not cfg.get("overwrite"):
+            if not (run_dir / MODEL_FILE).exists() and saved.is_file():
+                raise FinetuneError(f"{run_dir} holds a run that saved no checkpoint yet; pass --resume to start it "
+                                    "again from step 0 with its config.yaml, or --overwrite to start over with these "
+                                    "options")  # fmt: skip
             raise FinetuneError(
                 f"{run_dir} already holds a run; pass --resume to continue it or --overwrite to start over"
             )
-        shutil.rmtree(run_dir)
+        lock = RunLock(run_dir).acquire()  # not while another process trains in it
+        clear_folder(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    return run_dir, cfg, False
+    return run_dir, cfg, False, lock or RunLock(run_dir).acquire()
+
+
+def check_model_config(z: ModelZip, cfg: Mapping[str, Any]) -> None:
+    """The run config ``cfg`` (the config.yaml beside ``z``) is the one the model was trained with: the same
+    algorithm family, and (for zips whose m2r.json records it) the same task, episode limit, observations and
+    networks; a :class:`CheckpointError` naming the first difference otherwise, before any env is built."""
+    where, cfg = z.path.parent / CONFIG_FILE, complete_config(cfg)
+    own = z.m2r or {}
+    want = algorithm(cfg["algo"]).base
+    trained = own.get("algorithm")
+    if not isinstance(trained, str):  # a zip without m2r.json: its plain SB3 values tell the family
+        trained = "M2RSAC" if "buffer_size" in z.data else "M2RPPO" if "n_steps" in z.data else None
+    have = next((f for f in FAMILIES.values() if f.class_path.endswith(f":{trained}")), None)
+    if have is not None and have.name != want.name:
+        raise CheckpointError(
+            f"{z.path} holds a {have.display} model, but {where} says algo {cfg['algo']!r} ({want.display}): the "
+            "model and config.yaml are of different runs; put the model back beside its own config.yaml"
+        )
+    run = own.get("run")
+    if not isinstance(run, dict):
+        return
+    mine = run_identity(cfg)
+    differ = [k for k in mine if k in run and run[k] != mine[k]]
+    if differ:
+        k = differ[0]
+        more = f" (and {', '.join(differ[1:])})" if differ[1:] else ""
+        raise CheckpointError(
+            f"{where} says {k} {mine[k]!r}, but {z.path} was trained with {k} {run[k]!r}{more}: its scores would be "
+            "of another task, episode limit or observation than the model's; restore the run's own config.yaml"
+        )
 
 
 def load_model(
@@ -293,6 +355,7 @@ def load_model(
     path = Path(path)
     cfg = dict(run_config(path) if cfg is None else cfg)
     z = read_model_zip(path)
+    check_model_config(z, cfg)
     build = {**cfg, "device": device}
     if not training:
         build["buffer_size"] = 1  # evaluation stores no transitions (PPO has no replay buffer to size)
@@ -307,7 +370,9 @@ def load_model(
     except (ValueError, KeyError, FileNotFoundError) as err:  # FinetuneError, CheckpointError, InputError
         what = f"no option {err}" if isinstance(err, KeyError) else one_line(err)
         raise CheckpointError(f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {what}") from None
-    return restore(model, z)
+    model = restore(model, z)
+    model.m2r_run = run_identity(complete_config(cfg))
+    return model
 
 
 def load_run_model(
@@ -318,6 +383,7 @@ def load_run_model(
     path = Path(path)
     cfg = dict(run_config(path) if cfg is None else cfg)
     check_env_module(cfg.get("env") or "", str(path.parent / CONFIG_FILE))  # never a module the folder names
+    check_model_config(read_model_zip(path, tensors=False), cfg)  # before the env (and its encoder.pt) is built
     env = make_run_env(cfg, path.parent, 1, seed, subproc=False, training=False)
     try:
         return load_model(path, env, cfg, device=device), env
@@ -357,8 +423,6 @@ def finetune(
     those it ignores, and takes ``steps`` only from them); by default the keys of ``cfg`` (all of them
     for settings) and the keywords.
     """
-    from tqdm import tqdm
-
     from m2r.runtime import configure_torch
 
     values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
@@ -381,17 +445,42 @@ def finetune(
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
     # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
     configure_torch(cfg.get("threads") or 1)
-    run_dir, cfg, resuming = _prepare_run_dir(cfg, given)
-    save_effective_config({k: v for k, v in cfg.items() if k not in ("resume", "overwrite")}, run_dir)
-    if caches_features(cfg) and not resuming:  # the run keeps its own copy of the frozen encoder
-        save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]), {"source": str(cfg["encoder"])})
-    venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
-    eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
-    if resuming:
-        model = load_run_checkpoint(run_dir, cfg, venv)
-        drop_evaluations_after(run_dir, model.num_timesteps)
-    else:
-        model = build_model(cfg, venv)
+    run_dir, cfg, resuming, lock = _prepare_run_dir(cfg, given)
+    try:
+        if not resuming and values.get("resume"):  # started again from its config: checked as a new run
+            check_config(cfg)
+        return _train(cfg, run_dir, resuming)
+    finally:
+        lock.release()
+
+
+def _train(cfg: dict[str, Any], run_dir: Path, resuming: bool) -> Path:
+    """The run in its prepared (and locked) folder: envs, model, training with evaluations and checkpoints.
+    A new run that fails before its first step leaves its folder empty."""
+    from tqdm import tqdm
+
+    venv = eval_env = None
+    try:
+        if resuming:  # before the env (and its encoder.pt) is built
+            check_model_config(read_model_zip(run_dir / MODEL_FILE, tensors=False), cfg)
+        save_effective_config({k: v for k, v in cfg.items() if k not in ("resume", "overwrite")}, run_dir)
+        if caches_features(cfg) and not resuming:  # the run keeps its own copy of the frozen encoder
+            save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]), {"source": str(cfg["encoder"])})
+        venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
+        eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
+        if resuming:
+            model = load_run_checkpoint(run_dir, cfg, venv)
+            drop_evaluations_after(run_dir, model.num_timesteps)
+        else:
+            model = build_model(cfg, venv)
+    except BaseException:
+        for env in (venv, eval_env):
+            if env is not None:
+                env.close()
+        if not resuming:
+            clear_folder(run_dir)
+        raise
+    model.m2r_run = run_identity(cfg)
     done = model.num_timesteps
     model.set_logger(training_logger(run_dir / TB_DIR, done if resuming else None))
     progress = tqdm(total=cfg["steps"], initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
