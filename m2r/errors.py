@@ -16,8 +16,8 @@ from collections.abc import Mapping
 from typing import Any
 
 DEBUG_ENV = "M2R_DEBUG"
-# a full disk, a full quota, a read-only filesystem: the user's to fix, not a bug
-_DISK_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS})
+# a full disk, a full quota (what was written is kept, to resume), a read-only filesystem: the user's to fix
+_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT})
 _PATH_ERRORS = (FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError, PermissionError)
 
 
@@ -30,14 +30,24 @@ def debug_enabled() -> bool:
     return os.environ.get(DEBUG_ENV, "") not in ("", "0")
 
 
-def is_disk_error(err: BaseException) -> bool:
-    """A write that failed because the disk (or quota) is full or the filesystem is read-only."""
+def is_full_disk(err: BaseException) -> bool:
+    """A write that failed because the disk (or quota) is full."""
     if not isinstance(err, OSError):
         return False
-    if err.errno in _DISK_ERRNOS:
+    if err.errno in _FULL_ERRNOS:
         return True
     text = str(err)  # h5py reports the errno of the failed write only in its message
     return "No space left on device" in text or "Disk quota exceeded" in text
+
+
+def is_read_only(err: BaseException) -> bool:
+    """A write that failed because the filesystem is mounted read-only."""
+    return isinstance(err, OSError) and (err.errno == errno.EROFS or "Read-only file system" in str(err))
+
+
+def is_disk_error(err: BaseException) -> bool:
+    """A write that failed because the disk (or quota) is full or the filesystem is read-only."""
+    return is_full_disk(err) or is_read_only(err)
 
 
 def is_input_error(err: BaseException) -> bool:
@@ -60,8 +70,10 @@ def one_line(err: BaseException) -> str:
     """The message of ``err`` on one line (an OSError names its file)."""
     if isinstance(err, OSError) and type(err).__module__ == "builtins" and err.strerror:
         text = f"{err.strerror}: {err.filename}" if err.filename else err.strerror
-        if is_disk_error(err):
+        if is_full_disk(err):
             text += " (free some space, or write elsewhere)"
+        elif is_read_only(err):
+            text += " (write elsewhere, or remount it writable)"
     else:
         text = str(err) or type(err).__name__
     lines = [line.strip() for line in text.splitlines() if line.strip()]

@@ -119,12 +119,12 @@ def _one_line_warnings(command: str) -> Iterator[None]:
 
 def _fail(command: str, err: BaseException, created: Sequence[Path]) -> int:
     """Print an input error on one line (and its traceback when debugging); returns exit code 2."""
-    from m2r.errors import debug_enabled, is_disk_error, one_line
+    from m2r.errors import debug_enabled, is_full_disk, one_line
 
     if debug_enabled():
         traceback.print_exception(err)
     message = one_line(err)
-    if is_disk_error(err):  # work done before the disk filled up is kept, to be resumed
+    if is_full_disk(err):  # work done before the disk filled up is kept, to be resumed
         message += "; what was written is kept: rerun with --resume once there is space"
     elif type(err).__name__ != "FolderInUse":  # another process's run folder (made while this one started)
         _remove(created)

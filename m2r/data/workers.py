@@ -26,7 +26,7 @@ from m2r.data.format import CollectError
 from m2r.data.policies import PolicySpec, make_policy
 from m2r.data.progress import Progress
 from m2r.data.writer import DatasetMeta, EpisodeRecorder, ShardWriter, create_shard
-from m2r.errors import debug_enabled, is_disk_error, one_line
+from m2r.errors import debug_enabled, is_disk_error, is_full_disk, one_line
 
 
 @dataclass
@@ -52,14 +52,16 @@ class Job:
 def run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool] = lambda: False) -> None:
     """Run a worker's episodes in this process; ``report`` gets progress messages (tuples).
 
-    A full disk is an ``OSError(ENOSPC)`` that names the shard (whatever HDF5 or the journal said).
+    A full disk is an ``OSError(ENOSPC)`` that names the shard (whatever HDF5 or the journal said), a read-only
+    filesystem an ``OSError(EROFS)``.
     """
     try:
         _run_job(job, report, should_stop)
     except OSError as err:
         if not is_disk_error(err):
             raise
-        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(job.path)) from err
+        code = errno.ENOSPC if is_full_disk(err) else errno.EROFS
+        raise OSError(code, os.strerror(code), str(job.path)) from err
 
 
 def _run_job(job: Job, report: Callable[[tuple], None], should_stop: Callable[[], bool]) -> None:
@@ -113,7 +115,7 @@ def _worker_main(job: Job, q: Any, stop: Any) -> None:
         q.put(("done", job.worker))
     except BaseException as err:
         summary = f"{type(err).__name__}: {one_line(err)}"
-        q.put(("error", job.worker, summary, traceback.format_exc(), is_disk_error(err)))
+        q.put(("error", job.worker, summary, traceback.format_exc(), is_full_disk(err)))
 
 
 def run_jobs(jobs: list[Job], progress: Progress) -> bool:
