@@ -10,7 +10,7 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "load_encoder"]
+__all__ = ["__version__", "load_encoder", "load_policy"]
 
 from m2r.tasks import register_tasks as _register_tasks
 
@@ -27,3 +27,14 @@ def load_encoder(path: str, **kwargs: Any):
     from m2r.checkpoint import load_encoder as _load
 
     return _load(path, **kwargs)
+
+
+def load_policy(run_dir: str, **kwargs: Any):
+    """The policy of an ``m2r finetune`` run folder; ``.predict(obs, deterministic=True)`` takes the env's own
+    observation and applies what the run's env did in training (frame stack, frozen encoder, feature stack,
+    saved normalisation). The way to act with a trained model: its ``model.zip`` alone, loaded by SB3, takes
+    the frozen encoder's features of a run that cached them, not the env's observation. See
+    :func:`m2r.rl.run_policy.load_policy` (``device``, ``trust_env_module``)."""
+    from m2r.rl.run_policy import load_policy as _load
+
+    return _load(run_dir, **kwargs)

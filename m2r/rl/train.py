@@ -30,7 +30,7 @@ from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import RunLogger
 from m2r.rl.extractor import M2RExtractor
-from m2r.rl.features import FrozenFeatures
+from m2r.rl.features import FeaturesPPOPolicy, FeaturesSACPolicy, FrozenFeatures
 from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
 from m2r.rl.sb3_zip import ModelZip, read_model_zip, restore, run_config, run_identity
 from m2r.rl.settings import FinetuneSettings, complete_config
@@ -150,8 +150,19 @@ def make_run_env(
 ) -> Any:
     """The envs of a run as its model sees them: frame stack, frozen features when cached, and the
     run's normalisation (``training=False``: raw rewards, saved observation statistics, no updates)."""
-    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
-    venv = make_vec_env(cfg["env"], env_kwargs, n_envs, seed, cfg["frame_stack"], subproc)
+    venv = make_vec_env(cfg["env"], run_env_kwargs(cfg), n_envs, seed, cfg["frame_stack"], subproc)
+    return wrap_run_env(venv, cfg, run_dir, training)
+
+
+def run_env_kwargs(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """The env kwargs of a run: its observation mode and image size, and its ``env_kwargs``."""
+    return {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
+
+
+def wrap_run_env(venv: Any, cfg: Mapping[str, Any], run_dir: str | os.PathLike, training: bool = True) -> Any:
+    """``venv`` (frame-stacked) as the run's model sees it: frozen features when cached (and stacked), and the
+    run's normalisation with its saved statistics (see :func:`make_run_env`)."""
+    cfg = dict(cfg)
     if caches_features(cfg):
         venv = FrozenFeatures(venv, load_encoder(Path(run_dir) / ENCODER_FILE))
         if int(cfg.get("feature_stack") or 1) > 1:
@@ -191,8 +202,11 @@ def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] |
     cls = algorithm(cfg["algo"]).cls
     if issubclass(cls, OffPolicyAlgorithm):  # SAC: its replay buffer is held in memory
         check_replay_memory(venv, cfg["buffer_size"])
+    policy: Any = "MultiInputPolicy"
+    if caches_features(cfg):  # says how to act on the env's own observations when given one
+        policy = FeaturesSACPolicy if issubclass(cls, OffPolicyAlgorithm) else FeaturesPPOPolicy
     model = cls(
-        "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=cfg["seed"], device=cfg["device"],
+        policy, venv, policy_kwargs=policy_kwargs, seed=cfg["seed"], device=cfg["device"],
         tensorboard_log=None, verbose=0, **_algo_kwargs(cfg),
     )  # fmt: skip
     if encoder is not None:
