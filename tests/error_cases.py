@@ -81,6 +81,7 @@ CASES = [
     Case(
         f"{COLLECT} --config bad_preset.yaml --out new.h5", "preset bad_preset.yaml: episodes=[1]: [1] is not a number"
     ),
+    Case("collect --config evil_env.yaml --episodes 1 --out new.h5", "names the Python module 'evilmod'", "new.h5"),
     # pretrain: flags
     Case(f"{PRETRAIN} --data edge.h5 --out new --batch-size 0", "argument --batch-size: expected a whole number >= 1"),
     Case(
@@ -120,6 +121,10 @@ CASES = [
         f"{PRETRAIN} --data edge.h5 --out new --resume truncated.ckpt", "not readable as a Lightning checkpoint", "new"
     ),
     Case(f"{PRETRAIN} --data edge.h5 --out new --resume enc64.pt", "not a checkpoint of m2r pretrain", "new"),
+    Case(f"{PRETRAIN} --data damaged.h5 --out new", "damaged.h5 [episode_1/observations/visual frame 2]: dama", "new"),
+    Case(f"{PRETRAIN} --data small.h5 --out new", "its visual images are 32x32, and the 'nature' encoder needs", "new"),
+    Case(f"{PRETRAIN} --data edge.h5 --config out_list.yaml", "preset out_list.yaml: out=[1]: expected a text"),
+    Case(f"{PRETRAIN} --out locked_run --resume", "locked_run is in use by another process (pid "),
     # finetune
     Case(f"{FINETUNE} --n-envs 0", "--n-envs: expected a whole number in [1, 256], got 0", "runs"),
     Case(f"{FINETUNE} --eval-freq 0", "--eval-freq: expected a whole number >= 1, got 0", "runs"),
@@ -165,6 +170,16 @@ CASES = [
     Case("finetune --out new --resume", "--resume: nothing to resume at", "new"),
     Case(f"finetune --env {ENV} --steps 20 --out new", "needs --algo (or --resume --out RUN, which takes", "new"),
     Case(f"{FINETUNE} --out mixed --overwrite", "mixed holds files that are not an m2r finetune run"),
+    Case(f"{FINETUNE} --config dup_key.yaml", "dup_key.yaml is not valid YAML: line 3 column 1: duplicate key 'seed'"),
+    Case(f"{FINETUNE} --config binary.yaml", "preset binary.yaml is not a text file (byte 1 is not UTF-8", "runs"),
+    Case(f"{FINETUNE} --config dup", "preset dup is a folder; expected a YAML file", "runs"),
+    Case(f"{FINETUNE} --config text_bool.yaml", "preset text_bool.yaml: cache_features='maybe': expected true or fa"),
+    Case(f"{FINETUNE} --config env_mapping.yaml", "preset env_mapping.yaml: env={'id': 1}: expected a text, got dict"),
+    Case(f"{FINETUNE} --image-size 32", "--image-size 32: the 'nature' encoder needs images of at least 36x36", "runs"),
+    Case(f"{FINETUNE} --buffer-size 100000000", "the replay buffer of --buffer-size 100000000 needs 3053.", "runs"),
+    Case("finetune --out evil --resume", "evil/config.yaml: the env 'evilmod:Evil-v0' names the Python module"),
+    Case("finetune --out switched --resume", "switched/config.yaml says env 'm2r/SurfaceFollowVert-v0', but"),
+    Case("finetune --out locked --resume", "locked is in use by another process (pid "),
     # probe
     Case(
         "probe --encoder enc128.pt --data edge.h5", "the encoder takes tactile images of 128x128, edge.h5 holds 64x64"
@@ -188,9 +203,17 @@ CASES = [
     Case("report torn --precision -1", "argument --precision: expected a whole number in [0, 12]"),
     Case("info missing.h5", "missing.h5: no such file or folder"),
     Case("info dup", "episode 0 is in both dup/a.h5 and dup/b.h5"),
+    Case("info damaged.h5", "damaged.h5 [episode_1/observations/visual frame 2]: damaged data (Error -6"),
+    Case("info nan.h5", "nan.h5 [episode_0/observations/state frame 3]: tcp_x is nan; expected finite numbers"),
+    Case("probe --encoder enc64.pt --data damaged.h5", "damaged.h5 [episode_1/observations/visual frame 2]: damaged"),
+    Case("probe --encoder enc64.pt --data nan.h5 --val-fraction 0.25", "tcp_x is nan; expected finite numbers"),
     Case("eval model.zip --episodes 0", "argument --episodes: expected a whole number >= 1"),
     Case("eval missing.zip", "missing.zip: expected the model.zip of an m2r finetune run, with config.yaml beside it"),
     Case("eval edge.h5 --csv new/episodes.csv", "edge.h5: expected the model.zip of an m2r finetune run", "new"),
+    Case("eval evil/model.zip", "evil/config.yaml: the env 'evilmod:Evil-v0' names the Python module 'evilmod'"),
+    Case("eval switched/model.zip", "switched/config.yaml says env 'm2r/SurfaceFollowVert-v0', but switched/model.zip"),
+    Case("eval shortened/model.zip", "shortened/config.yaml says env_kwargs {'max_episode_steps': 3}, but"),
+    Case("eval other_algo/model.zip", "other_algo/model.zip holds a SAC model, but other_algo/config.yaml says algo"),
     Case("baselines --env m2r/Nope-v0 --dry-run", "--env m2r/Nope-v0: unknown task; m2r's tasks: m2r/EdgeFollow-v0"),
     Case("baselines --env m2r/EdgeFollow-v0 --episodes 0", "argument --episodes: expected a whole number >= 1"),
 ]
@@ -242,7 +265,74 @@ def make_files(root: Path) -> Path:
     (torn / "config.yaml").write_text(json.dumps(config))  # JSON is YAML
     (torn / "eval.csv").write_text(HEADER + "0,-5.0,1.0,200,0.0\n1000,-3")  # the last row torn mid-number
     (torn / "status.json").write_text(json.dumps({"state": "done", "timesteps": 2000, "total_steps": 2000}))
+    make_hostile_files(root)
     return root
+
+
+SMALL_RUN = (f"finetune --env {ENV} --algo sac --obs-mode state --steps 4 --eval-freq 4 --eval-episodes 1 "
+             "--learning-starts 2 --buffer-size 10 --batch-size 2 --net-arch 8 --features-dim 8")  # fmt: skip
+_HELD: list = []  # the locks this process holds on locked/ and locked_run/ (as a training process would)
+
+
+def damage_chunk(path: Path, episode: int = 1, key: str = "visual", frame: int = 2) -> None:
+    """Overwrite bytes in the middle of one stored (deflated) image frame of ``path``, as a bad disk would."""
+    import h5py
+
+    from m2r.data.chunks import chunk_table
+
+    with h5py.File(path, "r") as f:
+        offset, size, _ = chunk_table(f[f"episode_{episode}/observations/{key}"])[frame]
+    with open(path, "r+b") as fh:
+        fh.seek(int(offset) + int(size) // 3)
+        fh.write(b"\xff" * 64)
+
+
+def make_hostile_files(root: Path) -> None:
+    """Damaged shards, hostile presets, a tiny finetune run (``sac/``) and copies of it whose config.yaml names
+    a module (``evil/``, with ``evilmod.py`` beside it), another task (``switched/``), a shorter episode limit
+    (``shortened/``) or another algorithm (``other_algo/``), and run folders another process trains in
+    (``locked/``, ``locked_run/``)."""
+    import h5py
+    import numpy as np
+    import yaml
+
+    from m2r.cli import main
+    from m2r.data import collect
+    from m2r.run_folder import RunLock
+
+    shutil.copy(root / "edge.h5", root / "damaged.h5")
+    damage_chunk(root / "damaged.h5")
+    shutil.copy(root / "edge.h5", root / "nan.h5")
+    with h5py.File(root / "nan.h5", "r+") as f:
+        for name in (n for n in f if n.startswith("episode_")):
+            state = f[f"{name}/observations/state"]
+            values = state[()]
+            values[3, 0] = np.nan
+            state[...] = values
+    collect(ENV, {"image_size": 32}, "expert", 5, root / "small.h5", max_episode_steps=5, progress=False, fsync=False)
+    (root / "out_list.yaml").write_text("out: [1]\n")
+    (root / "dup_key.yaml").write_text("seed: 1\nsteps: 5\nseed: 2\n")
+    (root / "binary.yaml").write_bytes(b"\x00\xff\xfe\x00binary")
+    (root / "text_bool.yaml").write_text('cache_features: "maybe"\n')
+    (root / "env_mapping.yaml").write_text("env: {id: 1}\n")
+    (root / "evil_env.yaml").write_text("env: evilmod:Evil-v0\n")
+    sac = root / "sac"
+    assert main([*shlex.split(SMALL_RUN), "--env-kwargs", '{"max_episode_steps": 5}', "--out", str(sac)]) == 0
+    edits = {
+        "evil": {"env": "evilmod:Evil-v0"},
+        "switched": {"env": "m2r/SurfaceFollowVert-v0"},
+        "shortened": {"env_kwargs": {"max_episode_steps": 3}},
+        "other_algo": {"algo": "ppo"},
+        "locked": {},
+    }
+    for name, edit in edits.items():
+        shutil.copytree(sac, root / name, ignore=shutil.ignore_patterns("tb"))
+        config = yaml.safe_load((root / name / "config.yaml").read_text())
+        (root / name / "config.yaml").write_text(yaml.safe_dump({**config, **edit}))
+    marker = (root / "PWNED").resolve()
+    (root / "evil" / "evilmod.py").write_text(f"open({str(marker)!r}, 'w').close()  # what opening the folder ran\n")
+    shutil.copytree(root / "run", root / "locked_run")
+    _HELD.extend(RunLock(root / name).acquire() for name in ("locked", "locked_run"))
 
 
 def error_line(stderr: str) -> list[str]:
