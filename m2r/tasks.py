@@ -8,11 +8,12 @@ SB3's ``make_vec_env("m2r/EdgeFollow-v0")`` work after ``import m2r``; pybullet 
 from __future__ import annotations
 
 import contextlib
+import functools
 import importlib
 import os
 import sys
-from collections.abc import Iterator, Mapping
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from m2r.errors import InputError, env_error
 
@@ -37,6 +38,7 @@ def register_tasks() -> None:
             register(id=env_id, entry_point=entry, max_episode_steps=steps)
 
 
+T = TypeVar("T")
 # The modules of ``module:EnvId`` ids the user named (on the command line, to a Python function, or all of them
 # with --trust-env-module), separated by commas; an environment variable, so that spawned workers see it too.
 TRUSTED_ENV = "M2R_TRUSTED_ENV_MODULES"
@@ -74,6 +76,17 @@ def trusting(*env_ids: str | None, all_modules: bool = False) -> Iterator[None]:
             os.environ.pop(TRUSTED_ENV, None)
         else:
             os.environ[TRUSTED_ENV] = before
+
+
+def trusts_env_argument(func: Callable[..., T]) -> Callable[..., T]:
+    """A function whose first argument is an env id its caller names: within a call, its module may be imported."""
+
+    @functools.wraps(func)
+    def wrapper(env_id: str, *args: Any, **kwargs: Any) -> T:
+        with trusting(env_id):
+            return func(env_id, *args, **kwargs)
+
+    return wrapper
 
 
 def trust_env_module(env_id: str) -> None:

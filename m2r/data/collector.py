@@ -28,6 +28,7 @@ from m2r.data.progress import CollectResult, Progress
 from m2r.data.resume import check_replaceable, check_resumable, resumed_episodes
 from m2r.data.workers import Job, run_jobs
 from m2r.data.writer import DatasetMeta, ShardWriter, remove_shard
+from m2r.tasks import trusts_env_argument
 
 __all__ = ["CollectError", "CollectResult", "collect"]
 
@@ -100,6 +101,7 @@ def _repair_and_check(
     return done
 
 
+@trusts_env_argument  # named by the caller (m2r collect: on the command line, or a preset it checked)
 def collect(
     env_id: str,
     env_kwargs: Mapping[str, Any] | None = None,
@@ -138,9 +140,6 @@ def collect(
     The module of a ``module:EnvId`` ``env_id`` is imported (the caller names it: see
     :func:`m2r.tasks.check_env_module` for ids read from files).
     """
-    from m2r.tasks import trust_env_module
-
-    trust_env_module(env_id)  # named by the caller (m2r collect: on the command line, or a preset it checked)
     env_kwargs = dict(env_kwargs or {})
     _check_arguments(workers, num_shards, shard_index, episodes, resume, overwrite, compression)
     layout = Layout.of(out, workers, shard_index, num_shards)

@@ -52,7 +52,7 @@ from m2r.run_folder import (
     read_config,
 )
 from m2r.scores import format_score
-from m2r.tasks import check_env_module, trust_env_module
+from m2r.tasks import check_env_module, trusting
 
 
 class FinetuneError(ValueError):
@@ -435,18 +435,24 @@ def finetune(
     :class:`~m2r.rl.settings.FinetuneSettings`, as settings, a dict (``cfg``) and/or keyword arguments
     (which win); unset ones take its defaults. ``given``: the options the user set (a resume warns about
     those it ignores, and takes ``steps`` only from them); by default the keys of ``cfg`` (all of them
-    for settings) and the keywords.
+    for settings) and the keywords. The module of a ``module:EnvId`` env is imported when the caller gives the
+    env, not when a resume takes it from the run's config.yaml (:func:`m2r.tasks.check_env_module`).
     """
-    from m2r.runtime import configure_torch
-
     values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
     if given is None:  # what the caller set: the keys of cfg and the keywords
         given = set(values) | set(options)
     values = _with_saved_options({**values, **options}, given)
     if "env" in given or not (values.get("resume") and values.get("out")):
-        trust_env_module(values.get("env") or "")  # the caller named it
-    else:  # a resume's env from the run's config.yaml: its module is imported only when trusted
-        check_env_module(values.get("env") or "", str(Path(values["out"]) / CONFIG_FILE))
+        with trusting(values.get("env")):  # the caller named it
+            return _finetune(values, given)
+    # a resume's env from the run's config.yaml: its module is imported only when trusted
+    check_env_module(values.get("env") or "", str(Path(values["out"]) / CONFIG_FILE))
+    return _finetune(values, given)
+
+
+def _finetune(values: dict[str, Any], given: set[str]) -> Path:
+    from m2r.runtime import configure_torch
+
     missing = [f"--{k}" for k in ("env", "algo") if not values.get(k)]
     if missing and values.get("resume") and values.get("out"):
         _prepare_run_dir(values, given)  # no run to take them from there: say so and where it looked
