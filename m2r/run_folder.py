@@ -209,6 +209,7 @@ class RunLock:
     def acquire(self) -> RunLock:
         """Take the lock, or raise :class:`~m2r.errors.InputError` naming the process that holds it."""
         import fcntl
+        import shlex
         import sys
 
         if self._fd is not None:
@@ -222,8 +223,10 @@ class RunLock:
                 f"{self.folder} is in use by another process ({self.holder()}): two processes would both write the "
                 "run; wait for it to end, or stop it first"
             ) from None
+        cli = Path(sys.argv[0]).name in ("m2r", "__main__.py")  # the m2r command, or python -m m2r
+        command = shlex.join(["m2r", *sys.argv[1:]] if cli else sys.argv)
         os.ftruncate(fd, 0)
-        os.write(fd, f"pid {os.getpid()}: {' '.join(['m2r', *sys.argv[1:]])}\n".encode())
+        os.write(fd, f"pid {os.getpid()}: {command}\n".encode())
         self._fd = fd
         return self
 

@@ -12,6 +12,7 @@ EdgeFollow dataset, a tiny real pretrain run, encoder exports, and damaged or fo
 from __future__ import annotations
 
 import json
+import re
 import shlex
 import shutil
 import subprocess
@@ -363,6 +364,7 @@ def write_table(out: Path) -> None:
             command = case.short
             text = message.split(": error: ", 1)[1] if ": error: " in message else message
             text = text.replace(str(root.resolve()), "<here>").replace(str(root), "<here>")
+            text = re.sub(r"pid \d+: [^)]*", "pid <pid>: <its command>", text)  # the process holding a lock
             cell = text.replace("|", "\\|")
             rows.append(f"| `m2r {command}` | {cell} |")
     body = out.read_text() if out.exists() else ""
