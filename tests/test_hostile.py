@@ -223,6 +223,18 @@ def test_sigterm_stops_pretraining_with_a_checkpoint_and_one_line(edge_rollouts,
     assert json.loads((out / "summary.json").read_text())["global_step"] == step + 1
 
 
+def test_a_pretrain_run_stopped_before_its_first_checkpoint_resumes_from_the_start(edge_rollouts, tmp_path, capsys):
+    out = tmp_path / "pre"
+    out.mkdir()
+    config = {"data": str(edge_rollouts), "out": str(out), "max_steps": 2, "lambda_vv": 1.0, "batch_size": 16,
+              "val_batch_size": 16, "features_dim": 16, "hidden_dim": 32, "proj_dim": 16}  # fmt: skip
+    (out / "config.yaml").write_text(yaml.safe_dump(config))  # what a run killed while validating step 0 leaves
+    (out / "csv").mkdir()
+    assert main(["pretrain", "--out", str(out), "--resume", "--no-progress-bar"]) == 0
+    assert "starting it again from step 0 with its config.yaml" in capsys.readouterr().err
+    assert json.loads((out / "summary.json").read_text())["global_step"] == 2
+
+
 def test_a_torn_last_evaluation_row_is_left_out_on_resume(small_run, tmp_path, capsys) -> None:
     runs = tmp_path / "runs"
     run = runs / "run"

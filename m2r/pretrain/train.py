@@ -81,7 +81,8 @@ def _where(path: Path, given: str) -> str:
 
 
 def _resume_path(args: PretrainSettings, out: Path) -> Path | None:
-    """The checkpoint ``--resume`` continues from; nothing to resume is an error, never a fresh run."""
+    """The checkpoint ``--resume`` continues from; nothing to resume is an error, never a fresh run. A run
+    folder that saved no checkpoint yet is started again from step 0 with its config (``args`` say so)."""
     if args.resume is None:
         return None
     if args.overwrite:
@@ -94,6 +95,11 @@ def _resume_path(args: PretrainSettings, out: Path) -> Path | None:
     path = out / "checkpoints" / "last.ckpt"
     if path.is_file():
         return path
+    if out.is_dir() and (out / "config.yaml").is_file() and is_run_folder(out):  # stopped before a checkpoint
+        warnings.warn(f"--resume: {out} has saved no checkpoint yet (it stopped before its first one): starting it "
+                      "again from step 0 with its config.yaml", M2RWarning, stacklevel=3)  # fmt: skip
+        args.resume, args.overwrite = None, True  # the run is replaced by itself, from the start
+        return None
     if not out.is_dir():
         why = "there is no run folder there"
     else:
@@ -358,7 +364,7 @@ def _run(
     trainer = _trainer(args, out, [checkpoint, LearningRateMonitor(logging_interval="step")])
     if replace:  # every option checked: only now is the old run replaced
         clear_folder(out)
-        print(f"m2r pretrain: --overwrite: replaced the run in {out}")
+        print(f"m2r pretrain: replaced the run in {out} (what it held is removed)")
     out.mkdir(parents=True, exist_ok=True)
     if lock is not None:
         lock.acquire()
