@@ -254,6 +254,17 @@ def test_a_torn_last_evaluation_row_is_left_out_on_resume(small_run, tmp_path, c
     )
 
 
+def test_a_run_that_cannot_start_leaves_nothing_behind(small_run, tmp_path) -> None:
+    from m2r.rl.train import FinetuneError, finetune
+
+    runs = tmp_path / "runs"
+    shutil.copytree(small_run, runs / "done")
+    with pytest.raises(FinetuneError, match=r"the replay buffer of --buffer-size 100000000000 needs .* GiB"):
+        finetune(env=ENV, algo="sac", obs_mode="state", steps=4, buffer_size=10**11, runs_dir=str(runs))
+    assert sorted(p.name for p in runs.iterdir()) == ["done"]  # checked before allocating; the new folder is gone
+    assert main(["report", str(runs), "--out", str(tmp_path / "report")]) == 0
+
+
 def _read_only_folder(path: Path, monkeypatch) -> None:
     """``path`` on a real read-only filesystem (root), else writes there failing as on one."""
     path.mkdir()

@@ -120,13 +120,14 @@ def _one_line_warnings(command: str) -> Iterator[None]:
 def _fail(command: str, err: BaseException, created: Sequence[Path]) -> int:
     """Print an input error on one line (and its traceback when debugging); returns exit code 2."""
     from m2r.errors import debug_enabled, is_full_disk, one_line
+    from m2r.run_folder import FolderInUse
 
     if debug_enabled():
         traceback.print_exception(err)
     message = one_line(err)
     if is_full_disk(err):  # work done before the disk filled up is kept, to be resumed
         message += "; what was written is kept: rerun with --resume once there is space"
-    elif type(err).__name__ != "FolderInUse":  # another process's run folder (made while this one started)
+    elif not isinstance(err, FolderInUse):  # another process's run folder (made while this one started)
         _remove(created)
     print(f"m2r {command}: error: {message}", file=sys.stderr)
     return 2

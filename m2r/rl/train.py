@@ -8,6 +8,7 @@ the model from ``config.yaml`` and loads only tensors and plain values into it: 
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import os
 import warnings
@@ -465,11 +466,18 @@ def _finetune(values: dict[str, Any], given: set[str]) -> Path:
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
     # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
     configure_torch(cfg.get("threads") or 1)
+    made = not (Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)).exists()
     run_dir, cfg, resuming, lock = _prepare_run_dir(cfg, given)
     try:
         if not resuming and values.get("resume"):  # started again from its config: checked as a new run
             check_config(cfg)
         return _train(cfg, run_dir, resuming)
+    except BaseException:
+        lock.release()
+        if made and not resuming:  # a new run that could not start: its (emptied) folder goes too
+            with contextlib.suppress(OSError):
+                run_dir.rmdir()
+        raise
     finally:
         lock.release()
 
