@@ -176,7 +176,7 @@ CASES = [
     Case(f"{FINETUNE} --config dup", "preset dup is a folder; expected a YAML file", "runs"),
     Case(f"{FINETUNE} --config text_bool.yaml", "preset text_bool.yaml: cache_features='maybe': expected true or fa"),
     Case(f"{FINETUNE} --config env_mapping.yaml", "preset env_mapping.yaml: env={'id': 1}: expected a text, got dict"),
-    Case(f"{FINETUNE} --image-size 32", "--image-size 32: the 'nature' encoder needs images of at least 36x36", "runs"),
+    Case(f"{FINETUNE} --image-size 32", "--image-size 32: images of 32x32 are too small for the 'nature'", "runs"),
     Case(f"{FINETUNE} --buffer-size 100000000", "the replay buffer of --buffer-size 100000000 needs 3053.", "runs"),
     Case("finetune --out evil --resume", "evil/config.yaml: the env 'evilmod:Evil-v0' names the Python module"),
     Case("finetune --out switched --resume", "switched/config.yaml says env 'm2r/SurfaceFollowVert-v0', but"),

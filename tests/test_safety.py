@@ -200,7 +200,7 @@ def test_finetune_resume_takes_a_lower_steps_target_and_keeps_the_runs_own_when_
     status, config = out / "status.json", out / "config.yaml"
     # as if a 40-step run had stopped after its checkpoint at 10
     status.write_text(status.read_text().replace('"done"', '"running"'))
-    config.write_text(config.read_text().replace("steps: 10\n", "steps: 40\n"))
+    config.write_text(yaml.safe_dump({**yaml.safe_load(config.read_text()), "steps": 40}))  # not the episode limit
     resume = ["finetune", "--out", out, "--resume"]  # the run folder is enough: env, algo, ... from its config
     code, err = cli(capsys, *resume, "--steps", "20")  # the user lowers the target: 20, not 40
     assert code == 0 and "ignored" not in err

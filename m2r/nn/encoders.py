@@ -81,8 +81,8 @@ def check_image_size(image_size: int, architecture: str, flag: str = "--image-si
         others = [a for a in ARCHITECTURES if a != architecture and min_image_size(a) <= image_size]
         alt = f", or --architecture {others[0]}" if others else ""
         raise InputError(
-            f"{flag} {image_size}: the {architecture!r} encoder needs images of at least {smallest}x{smallest} (its "
-            f"convolutions leave nothing of {image_size}x{image_size}); expected {flag} {smallest} or more{alt}"
+            f"{flag} {image_size}: images of {image_size}x{image_size} are too small for the {architecture!r} encoder "
+            f"(its convolutions leave nothing of them); expected {flag} {smallest} or more{alt}"
         )
 
 
