@@ -26,7 +26,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from m2r.config import CONFIG_FILE, atomic_write_text
+from m2r.config import CONFIG_FILE, atomic_write_text, read_yaml
+from m2r.errors import InputError
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 EVAL_FILE = "eval.csv"
@@ -101,22 +102,48 @@ def default_run_dir(cfg: Mapping[str, Any]) -> Path:
 
 def read_config(run_dir: str | os.PathLike) -> dict[str, Any]:
     """The effective config a run folder saved (``config.yaml``); FileNotFoundError when it has none."""
-    import yaml
-
     path = Path(run_dir) / CONFIG_FILE
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file; expected an m2r finetune run folder")
-    return yaml.safe_load(path.read_text())
+    return read_yaml(path, "the run config")
 
 
-def read_eval_csv(path: str | os.PathLike) -> list[dict[str, float]]:
-    """The rows of an ``eval.csv`` (or ``eval_episodes.csv``) as floats (``[]`` when there is none); the
-    report validates eval.csv strictly."""
+def read_eval_csv(path: str | os.PathLike, drop_torn_last: bool = False) -> list[dict[str, float]]:
+    """The rows of an ``eval.csv`` (or ``eval_episodes.csv``) as floats (``[]`` when there is none).
+
+    A row without a number for each column of the header is an :class:`~m2r.errors.InputError` naming the
+    file and line; ``drop_torn_last`` leaves out a torn last row instead (a write cut short), with a warning.
+    (The report validates eval.csv more strictly.)
+    """
+    import warnings
+
+    from m2r.errors import InputError, M2RWarning
+
     path = Path(path)
     if not path.exists():
         return []
-    with path.open() as fh:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(fh)]
+    lines = path.read_text().splitlines()
+    header = next(csv.reader(lines[:1]), [])
+    rows = []
+    for lineno, line in enumerate(lines[1:], start=2):
+        cells = next(csv.reader([line]), [])
+        if not any(c.strip() for c in cells):
+            continue
+        try:
+            if len(cells) != len(header):
+                raise ValueError(f"{len(cells)} of the header's {len(header)} columns")
+            rows.append({k: float(v) for k, v in zip(header, cells)})
+        except ValueError as err:
+            problem = " ".join(str(err).split())
+            if drop_torn_last and lineno == len(lines):
+                note = "a resume redoes the evaluations after its last checkpoint"
+                warnings.warn(f"{path} line {lineno}: left out its torn last row {line.strip()!r} ({problem}); {note}",
+                              M2RWarning, stacklevel=2)  # fmt: skip
+                continue
+            expected = f"expected numbers for all {len(header)} columns ({','.join(header)})"
+            got = f"got {line.strip()!r}: {problem} (a torn row?)"
+            raise InputError(f"{path} line {lineno}: {expected}, {got}") from None
+    return rows
 
 
 def write_eval_csv(
@@ -134,7 +161,8 @@ def drop_evaluations_after(run_dir: str | os.PathLike, timesteps: int) -> None:
     for name, columns in ((EVAL_FILE, EVAL_COLUMNS), (EPISODES_FILE, EPISODE_COLUMNS)):
         path = Path(run_dir) / name
         if path.exists():
-            write_eval_csv(path, [r for r in read_eval_csv(path) if r["timesteps"] <= timesteps], columns)
+            rows = read_eval_csv(path, drop_torn_last=True)
+            write_eval_csv(path, [r for r in rows if r["timesteps"] <= timesteps], columns)
 
 
 def write_status(run_dir: str | os.PathLike, state: str, timesteps: int, total_steps: int) -> None:
@@ -152,3 +180,88 @@ def run_state(run_dir: str | os.PathLike) -> str:
     """``status.json``'s state (``running`` or ``done``), :data:`MISSING` when the run has none yet."""
     path = Path(run_dir) / STATUS_FILE
     return json.loads(path.read_text())["state"] if path.exists() else MISSING
+
+
+LOCK_FILE = ".m2r.lock"  # held (flock) by the process training in a run folder; its pid and command inside
+
+
+class FolderInUse(InputError):
+    """A run folder another process trains in (what the failed command found there is not its to remove)."""
+
+
+class RunLock:
+    """An exclusive ``flock`` on ``<folder>/.m2r.lock`` while a process trains in the folder (``m2r finetune``,
+    ``m2r pretrain``): a second process that would write the same run is refused. The kernel releases the lock
+    when its process ends, however it ends, so a lock file left by a dead process blocks nothing."""
+
+    def __init__(self, folder: str | os.PathLike) -> None:
+        self.folder = Path(folder)
+        self.path = self.folder / LOCK_FILE
+        self._fd: int | None = None
+
+    def holder(self) -> str:
+        """What the lock file says of the process holding it (``pid 123: m2r finetune ...``)."""
+        try:
+            return " ".join(self.path.read_text().split()) or "unknown"
+        except OSError:
+            return "unknown"
+
+    def acquire(self) -> RunLock:
+        """Take the lock, or raise :class:`~m2r.errors.InputError` naming the process that holds it."""
+        import fcntl
+        import shlex
+        import sys
+
+        if self._fd is not None:
+            return self
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise FolderInUse(
+                f"{self.folder} is in use by another process ({self.holder()}): two processes would both write the "
+                "run; wait for it to end, or stop it first"
+            ) from None
+        cli = Path(sys.argv[0]).name in ("m2r", "__main__.py")  # the m2r command, or python -m m2r
+        command = shlex.join(["m2r", *sys.argv[1:]] if cli else sys.argv)
+        os.ftruncate(fd, 0)
+        os.write(fd, f"pid {os.getpid()}: {command}\n".encode())
+        self._fd = fd
+        return self
+
+    def release(self) -> None:
+        """Remove the lock file and let the lock go (idempotent)."""
+        if self._fd is None:
+            return
+        try:
+            if self.path.exists() and os.path.samestat(os.stat(self.path), os.fstat(self._fd)):
+                self.path.unlink()
+        except OSError:
+            pass
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> RunLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def folder_entries(folder: str | os.PathLike) -> list[Path]:
+    """What a folder holds, but its lock file (a run folder that holds only one is empty)."""
+    return sorted(p for p in Path(folder).iterdir() if p.name != LOCK_FILE)
+
+
+def clear_folder(folder: str | os.PathLike, keep: Sequence[str] = ()) -> None:
+    """Remove what ``folder`` holds but the names in ``keep`` and its lock file (which its holder keeps)."""
+    import shutil
+
+    for p in folder_entries(folder):
+        if p.name in keep:
+            continue
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink()
