@@ -97,9 +97,9 @@ def test_a_config_that_does_not_fit_the_weights_is_one_clear_line(exported: Path
     with pytest.raises(CheckpointError, match="not a readable safetensors file"):
         m2r.load_encoder(bad)
     (bad / WEIGHTS).unlink()
-    with pytest.raises(CheckpointError, match="no model.safetensors"):
+    with pytest.raises(CheckpointError, match=r"no model\.safetensors"):
         m2r.load_encoder(bad)
-    with pytest.raises(CheckpointError, match="a folder without config.json"):
+    with pytest.raises(CheckpointError, match=r"a folder without config\.json"):
         m2r.load_encoder(tmp_path)
 
 

@@ -36,7 +36,7 @@ def test_a_path_wins_over_a_shipped_name_and_never_falls_back(tmp_path: Path, mo
     monkeypatch.chdir(tmp_path)
     (tmp_path / "default").write_text("max_steps: 3\n")
     assert resolve_preset("default", "pretrain") == Path("default")
-    with pytest.raises(ConfigError, match="preset mine/default.yaml does not exist"):
+    with pytest.raises(ConfigError, match=r"preset mine/default\.yaml does not exist"):
         resolve_preset("mine/default.yaml", "pretrain")  # a path to a missing file is not the shipped one
 
 
