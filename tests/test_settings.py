@@ -32,7 +32,7 @@ def _parse(*argv: str) -> dict:
 # --- the registry ------------------------------------------------------------------------------------------------
 def test_every_cli_algo_is_in_the_registry_and_back() -> None:
     from m2r.bench.rl import CONFIGS
-    from m2r.report.runs import ALGOS as REPORTED
+    from m2r.report.methods import ALGOS as REPORTED
 
     assert set(next(a for a in _subparser("finetune")._actions if a.dest == "algo").choices) == set(ALGORITHMS)
     assert set(REPORTED) == set(ALGORITHMS)

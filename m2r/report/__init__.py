@@ -15,8 +15,10 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
+from m2r.report.errors import ReportError
+from m2r.report.methods import Method, method_label
 from m2r.report.render import fmt_steps, to_csv, to_markdown
-from m2r.report.runs import LoadedRuns, Method, ReportError, Run, find_run_dirs, load_run, load_runs, method_label
+from m2r.report.runs import LoadedRuns, Run, find_run_dirs, load_run, load_runs
 from m2r.report.table import DEFAULT_MILESTONES, Report, build_report, mean_curve, milestone_value, steps_to_reach
 
 __all__ = [

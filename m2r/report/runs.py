@@ -1,4 +1,4 @@
-"""Run folders written by ``m2r finetune``: discovery, loading, validation, method labels.
+"""Run folders written by ``m2r finetune``: discovery, loading and validation (methods: :mod:`m2r.report.methods`).
 
 What a run folder holds (``config.yaml``, ``eval.csv``, ``status.json``) is :mod:`m2r.run_folder`'s;
 this module reads it strictly, with errors that name the file and line.
@@ -6,9 +6,7 @@ this module reads it strictly, with errors that name the file and line.
 
 from __future__ import annotations
 
-import csv
 import json
-import math
 import os
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -18,107 +16,32 @@ from typing import Any
 import numpy as np
 import yaml
 
-from m2r.choices import FEATURE_SUFFIX, OBS_MODES
+from m2r.choices import OBS_MODES
 from m2r.config import ConfigError, read_yaml
+from m2r.report.errors import ReportError
+from m2r.report.eval_csv import load_eval
+from m2r.report.methods import ALGOS, MODES, Method
 from m2r.rl.algorithms import ALGORITHMS
 from m2r.run_folder import (
     CONFIG_FILE,
     DONE,
     EVAL_FILE,
-    REQUIRED_EVAL_COLUMNS,
     RUNNING,
     STATES,
     STATUS_FILE,
     is_variant,
-    lambda_text,
     m2curl_lambdas,
 )
 from m2r.settings import LAMBDA_KEYS, upgrade_keys
 
 REQUIRED_KEYS = ("env", "algo", "mode", "obs_mode", "seed")
 
-ALGOS = tuple(sorted(ALGORITHMS, key=lambda name: ALGORITHMS[name].sort_key()))  # the paper's order
-MODES = ("joint", "scratch", "finetune", "frozen")  # the report's order (every mode of m2r.rl.algorithms.MODES)
 # Config keys that are expected to differ between the seeds of one method (not worth a note).
 PER_RUN_KEYS = frozenset(
     {"seed", "out", "out_dir", "run_dir", "name", "run_name", "device", "threads", "resume", "overwrite",
      "no_progress", "progress", "verbose", "config", "tensorboard", "tensorboard_log", "log_dir", "command",
      "runs_dir", "subproc", "save_freq", "save_replay_buffer"}
 )  # fmt: skip
-
-
-class ReportError(ValueError):
-    """Run folders that cannot be reported: none found, malformed files, mixed-up runs."""
-
-
-@dataclass(frozen=True)
-class Method:
-    """What a run trains: algorithm, encoder mode, observations and (M2CURL only) the λ weights.
-
-    ``lambdas`` is ``None`` for the paper's uniform weights (all 1) and for algorithms without the
-    contrastive loss, so that seeds of the same method compare equal. ``variant`` is the run's
-    ``--variant`` text (e.g. how its encoder was pretrained), ``None`` when not set.
-    """
-
-    algo: str
-    mode: str
-    obs_mode: str
-    lambdas: tuple[float, float, float, float] | None = None
-    variant: str | None = None
-
-    @property
-    def family(self) -> str:
-        """``"sac"`` or ``"ppo"``: the RL algorithm underneath."""
-        return ALGORITHMS[self.algo].family
-
-    @property
-    def is_m2curl(self) -> bool:
-        return ALGORITHMS[self.algo].contrastive
-
-    @property
-    def label(self) -> str:
-        return method_label(self)
-
-    def sort_key(self) -> tuple:
-        """The paper's column order: SAC family then PPO; M2CURL, RAD, plain; visuotactile ... state."""
-        return (
-            *ALGORITHMS[self.algo].sort_key(),
-            OBS_MODES.index(self.obs_mode),
-            MODES.index(self.mode),
-            self.lambdas is not None,
-            self.lambdas or (),
-            self.variant or "",
-        )
-
-
-def method_label(method: Method) -> str:
-    """A readable, unique name: ``M2CURL-SAC (joint)``, ``SAC``, ``RAD-PPO``, ``SAC-state``,
-    ``SAC [visual]``, ``SAC (frozen)``, ``M2CURL-SAC (joint, intra-only)``, ``M2CURL-SAC (joint, λ=(1,0.5,1,1))``,
-    ``SAC (frozen, random-data encoder)`` (a ``--variant``; the λ text is left out when the variant holds it).
-
-    The mode is always shown for M2CURL and only when not ``scratch`` for the others; the observations
-    only when not ``visuotactile`` (``-state`` suffix, ``[visual]``, ``[tactile]``; ``[+feature]``,
-    ``[tactile+feature]`` for the modes with Tactile Gym 2's extended feature).
-    """
-    name = ALGORITHMS[method.algo].display
-    if method.obs_mode == "state":
-        name += "-state"
-    details = []
-    if method.is_m2curl or method.mode != "scratch":
-        details.append(method.mode)
-    if method.is_m2curl and method.lambdas is not None:
-        terms = lambda_text(method.lambdas)
-        if not (method.variant and terms in method.variant):  # "--variant 'batch 64, intra-only'" says it already
-            details.append(terms)
-    if method.variant:
-        details.append(method.variant)
-    if details:
-        name += f" ({', '.join(details)})"
-    images = method.obs_mode.removesuffix(FEATURE_SUFFIX)
-    feature = "+feature" if method.obs_mode.endswith(FEATURE_SUFFIX) else ""
-    if images in ("visual", "tactile") or feature:
-        name += f" [{'' if images == 'visuotactile' else images}{feature}]"
-    return name
 
 
 @dataclass
@@ -254,97 +177,6 @@ def _load_status(path: Path) -> dict[str, Any] | None:
     return status
 
 
-def _short(row: list[str], header: list[str]) -> str | None:
-    """Why a data row does not have the header's columns (a torn or partly written line), or None."""
-    return None if len(row) == len(header) else f"{len(row)} of the header's {len(header)} columns"
-
-
-def _unfinished(row: list[str], header: list[str], ended: bool) -> str | None:
-    """Why a live run's last row may still be being written, or None."""
-    problem = _short(row, header)
-    for column in ("timesteps", "mean_return"):
-        if problem is None and column in header:
-            try:
-                float(row[header.index(column)])
-            except ValueError:
-                problem = f"{column} {row[header.index(column)].strip()!r} is not a number"
-    return problem or (None if ended else "no line end")
-
-
-def _data_rows(file: Path, text: str, live: bool, notes: list[str]) -> tuple[list[str], list[tuple[int, list[str]]]]:
-    """The header and the ``(line number, cells)`` of each data row of eval.csv.
-
-    A row that is not whole is an error naming the line, except the last row of a live run
-    (status.json ``running``): it may be being written, and is left out with a note in ``notes``.
-    """
-    lines = text.splitlines(keepends=True)
-    header = [h.strip() for h in next(csv.reader(lines[:1]), [])]
-    rows = []
-    for lineno, line in enumerate(lines[1:], start=2):
-        row = next(csv.reader([line]), [])
-        if not row or not any(cell.strip() for cell in row):
-            continue
-        unfinished = live and lineno == len(lines) and _unfinished(row, header, line.endswith(("\n", "\r")))
-        if unfinished:
-            notes.append(f"{file} line {lineno}: left out {line.strip()!r} ({unfinished}): the run is still running "
-                         "and may be writing it")  # fmt: skip
-            continue
-        problem = _short(row, header)
-        if problem:
-            raise ReportError(f"{file} line {lineno}: expected numbers for all {len(header)} columns "
-                              f"({','.join(header)}), got {line.strip()!r}: {problem} (a torn or partly "
-                              "written row?)")  # fmt: skip
-        rows.append((lineno, row))
-    return header, rows
-
-
-def _load_eval(
-    path: Path, running: bool, live: bool = False, notes: list[str] | None = None
-) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(timesteps, mean_return)`` from eval.csv; ``None`` for a running run with no evaluation yet.
-
-    ``live``: status.json says ``running``; only then may a torn last row be left out (see :func:`_data_rows`).
-    """
-    file = path / EVAL_FILE
-    expected = f"a header `{','.join(REQUIRED_EVAL_COLUMNS)}` and one row per evaluation"
-    if not file.exists():
-        if running:
-            return None
-        raise ReportError(f"{file} is missing: expected {expected}")
-    text = file.read_text()
-    if not text.strip():
-        if running:
-            return None
-        raise ReportError(f"{file} is empty: expected {expected}")
-    header, rows = _data_rows(file, text, live, [] if notes is None else notes)
-    missing = [c for c in REQUIRED_EVAL_COLUMNS if c not in header]
-    if missing:
-        raise ReportError(f"{file} has header {','.join(header)!r}, missing column(s) {', '.join(missing)}: "
-                          f"expected {expected}")  # fmt: skip
-    it, ir = header.index("timesteps"), header.index("mean_return")
-    steps, returns = [], []
-    for lineno, row in rows:
-        try:
-            t_text, r_text = row[it].strip(), row[ir].strip()
-            t, r = float(t_text), float(r_text)
-        except (IndexError, ValueError):
-            raise ReportError(f"{file} line {lineno}: expected numbers for timesteps and mean_return, "
-                              f"got {','.join(row)!r}") from None  # fmt: skip
-        if not (math.isfinite(t) and t == int(t) and t >= 0) or not math.isfinite(r):
-            raise ReportError(f"{file} line {lineno}: timesteps must be a non-negative integer and "
-                              f"mean_return finite, got {t_text!r}, {r_text!r}")  # fmt: skip
-        if steps and int(t) <= steps[-1]:
-            raise ReportError(f"{file} line {lineno}: timesteps {int(t)} after {steps[-1]}: "
-                              "timesteps must increase from row to row")  # fmt: skip
-        steps.append(int(t))
-        returns.append(r)
-    if not steps:
-        if running:
-            return None
-        raise ReportError(f"{file} has no evaluation rows: expected {expected}")
-    return np.asarray(steps, dtype=np.int64), np.asarray(returns, dtype=np.float64)
-
-
 def _int_or_none(value: Any) -> int | None:
     return int(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
 
@@ -360,7 +192,7 @@ def load_run(path: str | os.PathLike) -> Run | None:
     status = _load_status(path)
     state = None if status is None else status["state"]
     notes: list[str] = []
-    curve = _load_eval(path, running=status is not None and state != DONE, live=state == RUNNING, notes=notes)
+    curve = load_eval(path, running=status is not None and state != DONE, live=state == RUNNING, notes=notes)
     if curve is None:
         return None
     return Run(

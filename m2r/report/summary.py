@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from m2r.report.runs import Method, Run, group_runs
+from m2r.report.methods import Method
+from m2r.report.runs import Run, group_runs
 from m2r.run_folder import EVAL_FILE, read_eval_csv
 from m2r.scores import expert_score
 

@@ -21,7 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from m2r.report.runs import Method, ReportError, Run, config_differences, group_runs
+from m2r.report.errors import ReportError
+from m2r.report.methods import Method
+from m2r.report.runs import Run, config_differences, group_runs
 from m2r.scores import normalized_score, reference_returns
 
 DEFAULT_MILESTONES = (100_000, 500_000)
