@@ -40,7 +40,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     D = PretrainSettings
     bool_flag = argparse.BooleanOptionalAction
     d = parser.add_argument_group("data")
-    d.add_argument("--data", help="HDF5 dataset: a file, a folder of shards or a glob (a --resume: the run's)")
+    d.add_argument(
+        "--data",
+        nargs="+",
+        help="HDF5 dataset: a file, a folder of shards or a glob; several: one dataset of them all (a --resume: "
+        "the run's)",
+    )
     d.add_argument("--out", required=True, help="run folder (checkpoints, logs, encoder.pt)")
     d.add_argument(
         "--modalities",

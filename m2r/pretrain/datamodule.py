@@ -11,6 +11,7 @@ held-out episodes have fewer frames than that, it shrinks to one batch of all of
 
 from __future__ import annotations
 
+import os
 import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -81,11 +82,11 @@ def channel_stats(
 
 
 class RolloutDataModule(L.LightningDataModule):
-    """Frames of an m2r HDF5 dataset (a file, a folder of shards or a glob), split by episode."""
+    """Frames of an m2r HDF5 dataset (a file, a folder of shards, a glob, or a list of those), split by episode."""
 
     def __init__(
         self,
-        data: str,
+        data: str | Sequence[str],
         modalities: Sequence[str] = ("visual", "tactile"),
         frame_stack: int = 1,
         batch_size: int = 128,
@@ -97,7 +98,7 @@ class RolloutDataModule(L.LightningDataModule):
     ) -> None:
         super().__init__()
         self.save_hyperparameters()
-        self.data = str(data)
+        self.data = str(data) if isinstance(data, (str, os.PathLike)) else [str(d) for d in data]
         self.modalities = tuple(modalities)
         self.train_set: Dataset | None = None
         self.val_set: Dataset | None = None

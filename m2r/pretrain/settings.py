@@ -7,6 +7,7 @@ them, and :func:`m2r.pretrain.pretrain` takes the same options as keyword argume
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,7 +22,7 @@ _M2CURL = M2CURLSettings()
 class PretrainSettings:
     """Everything ``m2r pretrain`` takes (see its ``--help``); ``data`` and ``out`` are required."""
 
-    data: str
+    data: str | list[str]  # several: one dataset of them all
     out: str
     # data
     modalities: list[str] = field(default_factory=lambda: list(MODALITIES))
@@ -73,6 +74,9 @@ class PretrainSettings:
     overwrite: bool = False
 
     def __post_init__(self) -> None:
+        if isinstance(self.data, (list, tuple)):  # several datasets (m2r pretrain --data A B); one stays a path
+            data = [os.fspath(d) for d in self.data]
+            self.data = data[0] if len(data) == 1 else data
         as_text(self, "data", "out", "resume")
 
     @classmethod

@@ -342,7 +342,7 @@ def pretrain(
     if trainer.is_global_zero:
         summary = {
             "global_step": trainer.global_step,
-            "data": str(args.data),
+            "data": args.data,
             "split": {"val_fraction": args.val_fraction, "seed": args.seed},  # m2r probe scores the same held-out
             "initial": initial,
             "final": final,

@@ -1,9 +1,10 @@
 """The study file: reading it, checking it against the stages' options, and resolving it into jobs.
 
 A study file (YAML) names ``datasets`` (``m2r collect`` options), ``encoders`` (``m2r pretrain`` options and
-``dataset: <name>``) and ``runs`` grids (``m2r finetune`` options; the axes ``env``, ``algo``, ``mode``,
-``obs_mode``, ``encoder``, ``seed`` and ``steps`` may be lists, one value per cell; ``overrides`` set options
-of the cells they ``match``; ``encoder: <name>`` names an encoder), and the ``report`` it makes (docs/studies.md).
+``dataset: <name>``, or a list of names) and ``runs`` grids (``m2r finetune`` options; the axes ``env``,
+``algo``, ``mode``, ``obs_mode``, ``encoder``, ``seed`` and ``steps`` may be lists, one value per cell;
+``overrides`` set options of the cells they ``match``; ``encoder: <name>`` names an encoder), the ``report``
+it makes, and the folder it writes to (``out``, relative to the file; docs/studies.md).
 Each entry may start from a preset (``config: rl/edge_follow_sac.yaml``). Options are checked with the
 stage's own parser (the command line's types and choices), so anything a flag sets can be set here.
 """
@@ -24,7 +25,7 @@ from m2r.errors import InputError
 from m2r.study.jobs import STAGES, Job, digest
 
 SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune"}
-TOP_KEYS = ("name", "description", "threads", *SECTIONS, "report")
+TOP_KEYS = ("name", "description", "out", "threads", *SECTIONS, "report")
 AXES = ("env", "algo", "mode", "obs_mode", "encoder", "seed", "steps")  # run grid keys that may be lists
 REPORT_KEYS = ("name", "grids", "milestones", "reference", "precision", "plots")
 # Options the study sets itself: a preset's are dropped, the study file's are refused.
@@ -77,8 +78,9 @@ def load_study(
     path: str | os.PathLike, parsers: Mapping[str, argparse.ArgumentParser], out: str | os.PathLike | None = None
 ) -> Study:
     """Read and resolve a study file; ``parsers``: the ``m2r collect``, ``pretrain`` and ``finetune`` parsers
-    (their options, types and choices are what the file may set). ``out``: the study folder (default
-    ``data/studies/<name>``). Raises :class:`StudyError` naming the file, the entry and the key."""
+    (their options, types and choices are what the file may set). ``out``: the study folder (default: the
+    file's ``out``, relative to the file's folder, else ``data/studies/<name>``). Raises :class:`StudyError`
+    naming the file, the entry and the key."""
     import yaml
 
     file = Path(path)
@@ -108,7 +110,19 @@ def load_study(
     if not jobs:
         raise StudyError(f"{file}: no jobs: give datasets, encoders or runs")
     reports = _reports(data.get("report"), resolver.grid_steps, file)
-    return Study(name, file, Path(out) if out is not None else DEFAULT_OUT / name, threads, jobs, reports)
+    return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports)
+
+
+def _out(value: Any, given: str | os.PathLike | None, name: str, file: Path) -> Path:
+    """The study folder: ``given`` (``--out``), else the file's ``out`` (relative to the file's folder), else
+    ``data/studies/<name>``."""
+    if given is not None:
+        return Path(given)
+    if value is None:
+        return DEFAULT_OUT / name
+    if not isinstance(value, str) or not value.strip():
+        raise StudyError(f"{file}: out={value!r}: expected a folder, relative to the study file's folder")
+    return file.parent / value
 
 
 def _section(data: Mapping[str, Any], key: str, file: Path) -> dict[str, dict[str, Any]]:
@@ -258,16 +272,20 @@ class _Resolver:
             where = f"{self.file}: encoder '{name}'"
             given = {k.replace("-", "_"): v for k, v in spec.items() if k not in ("config", "dataset")}
             self._check_keys("pretrain", given, where)
-            dataset = spec.get("dataset")
-            if dataset not in self.dataset_jobs:
-                known = ", ".join(self.dataset_jobs) or "none"
-                raise StudyError(f"{where}: dataset {dataset!r} is not one of the study's datasets ({known})")
+            names = spec.get("dataset")
+            names = names if isinstance(names, list) and names else [names]
+            known = ", ".join(self.dataset_jobs) or "none"
+            for dataset in names:
+                if not isinstance(dataset, str) or dataset not in self.dataset_jobs:
+                    raise StudyError(f"{where}: dataset {dataset!r} is not one of the study's datasets ({known})")
+            if len(set(names)) < len(names):
+                raise StudyError(f"{where}: dataset names {', '.join(names)}: each dataset once")
             values = {**self._preset("pretrain", spec.get("config"), where), **given}
             values.setdefault("threads", self.threads)
             values.setdefault("progress_bar", False)
-            values["data"] = self.dataset_jobs[dataset].folder
+            deps = tuple(self.dataset_jobs[d].folder for d in names)
+            values["data"] = deps[0] if len(deps) == 1 else list(deps)  # several: m2r pretrain --data A B
             options = self._options("pretrain", values, where)
-            deps = (self.dataset_jobs[dataset].folder,)
             job = self._job("pretrain", f"encoders/{name}", options, deps, name, where, int(options["threads"] or 1))
             self.encoder_jobs[name] = job
         return list(self.encoder_jobs.values())

@@ -1,0 +1,228 @@
+# ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
+# frames, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained
+# control), SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and 500k, on the
+# images, the images and the extended feature, and touch and the feature; PPO-state. docs/study.md and
+# docs/rl-tuning.md read their tables from the report.
+#   m2r study status studies/object_push.yaml      # each job's state (the runs are committed, the data and
+#                                                  # encoders they were made with are not)
+#   m2r study report studies/object_push.yaml      # -> studies/object_push/report/
+name: object_push
+description: SAC on frozen encoders and the PPO family on ObjectPush, from pixels, with the extended feature, from state
+out: object_push                 # the study folder, beside this file: runs/ and report/ are committed
+threads: 1
+
+datasets:                        # m2r collect
+  expert:                        # 12 episodes of the scripted expert
+    env: m2r/ObjectPush-v0
+    policy: expert
+    episodes: 12
+    workers: 1
+    image_size: 64
+    seed: 0
+  expert_128px:                  # the same at 128 px (the paper's image size)
+    env: m2r/ObjectPush-v0
+    policy: expert
+    episodes: 12
+    workers: 1
+    image_size: 128
+    seed: 0
+  noisy_expert60:                # 60 episodes of the expert with action noise 0.3
+    env: m2r/ObjectPush-v0
+    policy: expert
+    expert_noise: 0.3
+    episodes: 60
+    workers: 1
+    image_size: 64
+    seed: 100
+
+encoders:                        # m2r pretrain: 64 features per modality, 256-wide heads, batch 64
+  default:                       # the default recipe: 200 steps on the 12 expert episodes
+    config: default
+    dataset: expert
+    max_steps: 200
+    batch_size: 64
+    features_dim: 64
+    hidden_dim: 256
+    val_every: 200
+    ckpt_every: 200
+    seed: 0
+  default_128px:                 # the same recipe at 128 px
+    config: default
+    dataset: expert_128px
+    max_steps: 200
+    batch_size: 64
+    features_dim: 64
+    hidden_dim: 256
+    val_every: 200
+    ckpt_every: 200
+    seed: 0
+  frame_stack3:                  # the default recipe on 3 stacked frames
+    config: default
+    dataset: expert
+    frame_stack: 3
+    max_steps: 200
+    batch_size: 64
+    features_dim: 64
+    hidden_dim: 256
+    val_every: 200
+    ckpt_every: 200
+    seed: 0
+  noisy_expert60_2k:             # 2k steps on the 60 noisy-expert episodes
+    config: default
+    dataset: noisy_expert60
+    max_steps: 2000
+    batch_size: 64
+    features_dim: 64
+    hidden_dim: 256
+    val_every: 500
+    ckpt_every: 500
+    seed: 0
+  untrained:                     # the default encoder's random initialisation: 1 step at a learning rate of 1e-12
+    config: default
+    dataset: expert
+    max_steps: 1
+    lr: 1.0e-12
+    batch_size: 64
+    features_dim: 64
+    hidden_dim: 256
+    val_every: 1
+    ckpt_every: 1
+    seed: 0
+
+runs:
+  # -- the SAC family (rl/object_push_sac.yaml) --------------------------------------------------------------
+  sac_frozen:                    # SAC on the frozen default encoder; seed 1 to 100k
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: default
+    seed: [0, 1]
+    steps: 40000
+    eval_freq: 5000
+    threads: null                # unset, as these runs recorded it (a study's job runs OMP_NUM_THREADS=1)
+    overrides:
+      - {match: {seed: 1}, steps: 100000, threads: 1}
+  sac_frozen_128px:              # at 128 px, on the 128 px encoder
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: default_128px
+    image_size: 128
+    seed: [0, 1]
+    steps: 40000
+    eval_freq: 5000
+    variant: 128px
+  sac_frozen_frame_stack3:       # on 3 stacked frames, on the 3-frame encoder
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: frame_stack3
+    frame_stack: 3
+    seed: 0
+    steps: 30000
+    eval_freq: 5000
+    variant: 3-frame stack
+  sac_frozen_noisy_expert60:     # on the 60-episode encoder
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: noisy_expert60_2k
+    seed: 0
+    steps: 20000
+    eval_freq: 5000
+    threads: null
+    variant: 60-episode 2k-step encoder
+  sac_frozen_feature:            # the images and the extended feature (TCP and goal pose)
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: default
+    obs_mode: visuotactile_and_feature
+    seed: [0, 1, 2]
+    steps: 60000
+    eval_freq: 5000
+  sac_frozen_feature_untrained:  # the same on the untrained encoder
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: untrained
+    obs_mode: visuotactile_and_feature
+    seed: 0
+    steps: 40000
+    eval_freq: 5000
+    variant: untrained encoder
+  sac_state:                     # SAC-state
+    config: object_push_sac
+    algo: sac
+    obs_mode: state
+    seed: [0, 1, 2]
+    steps: 20000
+    eval_freq: 5000
+    threads: null
+
+  # -- the PPO family (rl/object_push_ppo.yaml), one process per run -----------------------------------------
+  ppo_pixels:                    # the encoder trained with the policy, 30k
+    config: object_push_ppo
+    algo: [m2curl_ppo, ppo]
+    seed: [0, 1]
+    steps: 30000
+    eval_freq: 5000
+    subproc: false
+    threads: null
+  rad_ppo_pixels:
+    config: object_push_ppo
+    algo: rad_ppo
+    seed: 0
+    steps: 30000
+    eval_freq: 5000
+    subproc: false
+    threads: null
+  ppo_100k_target_kl_0.02:       # the KL cap 0.02 to 100k on each observation; RAD-PPO and M2CURL-PPO with the
+    config: object_push_ppo      # cap on the policy's change on the rollout's own images (rollout-kl)
+    algo: [m2curl_ppo, rad_ppo, ppo]
+    obs_mode: [visuotactile, visuotactile_and_feature, tactile_and_feature]
+    seed: [0, 1, 2]
+    steps: 100000
+    subproc: false
+    target_kl: 0.02
+    variant: 100k-target-kl-0.02-rollout-kl
+    overrides:
+      - {match: {algo: ppo}, variant: 100k-target-kl-0.02}
+  ppo_100k_target_kl_0.02_shifted_kl:   # RAD-PPO and M2CURL-PPO with the cap reading the KL of shifted against
+    config: object_push_ppo             # unshifted images
+    algo: [m2curl_ppo, rad_ppo]
+    seed: 0
+    steps: 100000
+    subproc: false
+    target_kl: 0.02
+    variant: 100k-target-kl-0.02
+  ppo_500k_target_kl_0.02:       # the same cap to 500k from the images
+    config: object_push_ppo
+    algo: [m2curl_ppo, rad_ppo, ppo]
+    seed: [0, 1, 2]
+    steps: 500000
+    subproc: false
+    target_kl: 0.02
+    variant: 500k-target-kl-0.02-rollout-kl
+    overrides:
+      - {match: {algo: ppo}, variant: 500k-target-kl-0.02}
+  ppo_state:                     # PPO-state to 100k
+    config: object_push_ppo
+    algo: ppo
+    obs_mode: state
+    seed: [0, 1, 2]
+    steps: 100000
+    subproc: false
+    threads: null
+  ppo_state_target_kl_0.02:      # PPO-state with the cap
+    config: object_push_ppo
+    algo: ppo
+    obs_mode: state
+    seed: [0, 1, 2]
+    steps: 100000
+    subproc: false
+    target_kl: 0.02
+    variant: 100k-target-kl-0.02
+
+report:
+  milestones: [5000, 10000, 20000, 40000, 100000, 240000, 500000]
