@@ -158,6 +158,30 @@ def test_a_bare_resume_finishes_the_run_with_its_own_options(edge_rollouts, tmp_
     assert not (tmp_path / "new").exists()
 
 
+def test_several_datasets_train_as_one(edge_rollouts, tmp_path):
+    """``--data A B``: one dataset of both collections (an expert's and a random policy's), recorded as a list."""
+    from m2r.data import collect
+    from m2r.pretrain.datamodule import RolloutDataModule
+    from m2r.pretrain.settings import PretrainSettings
+
+    other = tmp_path / "random.h5"
+    collect("m2r/EdgeFollow-v0", {"obs_mode": "visuotactile", "image_size": 64}, policy="random", episodes=4,
+            out=other, seed=0, max_episode_steps=30, progress=False, fsync=False)  # fmt: skip
+    argv = ["pretrain", "--config", str(ROOT / "pretrain/default.yaml"), "--data", str(edge_rollouts), str(other),
+            "--out", str(tmp_path / "two"), *TINY, "--max-steps", "2", "--val-every", "1000"]  # fmt: skip
+    assert main(argv) == 0
+    config = yaml.safe_load((tmp_path / "two" / "config.yaml").read_text())
+    assert config["data"] == [str(edge_rollouts), str(other)]
+    assert json.loads((tmp_path / "two" / "summary.json").read_text())["data"] == config["data"]
+    assert PretrainSettings(data=[str(other)], out="x").data == str(other)  # one stays a path
+    one, two = (
+        RolloutDataModule(str(edge_rollouts), val_batch_size=8),
+        RolloutDataModule(config["data"], val_batch_size=8),
+    )
+    one.setup(), two.setup()
+    assert len(two.train_set) + len(two.val_set) == len(one.train_set) + len(one.val_set) + 4 * 31
+
+
 def test_resume_without_a_checkpoint_is_an_error(edge_rollouts, tmp_path, capsys):
     argv = ["pretrain", "--data", str(edge_rollouts), "--out", str(tmp_path / "none"), *TINY, "--resume"]
     assert main(argv) == 2

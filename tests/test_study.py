@@ -19,6 +19,7 @@ import yaml
 
 from m2r.cli import main
 from m2r.run_folder import EPISODES_FILE, EVAL_FILE, MODEL_FILE, read_eval_csv, run_state
+from m2r.study import StudyError
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = REPO / "studies" / "smoke.yaml"
@@ -254,3 +255,31 @@ def test_the_smoke_study_on_a_local_ray(smoke, tmp_path, capsys) -> None:
     assert main(["study", "report", str(SMOKE), "--out", str(reference)]) == 0
     for name in ("report.md", "report.csv"):
         assert (out / "report" / name).read_bytes() == (reference / "report" / name).read_bytes()
+
+
+def test_a_study_files_out_is_its_folder_relative_to_the_file(tmp_path) -> None:
+    file = tmp_path / "studies" / "mine.yaml"
+    file.parent.mkdir()
+    file.write_text(SMOKE.read_text().replace("name: smoke\n", "name: smoke\nout: mine\n"))
+    assert _load(None, file).out == file.parent / "mine"
+    assert _load(tmp_path / "elsewhere", file).out == tmp_path / "elsewhere"  # --out wins
+    assert _load(None).out == Path("data/studies/smoke")  # no out: data/studies/<name>
+    file.write_text(SMOKE.read_text().replace("name: smoke\n", "name: smoke\nout: [a]\n"))
+    with pytest.raises(StudyError, match=r"out=\['a'\]: expected a folder"):
+        _load(None, file)
+
+
+def test_an_encoder_on_several_datasets_needs_each_and_reads_them_all(tmp_path) -> None:
+    text = SMOKE.read_text()
+    second = "datasets:\n  random:\n    config: edge_follow_expert\n    policy: random\n    episodes: 3\n"
+    file = tmp_path / "two.yaml"
+    file.write_text(text.replace("datasets:\n", second).replace("    dataset: edge\n", "    dataset: [edge, random]\n"))
+    study = _load(tmp_path / "out", file)
+    encoder = next(j for j in study.jobs if j.stage == "pretrain")
+    datasets = [j.folder for j in study.jobs if j.stage == "collect"]
+    assert encoder.deps == tuple(reversed(datasets)) and encoder.options["data"] == list(encoder.deps)
+    single = next(j for j in _load(tmp_path / "out").jobs if j.stage == "pretrain")
+    assert single.options["data"] == single.deps[0]  # one dataset: a path, as m2r pretrain --data records it
+    file.write_text(text.replace("    dataset: edge\n", "    dataset: [edge, other]\n"))
+    with pytest.raises(StudyError, match=r"encoder 'edge': dataset 'other' is not one of"):
+        _load(tmp_path / "out", file)
