@@ -7,8 +7,8 @@
     m2r study report studies/smoke.yaml                 # tables (Markdown, CSV) and curves (PNG)
 
 Jobs run the real stage commands (``m2r collect``, ``m2r pretrain``, ``m2r finetune``) in the study folder
-(default ``data/studies/<name>``); rerunning the same command finishes an interrupted study, and a finished
-one reruns as a no-op.
+(the file's ``out``, relative to it, else ``data/studies/<name>``); rerunning the same command finishes an
+interrupted study, and a finished one reruns as a no-op.
 """
 
 from __future__ import annotations
@@ -41,7 +41,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     for p in (run, status, report):
         p.add_argument("file", metavar="FILE", help="study file (YAML)")
-        p.add_argument("--out", type=Path, default=None, help="study folder (default: data/studies/<study name>)")
+        p.add_argument(
+            "--out",
+            type=Path,
+            default=None,
+            help="study folder (default: the study file's out, relative to the file, else data/studies/<study name>)",
+        )
     run.add_argument(
         "--workers",
         type=POSITIVE_INT,
