@@ -1,0 +1,134 @@
+# The pretraining results of docs/pretrain.md: M2CURL encoders (NatureCNN and the CURL encoder) pretrained on
+# expert rollouts of each task, their ablations, pretraining seeds, tactile shifts and data sizes. This file
+# holds the m2r collect and m2r pretrain jobs of every table; it has no RL runs and makes no report of its own.
+#
+# The tables in studies/pretrain/results/ were made by `python -m m2r.pretrain.results` from these encoders' run
+# folders and from `m2r probe` results (linear probes of each encoder, and of five random-init encoders per
+# held-out split, `m2r probe --random-init --init-seed S`). Neither the encoders nor the probes are committed, and
+# m2r study does not run probes: to regenerate a table, run this study (`m2r study run studies/pretrain.yaml`),
+# probe its encoders as docs/pretrain.md shows, and run `python -m m2r.pretrain.results` on them.
+#
+#   results/pretrain_results.md, pretrain_curves.png    the 100-episode datasets: *.m2curl, *.intra, *.inter,
+#                                                       *.m2curl-1000, edge_follow.m2curl-2000, edge_follow.pad2
+#   results/pretrain_results_50ep.md, ..._50ep.png      the 50-episode datasets: *_50ep.{m2curl,intra,inter}
+#   results/nature_seeds/                               pretraining seeds: *.m2curl (seed 0), *.seed<S>
+#   results/tactile_crop1/                              the same seeds with a ±1 px tactile shift: *.tactile1-seed<S>
+#   results/fresh/, results/fresh_tactile4/             new datasets (collection seed 1): *_fresh.seed<S>,
+#                                                       *_fresh.tactile4-seed<S>
+#   results/curl/, results/curl_seeds/                  the CURL encoder: *.curl, *.curl-seed<S>
+#   results/edge400/, edge400_curl/, edge400_curl_seeds/   400 EdgeFollow episodes: edge_follow_400ep.*
+#
+# Every encoder but those of the fresh datasets shifts both modalities by up to ±4 px (tactile_shift_padding: 4),
+# the shift both had before the tactile images got their own default (image size / 64: ±1 px at 64 px).
+#   m2r study status studies/pretrain.yaml
+name: pretrain
+description: M2CURL pretraining on expert rollouts of each task, probed against random-init encoders (docs/pretrain.md)
+out: pretrain                    # the study folder, beside this file: results/ holds the committed tables
+threads: 1
+
+datasets:                        # m2r collect: each task's expert preset (action noise 0.1, visuotactile 64 px)
+  edge_follow: {config: edge_follow_expert, episodes: 100, workers: 1}
+  object_push: {config: object_push_expert, episodes: 100, workers: 1}
+  surface_follow_vert: {config: surface_follow_vert_expert, episodes: 100, workers: 1}
+  edge_follow_50ep: {config: edge_follow_expert, episodes: 50, workers: 1}
+  object_push_50ep: {config: object_push_expert, episodes: 50, workers: 1}
+  surface_follow_vert_50ep: {config: surface_follow_vert_expert, episodes: 50, workers: 1}
+  edge_follow_fresh: {config: edge_follow_expert, episodes: 100, workers: 1, seed: 1}
+  object_push_fresh: {config: object_push_expert, episodes: 100, workers: 1, seed: 1}
+  surface_follow_vert_fresh: {config: surface_follow_vert_expert, episodes: 100, workers: 1, seed: 1}
+  # new episodes for the fresh tables (collection seed 1) above; 400 EdgeFollow episodes below
+  edge_follow_400ep: {config: edge_follow_expert, episodes: 400}
+
+encoders:                        # m2r pretrain, 500 steps unless named
+  edge_follow.m2curl: &m2curl     # M2CURL, all four terms (pretrain/default.yaml)
+    config: default
+    dataset: edge_follow
+    tactile_shift_padding: 4
+    max_steps: 500
+    val_every: 100
+    ckpt_every: 250
+  edge_follow.intra: {<<: *m2curl, dataset: edge_follow, config: intra-only}
+  edge_follow.inter: {<<: *m2curl, dataset: edge_follow, config: inter-only}
+  edge_follow.m2curl-1000: {<<: *m2curl, dataset: edge_follow, max_steps: 1000}   # <task>.m2curl resumed to 1000
+  edge_follow.m2curl-2000: {<<: *m2curl, max_steps: 2000}   # resumed from 1000 to 2000
+  edge_follow.pad2: {<<: *m2curl, max_steps: 1000, shift_padding: 2, tactile_shift_padding: 2}   # ±2 px
+  object_push.m2curl: {<<: *m2curl, dataset: object_push}
+  object_push.intra: {<<: *m2curl, dataset: object_push, config: intra-only}
+  object_push.inter: {<<: *m2curl, dataset: object_push, config: inter-only}
+  object_push.m2curl-1000: {<<: *m2curl, dataset: object_push, max_steps: 1000}
+  surface_follow_vert.m2curl: {<<: *m2curl, dataset: surface_follow_vert}
+  surface_follow_vert.intra: {<<: *m2curl, dataset: surface_follow_vert, config: intra-only}
+  surface_follow_vert.inter: {<<: *m2curl, dataset: surface_follow_vert, config: inter-only}
+  surface_follow_vert.m2curl-1000: {<<: *m2curl, dataset: surface_follow_vert, max_steps: 1000}
+  # 50 episodes per task (their tables' probe columns are from the probe before its fix, docs/pretrain.md)
+  edge_follow_50ep.m2curl: {<<: *m2curl, dataset: edge_follow_50ep, ckpt_every: 1000}
+  edge_follow_50ep.intra: {<<: *m2curl, dataset: edge_follow_50ep, ckpt_every: 1000, config: intra-only}
+  edge_follow_50ep.inter: {<<: *m2curl, dataset: edge_follow_50ep, ckpt_every: 1000, config: inter-only}
+  object_push_50ep.m2curl: {<<: *m2curl, dataset: object_push_50ep, ckpt_every: 1000}
+  object_push_50ep.intra: {<<: *m2curl, dataset: object_push_50ep, ckpt_every: 1000, config: intra-only}
+  object_push_50ep.inter: {<<: *m2curl, dataset: object_push_50ep, ckpt_every: 1000, config: inter-only}
+  surface_follow_vert_50ep.m2curl: {<<: *m2curl, dataset: surface_follow_vert_50ep, ckpt_every: 1000}
+  surface_follow_vert_50ep.intra: {<<: *m2curl, dataset: surface_follow_vert_50ep, ckpt_every: 1000, config: intra-only}
+  surface_follow_vert_50ep.inter: {<<: *m2curl, dataset: surface_follow_vert_50ep, ckpt_every: 1000, config: inter-only}
+  # pretraining seeds (seed 0: <task>.m2curl)
+  edge_follow.seed1: {<<: *m2curl, dataset: edge_follow, seed: 1}
+  edge_follow.seed2: {<<: *m2curl, dataset: edge_follow, seed: 2}
+  edge_follow.seed3: {<<: *m2curl, dataset: edge_follow, seed: 3}
+  edge_follow.seed4: {<<: *m2curl, dataset: edge_follow, seed: 4}
+  object_push.seed1: {<<: *m2curl, dataset: object_push, seed: 1}
+  object_push.seed2: {<<: *m2curl, dataset: object_push, seed: 2}
+  surface_follow_vert.seed1: {<<: *m2curl, dataset: surface_follow_vert, seed: 1}
+  surface_follow_vert.seed2: {<<: *m2curl, dataset: surface_follow_vert, seed: 2}
+  # the same seeds with a ±1 px tactile shift
+  edge_follow.tactile1-seed0: {<<: *m2curl, dataset: edge_follow, seed: 0, tactile_shift_padding: 1}
+  edge_follow.tactile1-seed1: {<<: *m2curl, dataset: edge_follow, seed: 1, tactile_shift_padding: 1}
+  edge_follow.tactile1-seed2: {<<: *m2curl, dataset: edge_follow, seed: 2, tactile_shift_padding: 1}
+  edge_follow.tactile1-seed3: {<<: *m2curl, dataset: edge_follow, seed: 3, tactile_shift_padding: 1}
+  edge_follow.tactile1-seed4: {<<: *m2curl, dataset: edge_follow, seed: 4, tactile_shift_padding: 1}
+  object_push.tactile1-seed0: {<<: *m2curl, dataset: object_push, seed: 0, tactile_shift_padding: 1}
+  object_push.tactile1-seed1: {<<: *m2curl, dataset: object_push, seed: 1, tactile_shift_padding: 1}
+  object_push.tactile1-seed2: {<<: *m2curl, dataset: object_push, seed: 2, tactile_shift_padding: 1}
+  surface_follow_vert.tactile1-seed0: {<<: *m2curl, dataset: surface_follow_vert, seed: 0, tactile_shift_padding: 1}
+  surface_follow_vert.tactile1-seed1: {<<: *m2curl, dataset: surface_follow_vert, seed: 1, tactile_shift_padding: 1}
+  surface_follow_vert.tactile1-seed2: {<<: *m2curl, dataset: surface_follow_vert, seed: 2, tactile_shift_padding: 1}
+  # the fresh datasets with today's default tactile shift (±1 px), and with ±4 px
+  edge_follow_fresh.seed0: {<<: *m2curl, dataset: edge_follow_fresh, seed: 0, tactile_shift_padding: null}
+  edge_follow_fresh.seed1: {<<: *m2curl, dataset: edge_follow_fresh, seed: 1, tactile_shift_padding: null}
+  edge_follow_fresh.seed2: {<<: *m2curl, dataset: edge_follow_fresh, seed: 2, tactile_shift_padding: null}
+  edge_follow_fresh.seed3: {<<: *m2curl, dataset: edge_follow_fresh, seed: 3, tactile_shift_padding: null}
+  edge_follow_fresh.seed4: {<<: *m2curl, dataset: edge_follow_fresh, seed: 4, tactile_shift_padding: null}
+  object_push_fresh.seed0: {<<: *m2curl, dataset: object_push_fresh, seed: 0, tactile_shift_padding: null}
+  object_push_fresh.seed1: {<<: *m2curl, dataset: object_push_fresh, seed: 1, tactile_shift_padding: null}
+  object_push_fresh.seed2: {<<: *m2curl, dataset: object_push_fresh, seed: 2, tactile_shift_padding: null}
+  surface_follow_vert_fresh.seed0: {<<: *m2curl, dataset: surface_follow_vert_fresh, seed: 0, tactile_shift_padding: null}
+  surface_follow_vert_fresh.seed1: {<<: *m2curl, dataset: surface_follow_vert_fresh, seed: 1, tactile_shift_padding: null}
+  surface_follow_vert_fresh.seed2: {<<: *m2curl, dataset: surface_follow_vert_fresh, seed: 2, tactile_shift_padding: null}
+  edge_follow_fresh.tactile4-seed0: {<<: *m2curl, dataset: edge_follow_fresh, seed: 0}
+  edge_follow_fresh.tactile4-seed1: {<<: *m2curl, dataset: edge_follow_fresh, seed: 1}
+  edge_follow_fresh.tactile4-seed2: {<<: *m2curl, dataset: edge_follow_fresh, seed: 2}
+  edge_follow_fresh.tactile4-seed3: {<<: *m2curl, dataset: edge_follow_fresh, seed: 3}
+  edge_follow_fresh.tactile4-seed4: {<<: *m2curl, dataset: edge_follow_fresh, seed: 4}
+  object_push_fresh.tactile4-seed0: {<<: *m2curl, dataset: object_push_fresh, seed: 0}
+  object_push_fresh.tactile4-seed1: {<<: *m2curl, dataset: object_push_fresh, seed: 1}
+  object_push_fresh.tactile4-seed2: {<<: *m2curl, dataset: object_push_fresh, seed: 2}
+  surface_follow_vert_fresh.tactile4-seed0: {<<: *m2curl, dataset: surface_follow_vert_fresh, seed: 0}
+  surface_follow_vert_fresh.tactile4-seed1: {<<: *m2curl, dataset: surface_follow_vert_fresh, seed: 1}
+  surface_follow_vert_fresh.tactile4-seed2: {<<: *m2curl, dataset: surface_follow_vert_fresh, seed: 2}
+  # the CURL / DrQ encoder (pretrain/curl-encoder.yaml), and its pretraining seeds
+  edge_follow.curl: {<<: *m2curl, dataset: edge_follow, config: curl-encoder}
+  object_push.curl: {<<: *m2curl, dataset: object_push, config: curl-encoder}
+  surface_follow_vert.curl: {<<: *m2curl, dataset: surface_follow_vert, config: curl-encoder}
+  edge_follow.curl-seed1: {<<: *m2curl, dataset: edge_follow, config: curl-encoder, seed: 1}
+  edge_follow.curl-seed2: {<<: *m2curl, dataset: edge_follow, config: curl-encoder, seed: 2}
+  edge_follow.curl-seed3: {<<: *m2curl, dataset: edge_follow, config: curl-encoder, seed: 3}
+  edge_follow.curl-seed4: {<<: *m2curl, dataset: edge_follow, config: curl-encoder, seed: 4}
+  object_push.curl-seed1: {<<: *m2curl, dataset: object_push, config: curl-encoder, seed: 1}
+  object_push.curl-seed2: {<<: *m2curl, dataset: object_push, config: curl-encoder, seed: 2}
+  surface_follow_vert.curl-seed1: {<<: *m2curl, dataset: surface_follow_vert, config: curl-encoder, seed: 1}
+  surface_follow_vert.curl-seed2: {<<: *m2curl, dataset: surface_follow_vert, config: curl-encoder, seed: 2}
+  # 400 EdgeFollow episodes: NatureCNN 2000 steps, the CURL encoder 1000 steps (seeds 0 and 1)
+  edge_follow_400ep.m2curl: {<<: *m2curl, dataset: edge_follow_400ep, max_steps: 2000, val_every: 250}
+  edge_follow_400ep.curl-seed0: {<<: *m2curl, dataset: edge_follow_400ep, config: curl-encoder, seed: 0,
+                                  max_steps: 1000, val_every: 250, ckpt_every: 1000}
+  edge_follow_400ep.curl-seed1: {<<: *m2curl, dataset: edge_follow_400ep, config: curl-encoder, seed: 1,
+                                  max_steps: 1000, val_every: 250, ckpt_every: 1000}
