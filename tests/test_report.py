@@ -549,3 +549,17 @@ def test_default_reference_prefers_the_methods_own_variant(tmp_path) -> None:
     # RAD-SAC at batch 64 reaches M2CURL-SAC batch 64's -2.0 at 20 (it would never reach M2CURL-SAC's -1.0)
     rad_b64 = next(m for m in task.methods if m.label == "RAD-SAC (batch 64)")
     assert task.efficiency[(rad_b64.method, 20)].steps == 20
+
+
+def test_episodes_lists_each_evaluation_and_the_lost_episodes(capsys) -> None:
+    from m2r.report.episodes import main, summarise
+
+    runs = Path(__file__).resolve().parents[1] / "studies" / "edge_follow" / "runs" / "ppo_100k"
+    run = next(runs.glob("m2r-EdgeFollow-v0__m2curl_ppo__joint__visuotactile__100k__s2__100k-*"))
+    lines, last = summarise(run)
+    assert lines[0] == run.name and len(lines) == 1 + 11  # one line per evaluation, 0 to 100k
+    assert "success 0/10" in lines[1] and "#0 " in lines[1]  # the untrained policy: every episode below 0.5
+    assert "success 10/10  below 0.5: -" in lines[2] and last is not None
+    assert main([str(run), "--file", "eval_50_episodes.csv"]) == 0
+    printed = capsys.readouterr().out
+    assert "success" in printed and printed.strip().endswith("± 0.00") and "1 runs, last evaluation: mean" in printed

@@ -1,7 +1,7 @@
 """The study's four panels (docs/study.md): PPO family, SAC on frozen encoders, the SAC family at batch 64 and the
 paper's ablation on joint M2CURL-SAC, EdgeFollow, score vs env steps.
 
-    python docs/results/study/plot_study.py    # reads docs/results/rl/edge_follow, writes study_curves.png here
+    python docs/results/study/plot_study.py    # reads studies/edge_follow/runs, writes study_curves.png here
 """
 
 import glob
@@ -15,8 +15,8 @@ import matplotlib.pyplot as plt
 from m2r.report import load_run, mean_curve
 from m2r.scores import normalized_score, reference_returns
 
-HERE = Path(__file__).parent
-RUNS = HERE.parent / "rl" / "edge_follow"
+HERE = Path(__file__).resolve().parent
+RUNS = HERE.parents[2] / "studies" / "edge_follow" / "runs"  # <grid>/<run>__s<seed>__<steps>...-<digest>
 PANELS = {
     "PPO family (visuotactile 64 px; PPO-state on state)": [
         ("m2curl_ppo__joint__visuotactile", "M2CURL-PPO (joint)"),
@@ -52,7 +52,7 @@ PANELS = {
 fig, axes = plt.subplots(2, 2, figsize=(13, 8.8))
 for ax, (title, methods) in zip(axes.flat, PANELS.items()):
     for key, label in methods:
-        runs = [load_run(Path(d)) for d in sorted(glob.glob(str(RUNS / f"m2r-EdgeFollow-v0__{key}__s[0-9]")))]
+        runs = [load_run(Path(d)) for d in sorted(glob.glob(str(RUNS / "*" / f"m2r-EdgeFollow-v0__{key}__s[0-9]__*")))]
         if not runs:
             continue
         # the report's mean curve: every seed held at its last evaluation, up to where the shortest seed ends

@@ -19,7 +19,7 @@ from m2r.report import load_run
 from m2r.run_folder import read_eval_csv
 from m2r.scores import normalized_score, reference_returns
 
-RESULTS = Path(__file__).parent.parent / "rl"
+RESULTS = Path(__file__).resolve().parents[3] / "studies"  # <task>/runs/<grid>/<run>__s<seed>__<steps>-<digest>
 METHODS = [("m2curl_ppo__joint__visuotactile", "M2CURL-PPO"), ("rad_ppo__scratch__visuotactile", "RAD-PPO"),
            ("ppo__scratch__visuotactile", "PPO"), ("ppo__scratch__state", "PPO-state")]  # fmt: skip
 
@@ -42,7 +42,7 @@ def pm(values: list[float]) -> str:
 
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-parser.add_argument("--task", default="edge_follow", help="a folder of docs/results/rl (default: edge_follow)")
+parser.add_argument("--task", default="edge_follow", help="a study of studies/ (default: edge_follow)")
 parser.add_argument(
     "--obs-mode", default="visuotactile", help="the pixel methods' observation mode (default: visuotactile)"
 )
@@ -55,7 +55,7 @@ print("|---|---|---|---|---|---|---|---|---|---|")
 for variant in args.variants:
     for key, name in methods:
         suffix = "" if variant == "none" else f"__{variant}"
-        paths = sorted(glob.glob(str(RESULTS / args.task / f"m2r-*__{key}{suffix}__s[0-9]")))
+        paths = sorted(glob.glob(str(RESULTS / args.task / "runs" / "*" / f"m2r-*__{key}{suffix}__s[0-9]__*")))
         runs = [r for r in (load_run(Path(p)) for p in paths) if r is not None and r.state == "done"]
         if not runs:
             continue

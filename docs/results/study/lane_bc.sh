@@ -1,9 +1,0 @@
-#!/usr/bin/env bash
-# Lane BC (twenty-first session, core 1, 03:39): seed 2 of m2curl_ppo on tactile_and_feature to 100k, the rows' third
-# seed, started 18 min before the session ends; its 50 fresh episodes only if done by 03:58. If the session ends
-# first, the next one resumes it with `capped object_push ObjectPush m2curl_ppo joint 2 HHMM 0.02 tactile_and_feature -rollout-kl`
-# (ft resumes from the run's model.zip).
-LANE=bc; source /work/main/docs/results/study/lane_ab_common.sh
-EVAL_BY=0358
-capped object_push ObjectPush m2curl_ppo joint 2 0345 0.02 tactile_and_feature -rollout-kl
-log "lane BC done"
