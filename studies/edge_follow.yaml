@@ -4,6 +4,8 @@
 # batch of 64 (M2CURL-SAC, RAD-SAC, SAC, SAC fine-tuning or frozen on the pretrained encoder), the paper's
 # ablation on joint M2CURL-SAC (intra-only, inter-only, one modality), SAC on frozen encoders pretrained ten
 # ways, and SAC-state. 3 seeds each. docs/study.md and docs/rl-tuning.md read their tables from the report.
+# Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
+# RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), a step m2r study does not run.
 #   m2r study status studies/edge_follow.yaml      # each job's state (the runs are committed, the data and
 #                                                  # encoders they were made with are not)
 #   m2r study report studies/edge_follow.yaml      # -> studies/edge_follow/report/
@@ -264,8 +266,10 @@ runs:
     subproc: false
     target_kl: 0.1
     variant: 100k-target-kl-0.1
-  ppo_100k_target_kl_0.02:       # a tighter cap; RAD-PPO's and M2CURL-PPO's runs here read the KL of shifted
-    config: edge_follow_ppo      # against unshifted images (the rollout-kl grid: the cap as m2r applies it)
+  ppo_100k_target_kl_0.02:       # a tighter cap. RAD-PPO's and M2CURL-PPO's runs here were made by an m2r whose
+    config: edge_follow_ppo      # cap read the KL of shifted against unshifted images; m2r's cap reads the
+                                 # policy's change on the rollout's own images (the rollout-kl grid), so these
+                                 # two methods' jobs now run as that grid's do
     algo: [m2curl_ppo, rad_ppo, ppo]
     seed: [0, 1, 2]
     steps: 100000

@@ -3,6 +3,8 @@
 # control), SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and 500k, on the
 # images, the images and the extended feature, and touch and the feature; PPO-state. docs/study.md and
 # docs/rl-tuning.md read their tables from the report.
+# Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
+# RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), a step m2r study does not run.
 #   m2r study status studies/object_push.yaml      # each job's state (the runs are committed, the data and
 #                                                  # encoders they were made with are not)
 #   m2r study report studies/object_push.yaml      # -> studies/object_push/report/
@@ -188,8 +190,9 @@ runs:
     variant: 100k-target-kl-0.02-rollout-kl
     overrides:
       - {match: {algo: ppo}, variant: 100k-target-kl-0.02}
-  ppo_100k_target_kl_0.02_shifted_kl:   # RAD-PPO and M2CURL-PPO with the cap reading the KL of shifted against
-    config: object_push_ppo             # unshifted images
+  ppo_100k_target_kl_0.02_shifted_kl:   # RAD-PPO and M2CURL-PPO made by an m2r whose cap read the KL of shifted
+    config: object_push_ppo             # against unshifted images; m2r's cap reads the rollout's own images, so
+                                        # these jobs now run as the rollout-kl grid's do
     algo: [m2curl_ppo, rad_ppo]
     seed: 0
     steps: 100000

@@ -3,6 +3,8 @@
 # 10k, SAC on the frozen encoder at the preset's batch of 256, SAC-state; the PPO family from pixels to 20k and
 # 100k (constant learning rate and KL cap 0.02), PPO-state. 3 seeds each. docs/study.md and docs/rl-tuning.md
 # read their tables from the report.
+# Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
+# RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), a step m2r study does not run.
 #   m2r study status studies/surface_follow_vert.yaml   # each job's state (the runs are committed, the data
 #                                                       # and encoder they were made with are not)
 #   m2r study report studies/surface_follow_vert.yaml   # -> studies/surface_follow_vert/report/
