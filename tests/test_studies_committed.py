@@ -28,6 +28,15 @@ def _files(folder: Path) -> dict[str, bytes]:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
+def _same_matplotlib(png: Path) -> bool:
+    """Whether ``png`` was drawn by this Matplotlib (its PNGs name their version)."""
+    import matplotlib
+    from PIL import Image
+
+    with Image.open(png) as image:
+        return f"version{matplotlib.__version__}," in str(image.info.get("Software", ""))
+
+
 def test_the_committed_studies_are_found() -> None:
     assert {"edge_follow", "object_push", "surface_follow_vert"} <= {p.stem for p in STUDIES}
 
@@ -50,6 +59,8 @@ def test_the_committed_report_is_regenerated_byte_identical(file: Path, tmp_path
         regenerated = _files(tmp_path / spec.folder)
         assert sorted(regenerated) == sorted(committed), spec.folder
         for name, content in committed.items():
+            if name.endswith(".png") and not _same_matplotlib(study.out / spec.folder / name):
+                continue  # another Matplotlib draws other bytes; the tables are still compared
             assert regenerated[name] == content, f"{spec.folder}/{name} differs from the committed one"
 
 
