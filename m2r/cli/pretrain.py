@@ -41,7 +41,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     bool_flag = argparse.BooleanOptionalAction
     d = parser.add_argument_group("data")
     d.add_argument(
-        "--data", type=str, help="HDF5 dataset: a file, a folder of shards or a glob (a --resume: the run's)"
+        "--data",
+        type=str,
+        nargs="+",
+        help="HDF5 dataset: a file, a folder of shards or a glob; several: one dataset of them all (a --resume: "
+        "the run's)",
     )
     d.add_argument("--out", type=str, required=True, help="run folder (checkpoints, logs, encoder.pt)")
     d.add_argument(
