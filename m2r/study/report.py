@@ -42,10 +42,13 @@ def write_study_report(study: Study, note: Callable[[str], None] = print) -> lis
     from m2r.report import ReportError, build_report, load_runs, write_report
 
     root = study.out
-    if not root.is_dir():
+    if not root.is_dir() and study.jobs:
         raise StudyError(f"{study.file}: no study folder {root} yet: run `m2r study run {study.file}` first")
     written: list[Path] = []
     for spec in study.reports:
+        if spec.kind == "summary":
+            written += [root / p for p in _write_summary(study, spec)]
+            continue
         folders = run_folders(study, spec)
         what = f"{study.file}: report" + (f" {spec.name!r}" if spec.name else "")
         if not folders:
@@ -61,3 +64,59 @@ def write_study_report(study: Study, note: Callable[[str], None] = print) -> lis
             note(f"m2r study: note: {text}")
         written += [root / p for p in paths]
     return written
+
+
+def _summary_runs(study: Study, spec: ReportSpec) -> list:
+    """The runs a summary reads: its own grids' and every run of the study files it names."""
+    from m2r.cli.study import stage_parsers
+    from m2r.report import load_runs
+    from m2r.study.spec import load_study
+
+    folders = [study.out / f for f in run_folders(study, spec)]
+    for file in spec.studies:
+        other = load_study(file, stage_parsers())
+        folders += [other.out / j.folder for j in other.jobs if j.stage == "finetune" and
+                    (other.out / j.folder / CONFIG_FILE).is_file()]  # fmt: skip
+    return load_runs(folders).runs if folders else []
+
+
+def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
+    """summary.md, summary.csv, summary.png (and comparisons.md) of a ``kind: summary`` report."""
+    from m2r.config import atomic_write_text
+    from m2r.report.summary import (
+        comparisons,
+        comparisons_markdown,
+        plot_summary,
+        summarise,
+        summary_csv,
+        summary_markdown,
+    )
+
+    where = f"{study.file}: report" + (f" {spec.name!r}" if spec.name else "")
+    rows = summarise(_summary_runs(study, spec), spec.milestones)
+    if spec.methods:
+        unknown = [m for m in spec.methods if not any(r.method.label == m for r in rows)]
+        if unknown:
+            raise StudyError(f"{where}: methods: no run of {unknown[0]!r}; the runs have "
+                             f"{', '.join(sorted({r.method.label for r in rows}))}")  # fmt: skip
+        order = {m: i for i, m in enumerate(spec.methods)}
+        envs = list(dict.fromkeys(r.env for r in rows))
+        rows = sorted((r for r in rows if r.method.label in order),
+                      key=lambda r: (envs.index(r.env), order[r.method.label]))  # fmt: skip
+    if not rows:
+        raise StudyError(f"{where}: no run to summarise yet")
+    folder = study.out / spec.folder
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(folder / "summary.md", summary_markdown(rows, spec.milestones, spec.precision))
+    atomic_write_text(folder / "summary.csv", summary_csv(rows, spec.milestones))
+    paths = [Path(spec.folder) / "summary.md", Path(spec.folder) / "summary.csv"]
+    if spec.plots:
+        plot_summary(rows, folder / "summary.png")
+        paths.append(Path(spec.folder) / "summary.png")
+    results = []
+    for c in spec.compare:
+        results += comparisons(rows, [(c.method, c.other)], budget=c.budget)
+    if results:
+        atomic_write_text(folder / "comparisons.md", comparisons_markdown(results, spec.precision))
+        paths.append(Path(spec.folder) / "comparisons.md")
+    return paths

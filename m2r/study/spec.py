@@ -23,11 +23,11 @@ from typing import Any
 
 from m2r.errors import InputError
 from m2r.study.jobs import STAGES, Job, digest
+from m2r.study.report_spec import ReportSpec, parse_reports
 
 SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune"}
 TOP_KEYS = ("name", "description", "out", "threads", *SECTIONS, "report")
 AXES = ("env", "algo", "mode", "obs_mode", "encoder", "seed", "steps")  # run grid keys that may be lists
-REPORT_KEYS = ("name", "grids", "milestones", "reference", "precision", "plots")
 # Options the study sets itself: a preset's are dropped, the study file's are refused.
 OWNED = {
     "collect": ("out", "resume", "overwrite"),
@@ -41,22 +41,6 @@ DEFAULT_OUT = Path("data") / "studies"
 
 class StudyError(InputError):
     """A study file that cannot be run as written: the message names the file, the entry and the key."""
-
-
-@dataclass(frozen=True)
-class ReportSpec:
-    """One report of the study: which run grids, read at which milestones, against which reference."""
-
-    name: str | None
-    grids: tuple[str, ...]
-    milestones: tuple[int, ...]
-    reference: str | None = None
-    precision: int = 1
-    plots: bool = True
-
-    @property
-    def folder(self) -> str:
-        return "report" if self.name is None else f"report/{self.name}"
 
 
 @dataclass
@@ -107,9 +91,9 @@ def load_study(
     jobs = resolver.datasets(_section(data, "datasets", file))
     jobs += resolver.encoders(_section(data, "encoders", file))
     jobs += resolver.runs(_section(data, "runs", file))
-    if not jobs:
-        raise StudyError(f"{file}: no jobs: give datasets, encoders or runs")
-    reports = _reports(data.get("report"), resolver.grid_steps, file)
+    reports = parse_reports(data.get("report"), resolver.grid_steps, file)
+    if not jobs and not any(r.studies for r in reports):
+        raise StudyError(f"{file}: no jobs: give datasets, encoders or runs (or a summary of other studies)")
     return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports)
 
 
@@ -391,61 +375,3 @@ def _matches(match: Mapping[str, Any], values: Mapping[str, Any]) -> bool:
         elif value != wanted:
             return False
     return True
-
-
-def _reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> list[ReportSpec]:
-    """The report section: one mapping (one report of every grid by default), or a list of them with names."""
-    if value is None:
-        if not grid_steps:
-            return []
-        value = {}
-    several = isinstance(value, list)
-    entries = value if several else [value]
-    reports, names = [], set()
-    for i, entry in enumerate(entries):
-        where = f"{file}: report" + (f"[{i}]" if several else "")
-        if not isinstance(entry, dict):
-            raise StudyError(f"{where}: expected a mapping of {', '.join(REPORT_KEYS)}")
-        unknown = sorted(set(map(str, entry)) - set(REPORT_KEYS))
-        if unknown:
-            raise StudyError(f"{where}: unknown key(s) {', '.join(unknown)}; a report has {', '.join(REPORT_KEYS)}")
-        name = entry.get("name")
-        if several:
-            if name is None:
-                raise StudyError(f"{where}: several reports need a name each (their folder under report/)")
-            _check_name(str(name), where)
-            if name in names:
-                raise StudyError(f"{where}: two reports are named {name!r}")
-            names.add(name)
-        grids = entry.get("grids", list(grid_steps))
-        grids = [grids] if isinstance(grids, str) else grids
-        bad = [g for g in grids if g not in grid_steps]
-        if bad or not isinstance(grids, list):
-            raise StudyError(
-                f"{where}: grids: {bad or grids} not among the study's run grids ({', '.join(grid_steps)})"
-            )
-        default = sorted({s for g in grids for s in grid_steps[g]})
-        milestones = entry.get("milestones", default)
-        milestones = [milestones] if isinstance(milestones, int) else milestones
-        if not isinstance(milestones, list) or not all(
-            isinstance(m, int) and not isinstance(m, bool) and m > 0 for m in milestones
-        ):
-            raise StudyError(f"{where}: milestones must be positive whole numbers of env steps, got {milestones!r}")
-        precision = entry.get("precision", 1)
-        if isinstance(precision, bool) or not isinstance(precision, int) or not 0 <= precision <= 12:
-            raise StudyError(f"{where}: precision must be a whole number of decimals 0-12, got {precision!r}")
-        plots = entry.get("plots", True)
-        if not isinstance(plots, bool):
-            raise StudyError(f"{where}: plots must be true or false, got {plots!r}")
-        reference = entry.get("reference")
-        reports.append(
-            ReportSpec(
-                str(name) if several else None,
-                tuple(grids),
-                tuple(sorted(set(milestones))),
-                None if reference is None else str(reference),
-                precision,
-                plots,
-            )
-        )
-    return reports

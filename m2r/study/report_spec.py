@@ -1,0 +1,154 @@
+"""The ``report:`` section of a study file: which tables and plots ``m2r study report`` writes.
+
+A report is either the per-method tables of :mod:`m2r.report` (``kind: table``, the default) of some of
+the study's run grids, or a summary (``kind: summary``, :mod:`m2r.report.summary`): scores at budgets with
+bootstrap confidence intervals, the fixed 50-episode evaluation, wall clock, the paper's numbers and one
+figure, over the study's grids and the run grids of other study files it names (``studies:``), for the
+methods it lists (``methods:``, by their report label), with ``compare:`` pairs aggregated over tasks.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+REPORT_KEYS = ("name", "kind", "grids", "milestones", "reference", "precision", "plots", "studies", "methods",
+               "compare")  # fmt: skip
+KINDS = ("table", "summary")
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Aggregate ``method`` against ``other`` over the tasks both ran: at ``budget`` env steps, or on the
+    final 50-episode evaluation when ``budget`` is None."""
+
+    method: str
+    other: str
+    budget: int | None = None
+
+
+@dataclass(frozen=True)
+class ReportSpec:
+    """One report of the study: which run grids, read at which milestones, against which reference."""
+
+    name: str | None
+    grids: tuple[str, ...]
+    milestones: tuple[int, ...]
+    reference: str | None = None
+    precision: int = 1
+    plots: bool = True
+    kind: str = "table"
+    studies: tuple[Path, ...] = ()  # summary: other study files whose runs it reads
+    methods: tuple[str, ...] = ()  # summary: the rows, by report label (empty: every method)
+    compare: tuple[Comparison, ...] = ()
+
+    @property
+    def folder(self) -> str:
+        return "report" if self.name is None else f"report/{self.name}"
+
+
+def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> list[ReportSpec]:
+    """The report section: one mapping (one report of every grid by default), or a list of them with names."""
+    from m2r.study.spec import StudyError, _check_name
+
+    if value is None:
+        if not grid_steps:
+            return []
+        value = {}
+    several = isinstance(value, list)
+    entries = value if several else [value]
+    reports, names = [], set()
+    for i, entry in enumerate(entries):
+        where = f"{file}: report" + (f"[{i}]" if several else "")
+        if not isinstance(entry, dict):
+            raise StudyError(f"{where}: expected a mapping of {', '.join(REPORT_KEYS)}")
+        unknown = sorted(set(map(str, entry)) - set(REPORT_KEYS))
+        if unknown:
+            raise StudyError(f"{where}: unknown key(s) {', '.join(unknown)}; a report has {', '.join(REPORT_KEYS)}")
+        name = entry.get("name")
+        if several:
+            if name is None:
+                raise StudyError(f"{where}: several reports need a name each (their folder under report/)")
+            _check_name(str(name), where)
+            if name in names:
+                raise StudyError(f"{where}: two reports are named {name!r}")
+            names.add(name)
+        grids = entry.get("grids", list(grid_steps))
+        grids = [grids] if isinstance(grids, str) else grids
+        bad = [g for g in grids if g not in grid_steps]
+        if bad or not isinstance(grids, list):
+            raise StudyError(
+                f"{where}: grids: {bad or grids} not among the study's run grids ({', '.join(grid_steps)})"
+            )
+        default = sorted({s for g in grids for s in grid_steps[g]})
+        milestones = entry.get("milestones", default)
+        milestones = [milestones] if isinstance(milestones, int) else milestones
+        if not isinstance(milestones, list) or not all(
+            isinstance(m, int) and not isinstance(m, bool) and m > 0 for m in milestones
+        ):
+            raise StudyError(f"{where}: milestones must be positive whole numbers of env steps, got {milestones!r}")
+        precision = entry.get("precision", 1)
+        if isinstance(precision, bool) or not isinstance(precision, int) or not 0 <= precision <= 12:
+            raise StudyError(f"{where}: precision must be a whole number of decimals 0-12, got {precision!r}")
+        plots = entry.get("plots", True)
+        if not isinstance(plots, bool):
+            raise StudyError(f"{where}: plots must be true or false, got {plots!r}")
+        reference = entry.get("reference")
+        kind = entry.get("kind", "table")
+        if kind not in KINDS:
+            raise StudyError(f"{where}: kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        studies, methods, compare = _summary_options(entry, kind, where, file)
+        reports.append(
+            ReportSpec(
+                str(name) if several else None,
+                tuple(grids),
+                tuple(sorted(set(milestones))),
+                None if reference is None else str(reference),
+                precision,
+                plots,
+                kind,
+                studies,
+                methods,
+                compare,
+            )
+        )
+    return reports
+
+
+def _summary_options(
+    entry: Mapping[str, Any], kind: str, where: str, file: Path
+) -> tuple[tuple[Path, ...], tuple[str, ...], tuple[Comparison, ...]]:
+    """``studies``, ``methods`` and ``compare`` of a summary (an error in a table report)."""
+    from m2r.study.spec import StudyError
+
+    given = [k for k in ("studies", "methods", "compare") if k in entry]
+    if kind != "summary":
+        if given:
+            raise StudyError(f"{where}: {', '.join(given)} belong to a report of kind: summary")
+        return (), (), ()
+    studies = entry.get("studies", [])
+    if not isinstance(studies, list) or not all(isinstance(s, str) for s in studies):
+        raise StudyError(f"{where}: studies must be a list of study files (relative to {file.parent}), got {studies!r}")
+    paths = tuple(file.parent / s for s in studies)
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise StudyError(f"{where}: studies: no such study file {missing[0]}")
+    methods = entry.get("methods", [])
+    if not isinstance(methods, list) or not all(isinstance(m, str) for m in methods):
+        raise StudyError(f"{where}: methods must be a list of method labels as the report names them, got {methods!r}")
+    pairs = []
+    for item in entry.get("compare", []):
+        if (
+            not isinstance(item, dict)
+            or not {"method", "other"} <= set(item)
+            or set(item) - {"method", "other", "budget"}
+        ):
+            raise StudyError(f"{where}: compare: expected entries {{method: LABEL, other: LABEL, budget: STEPS}}, "
+                             f"got {item!r}")  # fmt: skip
+        budget = item.get("budget")
+        if budget is not None and (isinstance(budget, bool) or not isinstance(budget, int) or budget <= 0):
+            raise StudyError(f"{where}: compare: budget must be a positive whole number of env steps, got {budget!r}")
+        pairs.append(Comparison(str(item["method"]), str(item["other"]), budget))
+    return paths, tuple(methods), tuple(pairs)
