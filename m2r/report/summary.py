@@ -22,6 +22,7 @@ import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +34,8 @@ from m2r.scores import expert_score
 PAPER_FILE = Path(__file__).with_name("paper_table.json")
 FINAL_FILE = "eval_50_episodes.csv"
 CONFIDENCE = 0.95
-REPS = 2000
+REPS = 2000  # bootstrap resamples of a cell
+COMPARE_REPS = 1000  # of a comparison (rliable resamples in Python: about 1 s per 100 here)
 SEED = 0
 
 
@@ -187,35 +189,41 @@ def summary_csv(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> str:
 
 
 def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
-    """Learning curves of every row, one panel per task: mean score over seeds with a 95 % bootstrap band."""
+    """Learning curves of every row, one panel per task (env steps on a log scale, as the budgets span
+    10k to 500k): mean score over seeds with a 95 % bootstrap band; one legend for all panels."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     envs = list(dict.fromkeys(r.env for r in rows))
-    fig, axes = plt.subplots(1, len(envs), figsize=(5.2 * len(envs), 3.8), squeeze=False)
     labels = list(dict.fromkeys(r.method.label for r in rows))  # one colour per method across the panels
     cmap = matplotlib.colormaps["tab10" if len(labels) <= 10 else "tab20"]
+    fig, axes = plt.subplots(1, len(envs), figsize=(4.6 * len(envs), 3.4), squeeze=False, sharey=True)
+    handles: dict[str, Any] = {}
     for ax, env in zip(axes[0], envs):
         for r in (r for r in rows if r.env == env):
-            steps = sorted({int(t) for run in r.runs for t in run.timesteps})
+            steps = sorted({int(t) for run in r.runs for t in run.timesteps if t > 0})
             stats = [(t, cell([score_at(run, t) for run in r.runs])) for t in steps]
             stats = [(t, c) for t, c in stats if c is not None]
             if not stats:
                 continue
             t = np.array([s for s, _ in stats]) / 1000
             color = cmap(labels.index(r.method.label) % cmap.N)
-            ax.plot(t, [c.mean for _, c in stats], label=f"{r.method.label} ({len(r.runs)})", color=color, lw=1.5)
-            ax.fill_between(t, [c.low for _, c in stats], [c.high for _, c in stats], color=color, alpha=0.2, lw=0)
+            (line,) = ax.plot(t, [c.mean for _, c in stats], color=color, lw=1.5)
+            ax.fill_between(t, [c.low for _, c in stats], [c.high for _, c in stats], color=color, alpha=0.18, lw=0)
+            handles.setdefault(r.method.label, line)
         ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
         ax.axhline(0.0, color="0.5", lw=0.8, ls=":")
+        ax.set_xscale("log")
         ax.set_title(env.split("/")[-1])
-        ax.set_xlabel("env steps (thousands)")
+        ax.set_xlabel("env steps (thousands, log scale)")
         ax.set_ylim(-1.5, 1.2)
-        ax.legend(fontsize=7, loc="lower right")
     axes[0][0].set_ylabel("expert-normalised score")
-    fig.tight_layout()
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(4, len(handles)), fontsize=7,
+               frameon=False)  # fmt: skip
+    rows_of_legend = -(-len(handles) // 4)
+    fig.tight_layout(rect=(0, 0.045 * rows_of_legend + 0.02, 1, 1))
     path = Path(path)
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -253,9 +261,9 @@ def comparisons(
         agg = lambda x: np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])  # noqa: E731
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", FutureWarning)
-            point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=REPS, random_state=state)
+            point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
             p_point, p_ci = rly.get_interval_estimates(
-                {"p": (xa, xb)}, metrics.probability_of_improvement, reps=REPS, random_state=state
+                {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
             )
         out.append({"method": a, "other": b, "tasks": [e.split("/")[-1] for e in envs],
                     "mean": (point[a][0], *ci[a][:, 0]), "other_mean": (point[b][0], *ci[b][:, 0]),
