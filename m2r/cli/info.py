@@ -18,8 +18,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from m2r.data.reader import DatasetInfo, check_data
+    from m2r.data.reader import DatasetInfo
     from m2r.data.summary import format_summary, summarize
+    from m2r.data.verify import check_data
 
     spec = args.path[0] if len(args.path) == 1 else args.path
     info = DatasetInfo.open(spec)  # a DatasetError is one line from m2r.cli.main

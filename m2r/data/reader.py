@@ -7,7 +7,7 @@ import hashlib
 import json
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,7 +20,6 @@ from m2r.data.format import (
     EPISODE_RE,
     FORMAT,
     ROOT_ATTRS,
-    STATE_KEY,
     STEP_KEYS,
     SUPPORTED_VERSIONS,
     DatasetError,
@@ -29,6 +28,7 @@ from m2r.data.format import (
     space_from_json,
 )
 from m2r.data.journal import JournalError, recover, writer_pid
+from m2r.data.structure import check_compatible, check_episode, check_unique_episodes
 from m2r.data.writer import DatasetMeta
 from m2r.errors import InputError
 
@@ -168,31 +168,6 @@ def read_meta(path: Path, f: h5py.File) -> DatasetMeta:
     )
 
 
-def check_episode(path: Path, name: str, g: h5py.Group, meta: DatasetMeta) -> int:
-    """Validate one complete episode group against the shard's spaces; returns its length N."""
-    if "length" not in g.attrs:
-        raise fail(path, f"{name}.attrs", "missing attr 'length'")
-    n = int(g.attrs["length"])
-    expected: dict[str, tuple[tuple[int, ...], np.dtype]] = {}
-    for key, space in meta.observation_space.spaces.items():
-        expected[f"observations/{key}"] = ((n + 1, *space.shape), np.dtype(space.dtype))
-    expected["actions"] = ((n, *meta.action_space.shape), np.dtype(meta.action_space.dtype))
-    expected["rewards"] = ((n,), np.dtype(np.float32))
-    expected["terminations"] = ((n,), np.dtype(bool))
-    expected["truncations"] = ((n,), np.dtype(bool))
-    for key, (shape, dtype) in expected.items():
-        obj = g.get(key)
-        if obj is None:
-            raise fail(path, f"{name}/{key}", "missing dataset")
-        if not isinstance(obj, h5py.Dataset):
-            raise fail(path, f"{name}/{key}", "not a dataset", "dataset", type(obj).__name__)
-        if obj.dtype != dtype:
-            raise fail(path, f"{name}/{key}", "wrong dtype", dtype, obj.dtype)
-        if obj.shape != shape:
-            raise fail(path, f"{name}/{key}", "wrong shape", shape, obj.shape)
-    return n
-
-
 def scan_shard(path: str | os.PathLike, validate: bool = True) -> ShardInfo:
     """Read one shard's meta and episode list (only ``complete`` episodes count)."""
     path = Path(path)
@@ -219,58 +194,6 @@ def scan_shard(path: str | os.PathLike, validate: bool = True) -> ShardInfo:
             raise DatasetError(f"{path}: HDF5 cannot read it ({' '.join(str(err).split())}): a damaged file?") from None
     episodes.sort(key=lambda e: e.index)
     return ShardInfo(path, meta, episodes, incomplete, repaired, writer_pid(path))
-
-
-def check_compatible(shards: Iterable[tuple[Path, DatasetMeta]]) -> None:
-    """Raise when shards of one dataset come from different envs or spaces."""
-    shards = list(shards)
-    first_path, first = shards[0]
-    ref = first.identity()
-    for path, meta in shards[1:]:
-        other = meta.identity()
-        for key, value in ref.items():
-            if other[key] != value:
-                raise DatasetError(
-                    f"shards from different datasets mixed: {first_path} has {key}={value}, "
-                    f"but {path} has {key}={other[key]}"
-                )
-
-
-# The collector settings that decide what episode i of a collection holds (its env and policy seeds are
-# a function of seed and i). Two collections that differ in one of them hold different episodes under
-# the same indices (expert and random rollouts, two seeds), so they may share a dataset.
-EPISODE_DEFINING_KEYS = ("policy", "seed", "expert_noise", "deterministic", "max_episode_steps")
-
-
-def collection_of(meta: DatasetMeta) -> str:
-    """What defines a shard's episodes (:data:`EPISODE_DEFINING_KEYS`), as one comparable string."""
-    return json.dumps([meta.collector.get(k) for k in EPISODE_DEFINING_KEYS])
-
-
-def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
-    """Raise when two shards (or one shard twice) of the same collection hold the same episode index:
-    one collection never reuses an index, so it is the same episode twice (a shard copied or given
-    twice), which could land in both the training and the validation split. Shards of different
-    collections (another policy, seed, expert noise, ...) may hold the same indices."""
-    seen: dict[tuple[str, int], tuple[Path, EpisodeRef]] = {}
-    for shard in shards:
-        collection = collection_of(shard.meta)
-        for e in shard.episodes:
-            key = (collection, e.index)
-            if key not in seen:
-                seen[key] = (shard.path, e)
-                continue
-            first, other = seen[key]
-            same = "the same file twice" if first.resolve() == shard.path.resolve() else "two files"
-            what = (
-                f"the same episode (seed {e.seed}) in {same}: a shard copied or given twice?"
-                if other.seed == e.seed
-                else f"different episodes (seeds {other.seed} and {e.seed}) with the same collector settings?"
-            )
-            raise DatasetError(
-                f"episode {e.index} is in both {first} and {shard.path}: {what} Each episode index must occur "
-                "once per collection in a dataset; remove one of the files"
-            )
 
 
 def resolve_shards(spec: Spec) -> list[Path]:
@@ -354,51 +277,6 @@ class DatasetInfo:
     @property
     def num_frames(self) -> int:
         return sum(e.num_frames for e in self.episodes)
-
-
-def _check_finite(path: Path, key: str, values: np.ndarray, names: Sequence[str] | None) -> None:
-    bad = np.argwhere(~np.isfinite(values.reshape(len(values), -1)))
-    if len(bad):
-        t, i = (int(x) for x in bad[0])
-        field = names[i] if names is not None and i < len(names) and key.endswith(STATE_KEY) else f"value {i}"
-        raise DatasetError(
-            f"{path} [{key} frame {t}]: {field} is {values.reshape(len(values), -1)[t, i]}; expected finite numbers "
-            f"({len(bad)} non-finite value(s) in it: a damaged or edited file?)"
-        )
-
-
-def _check_episode_data(path: Path, g: h5py.Group, keys: Sequence[str], file_map: np.ndarray,
-                        names: Sequence[str] | None) -> None:  # fmt: skip
-    from m2r.data.chunks import damaged, frame_reader
-
-    for key in keys:
-        ds, where = g[key], f"{g.name.lstrip('/')}/{key}"
-        if key.startswith("observations/") and is_image(ds.shape[1:], ds.dtype):
-            read = frame_reader(ds, file_map)
-            for t in range(ds.shape[0]):
-                read(t)
-            continue
-        try:
-            values = ds[()]
-        except OSError as err:
-            raise damaged(path, where, None, err) from None
-        if np.issubdtype(values.dtype, np.floating):
-            _check_finite(path, where, values, names)
-
-
-def check_data(info: DatasetInfo) -> int:
-    """Read back every stored value of every complete episode: every image frame decodes to a frame, and the
-    state, actions and rewards are finite. Raises a :class:`DatasetError` naming the file, key and frame of the
-    first damaged one; returns the number of frames read."""
-    from m2r.data.chunks import map_file
-
-    keys = [f"observations/{k}" for k in info.observation_space.spaces] + list(STEP_KEYS)
-    for shard in info.shards:
-        file_map = map_file(shard.path)
-        with open_h5(shard.path, rdcc_nbytes=0) as f:
-            for e in shard.episodes:
-                _check_episode_data(shard.path, f[e.name], keys, file_map, info.state_names)
-    return info.num_frames
 
 
 def read_info(spec: Spec, validate: bool = True) -> DatasetInfo:

@@ -7,7 +7,8 @@ from pathlib import Path
 
 from m2r.data.format import CollectError, DatasetError
 from m2r.data.journal import writer_pid
-from m2r.data.reader import EPISODE_DEFINING_KEYS, open_h5, read_meta
+from m2r.data.reader import open_h5, read_meta
+from m2r.data.structure import EPISODE_DEFINING_KEYS
 from m2r.data.writer import DatasetMeta
 from m2r.errors import M2RWarning
 
