@@ -134,6 +134,26 @@ runs:
     eval_freq: 5000
     threads: null
     variant: 60-episode 2k-step encoder
+  sac_frozen_feature_stack3:     # the images alone, the policy seeing the frozen features of the last 3 steps
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: default
+    feature_stack: 3
+    seed: [0, 1, 2]
+    steps: 100000
+    eval_freq: 10000
+    variant: 3-feature stack
+  sac_frozen_noisy_expert60_feature_stack3:  # the same on the 60-episode encoder
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: noisy_expert60_2k
+    feature_stack: 3
+    seed: 0
+    steps: 100000
+    eval_freq: 10000
+    variant: 60-episode encoder, 3-feature stack
   sac_frozen_feature:            # the images and the extended feature (TCP and goal pose)
     config: object_push_sac
     algo: sac
