@@ -130,6 +130,9 @@ _LOADERS: dict[str, tuple[Callable[[Path], bool], Loader | str]] = {
 }
 
 
+FOLDER_LOADER = "m2r.export:load_encoder_folder"
+
+
 def register_loader(name: str, sniff: Callable[[Path], bool], load: Loader | str) -> None:
     """Teach :func:`load_encoder` a file type: ``sniff(path)`` spots it, ``load(path, **kw)`` loads it
     (``load`` may be the ``"module:function"`` of one, imported when a file needs it)."""
@@ -164,12 +167,8 @@ def load_encoder(
     it, so pass it only for a file you trust as much as a program.
     """
     path = Path(path)
-    if path.is_dir():
-        from m2r.export import CONFIG_JSON, is_encoder_folder, load_pretrained
-
-        if not is_encoder_folder(path):
-            raise CheckpointError(f"{path}: a folder without {CONFIG_JSON}; expected {EXPECTED}")
-        encoder = load_pretrained(path, map_location).eval()
+    if path.is_dir():  # an encoder folder (m2r.export, which builds on this module: named, imported on demand)
+        encoder = _loader(path, FOLDER_LOADER)(path, map_location=map_location).eval()
         return encoder.requires_grad_(False) if freeze else encoder
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such file; expected {EXPECTED}")

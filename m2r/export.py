@@ -101,6 +101,15 @@ def load_pretrained(path: str | os.PathLike, map_location: str | torch.device = 
     return encoder.to(map_location)
 
 
+def load_encoder_folder(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> MultimodalEncoder:
+    """:func:`m2r.load_encoder` of a folder: an encoder folder, or an error saying what a folder must hold."""
+    from m2r.checkpoint import EXPECTED
+
+    if not is_encoder_folder(path):
+        raise CheckpointError(f"{path}: a folder without {CONFIG_JSON}; expected {EXPECTED}")
+    return load_pretrained(path, map_location)
+
+
 def _check_weights(config: Mapping[str, Any], state: Mapping[str, torch.Tensor], source: Path) -> None:
     """The config's encoder has exactly these weights, of these shapes (one line naming the first misfit)."""
     try:

@@ -19,7 +19,8 @@ import pytest
 from data_helpers import TOY, assert_same_episode, episodes_by_index, m2r_cmd, replay_random, run_m2r, subprocess_env
 
 from m2r.data import CollectError, ShardWriter, collect, read_info, recover
-from m2r.data.journal import PAGE, Journal, JournalError, journal_path
+from m2r.data.journal import PAGE, JournalError, journal_path
+from m2r.data.journal_writer import Journal
 
 RUNNER = (
     "import sys, data_toy_env; from m2r.data import collect; "

@@ -51,12 +51,12 @@ def test_an_exported_finetune_run_carries_the_trained_encoder(tiny_quickstart: P
     assert "m2r finetune --algo m2curl_sac" in (tmp_path / "joint" / CARD).read_text()
 
 
-def test_save_and_from_pretrained_round_trip(exported: Path, tmp_path: Path) -> None:
-    from m2r.nn.encoders import MultimodalEncoder
+def test_save_and_load_pretrained_round_trip(exported: Path, tmp_path: Path) -> None:
+    from m2r.export import load_pretrained, save_pretrained
 
-    encoder = MultimodalEncoder.from_pretrained(exported)
-    encoder.save_pretrained(tmp_path / "again")
-    assert torch.equal(MultimodalEncoder.from_pretrained(tmp_path / "again")(_obs()), encoder(_obs()))
+    encoder = load_pretrained(exported)
+    save_pretrained(encoder, tmp_path / "again")
+    assert torch.equal(load_pretrained(tmp_path / "again")(_obs()), encoder(_obs()))
 
 
 def test_the_folder_drives_plain_sb3_sac_through_m2r_extractor(exported: Path) -> None:

@@ -23,17 +23,12 @@ crash-safety tests use it.
 
 from __future__ import annotations
 
-import contextlib
 import fcntl
 import os
 import signal
 import struct
 import zlib
 from pathlib import Path
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from m2r.data.journaled_file import JournaledFile
 
 PAGE = 4096
 _sync = getattr(os, "fdatasync", os.fsync)  # data and size, without the mtime: cheaper than fsync
@@ -195,45 +190,3 @@ def writer_pid(path: str | os.PathLike) -> int | None:
 
 
 # --- the writer's side -----------------------------------------------------------------------
-
-
-class Journal:
-    """Exclusive ownership of a file for writing: ``<file>.journal``, locked while this lives."""
-
-    def __init__(self, path: str | os.PathLike, fsync: bool = True):
-        self.path = Path(path)
-        self.fsync = fsync
-        self.jpath = journal_path(self.path)
-        while True:
-            fd = os.open(self.jpath, os.O_RDWR | os.O_CREAT, 0o644)
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                os.close(fd)
-                raise JournalError(f"{self.path} is being written by another process (lock on {self.jpath})") from None
-            if _same_file(fd, self.jpath):
-                break
-            os.close(fd)  # a reader repaired and removed it between our open and lock: retry
-        self._fd = fd
-        self.recovered = _rollback(fd, self.path)
-
-    def begin(self) -> JournaledFile:
-        """Start a transaction: the returned file-like object is what h5py should open."""
-        from m2r.data.journaled_file import JournaledFile
-
-        return JournaledFile(self)
-
-    def close(self) -> None:
-        """Release the file (no transaction may be open)."""
-        if self._fd is None:
-            return
-        with contextlib.suppress(FileNotFoundError):
-            self.jpath.unlink()
-        os.close(self._fd)
-        self._fd = None
-
-    def __enter__(self) -> Journal:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

@@ -6,16 +6,13 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import h5py
 import numpy as np
 
 from m2r.data.format import DatasetError, fail
 from m2r.data.writer import DatasetMeta
-
-if TYPE_CHECKING:
-    from m2r.data.reader import EpisodeRef, ShardInfo
 
 
 def check_episode(path: Path, name: str, g: h5py.Group, meta: DatasetMeta) -> int:
@@ -69,12 +66,12 @@ def collection_of(meta: DatasetMeta) -> str:
     return json.dumps([meta.collector.get(k) for k in EPISODE_DEFINING_KEYS])
 
 
-def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
+def check_unique_episodes(shards: Iterable[Any]) -> None:
     """Raise when two shards (or one shard twice) of the same collection hold the same episode index:
     one collection never reuses an index, so it is the same episode twice (a shard copied or given
     twice), which could land in both the training and the validation split. Shards of different
     collections (another policy, seed, expert noise, ...) may hold the same indices."""
-    seen: dict[tuple[str, int], tuple[Path, EpisodeRef]] = {}
+    seen: dict[tuple[str, int], tuple[Path, Any]] = {}
     for shard in shards:
         collection = collection_of(shard.meta)
         for e in shard.episodes:

@@ -30,7 +30,8 @@ from m2r.data.format import (
     is_image,
     space_to_json,
 )
-from m2r.data.journal import Journal, journal_path
+from m2r.data.journal import journal_path
+from m2r.data.journal_writer import Journal
 
 
 @dataclass

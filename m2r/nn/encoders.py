@@ -11,7 +11,6 @@ are the same whether the input came from an augmentation, a replay buffer or the
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -194,16 +193,3 @@ class MultimodalEncoder(nn.Module):
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> MultimodalEncoder:
         return cls({name: ImageEncoder.from_config(c) for name, c in config["modalities"].items()})
-
-    @classmethod
-    def from_pretrained(cls, path: str | os.PathLike) -> MultimodalEncoder:
-        """Load an encoder folder (``m2r export``; see :mod:`m2r.export`)."""
-        from m2r.export import load_pretrained
-
-        return load_pretrained(path)
-
-    def save_pretrained(self, path: str | os.PathLike) -> None:
-        """Write this encoder as an encoder folder: config.json, model.safetensors, README.md."""
-        from m2r.export import save_pretrained
-
-        save_pretrained(self, path)

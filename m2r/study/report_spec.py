@@ -14,6 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from m2r.study.errors import StudyError
+from m2r.study.errors import check_name as _check_name
+
 REPORT_KEYS = ("name", "kind", "grids", "milestones", "reference", "precision", "plots", "studies", "methods",
                "compare")  # fmt: skip
 KINDS = ("table", "summary")
@@ -51,8 +54,6 @@ class ReportSpec:
 
 def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> list[ReportSpec]:
     """The report section: one mapping (one report of every grid by default), or a list of them with names."""
-    from m2r.study.spec import StudyError, _check_name
-
     if value is None:
         if not grid_steps:
             return []
@@ -121,8 +122,6 @@ def _summary_options(
     entry: Mapping[str, Any], kind: str, where: str, file: Path
 ) -> tuple[tuple[Path, ...], tuple[str, ...], tuple[Comparison, ...]]:
     """``studies``, ``methods`` and ``compare`` of a summary (an error in a table report)."""
-    from m2r.study.spec import StudyError
-
     given = [k for k in ("studies", "methods", "compare") if k in entry]
     if kind != "summary":
         if given:

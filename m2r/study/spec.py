@@ -15,13 +15,13 @@ import argparse
 import difflib
 import itertools
 import os
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from m2r.errors import InputError
+from m2r.study.errors import StudyError
+from m2r.study.errors import check_name as _check_name
 from m2r.study.jobs import STAGES, Job, digest
 from m2r.study.report_spec import ReportSpec, parse_reports
 
@@ -35,12 +35,7 @@ OWNED = {
     "finetune": ("out", "runs_dir", "resume", "overwrite"),
 }
 _SKIP = ("help", "config", "debug")
-_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 DEFAULT_OUT = Path("data") / "studies"
-
-
-class StudyError(InputError):
-    """A study file that cannot be run as written: the message names the file, the entry and the key."""
 
 
 @dataclass
@@ -53,6 +48,8 @@ class Study:
     threads: int
     jobs: list[Job]
     reports: list[ReportSpec] = field(default_factory=list)
+    # the stage parsers the file was read with: a summary reads the study files it names with them
+    parsers: Mapping[str, argparse.ArgumentParser] = field(default_factory=dict, repr=False, compare=False)
 
     def job(self, folder: str) -> Job:
         return next(j for j in self.jobs if j.folder == folder)
@@ -94,7 +91,7 @@ def load_study(
     reports = parse_reports(data.get("report"), resolver.grid_steps, file)
     if not jobs and not any(r.studies for r in reports):
         raise StudyError(f"{file}: no jobs: give datasets, encoders or runs (or a summary of other studies)")
-    return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports)
+    return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports, parsers)
 
 
 def _out(value: Any, given: str | os.PathLike | None, name: str, file: Path) -> Path:
@@ -118,11 +115,6 @@ def _section(data: Mapping[str, Any], key: str, file: Path) -> dict[str, dict[st
         if not isinstance(value, dict):
             raise StudyError(f"{file}: {key} '{name}' must be a mapping of option: value, got {type(value).__name__}")
     return {str(k): dict(v) for k, v in section.items()}
-
-
-def _check_name(name: str, where: str) -> None:
-    if not _NAME.match(name):
-        raise StudyError(f"{where}: {name!r} is not a usable name (letters, digits, '.', '_', '-'; it names a folder)")
 
 
 def find_preset(value: str, file: Path, stage: str | None = None) -> Path:

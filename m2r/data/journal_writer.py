@@ -1,11 +1,15 @@
-"""One transaction of a :class:`~m2r.data.journal.Journal`: the file object h5py writes through, holding
-writes to the committed region in memory until :meth:`JournaledFile.commit` (see :mod:`m2r.data.journal`)."""
+"""The writer's side of the journal (see :mod:`m2r.data.journal`): :class:`Journal` owns a file for writing,
+and each :class:`JournaledFile` is one transaction, the file object h5py writes through, holding writes to
+the committed region in memory until :meth:`JournaledFile.commit`."""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import io
 import os
 import zlib
+from pathlib import Path
 
 from m2r.data.journal import (
     _HEADER,
@@ -14,12 +18,55 @@ from m2r.data.journal import (
     _SEAL,
     _SEAL_MAGIC,
     PAGE,
-    Journal,
+    JournalError,
     _crash_point,
     _pread,
     _pwrite_all,
+    _rollback,
+    _same_file,
     _sync,
+    journal_path,
 )
+
+
+class Journal:
+    """Exclusive ownership of a file for writing: ``<file>.journal``, locked while this lives."""
+
+    def __init__(self, path: str | os.PathLike, fsync: bool = True):
+        self.path = Path(path)
+        self.fsync = fsync
+        self.jpath = journal_path(self.path)
+        while True:
+            fd = os.open(self.jpath, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise JournalError(f"{self.path} is being written by another process (lock on {self.jpath})") from None
+            if _same_file(fd, self.jpath):
+                break
+            os.close(fd)  # a reader repaired and removed it between our open and lock: retry
+        self._fd = fd
+        self.recovered = _rollback(fd, self.path)
+
+    def begin(self) -> JournaledFile:
+        """Start a transaction: the returned file-like object is what h5py should open."""
+        return JournaledFile(self)
+
+    def close(self) -> None:
+        """Release the file (no transaction may be open)."""
+        if self._fd is None:
+            return
+        with contextlib.suppress(FileNotFoundError):
+            self.jpath.unlink()
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> Journal:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 class JournaledFile(io.RawIOBase):
