@@ -77,3 +77,63 @@ def test_the_paper_table_covers_three_tasks_and_eight_methods() -> None:
     table = paper_table()
     assert len(table) == 3 and all(len(m) == 8 for m in table.values())
     assert all(np.isfinite(v) for m in table.values() for b in m.values() for v in b.values())
+
+
+def test_comparisons_repeat_whatever_numpy_s_global_generator_holds(tmp_path) -> None:
+    """rliable's bootstraps draw from NumPy's global generator: the summary seeds it per pair and puts it back."""
+    for seed in range(3):
+        make_run(tmp_path, f"a{seed}", [0, 10_000], [_ret(0), _ret(0.5 + 0.2 * seed)], algo="rad_sac", seed=seed,
+                 steps=10_000)  # fmt: skip
+        make_run(tmp_path, f"b{seed}", [0, 10_000], [_ret(0), _ret(0.4 + 0.25 * seed)], algo="sac", seed=seed,
+                 steps=10_000)  # fmt: skip
+    rows = summarise(load_runs([tmp_path]).runs, [10_000])
+    np.random.seed(1)
+    first = comparisons_markdown(comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000))
+    after = np.random.random()
+    np.random.seed(2)
+    np.random.random(17)
+    assert comparisons_markdown(comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000)) == first
+    np.random.seed(1)
+    comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000)
+    assert np.random.random() == after  # the caller's generator is left where it was
+
+
+def test_a_comparison_leaves_out_the_tasks_where_either_method_has_no_score(tmp_path) -> None:
+    for seed in range(2):
+        for env in (EDGE, "m2r/SurfaceFollowVert-v0"):
+            steps = [0, 10_000, 20_000] if env == EDGE else [0, 10_000]  # SurfaceFollowVert's runs stop at 10k
+            scores = [(0, 0.6, 0.9), (0, 0.3, 0.5)]
+            for name, algo, s in (("a", "rad_sac", scores[0]), ("b", "sac", scores[1])):
+                make_run(tmp_path, f"{name}{seed}{env[4:8]}", steps, [_ret(x) for x in s[: len(steps)]], env=env,
+                         algo=algo, seed=seed, steps=steps[-1])  # fmt: skip
+    rows = summarise(load_runs([tmp_path]).runs, [10_000, 20_000])
+    [both] = comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000)
+    assert both["tasks"] == ["EdgeFollow-v0", "SurfaceFollowVert-v0"]
+    [edge] = comparisons(rows, [("RAD-SAC", "SAC")], budget=20_000)
+    assert edge["tasks"] == ["EdgeFollow-v0"] and edge["mean"][0] == pytest.approx(0.9)
+    assert comparisons(rows, [("RAD-SAC", "SAC")], budget=None) == []  # no final evaluation anywhere
+
+
+def test_a_summary_report_refuses_a_comparison_it_cannot_make(tmp_path, monkeypatch) -> None:
+    import m2r.study.report as study_report
+    from m2r.study.report_spec import Comparison, ReportSpec
+    from m2r.study.spec import Study, StudyError
+
+    for seed in range(2):
+        make_run(tmp_path / "runs", f"a{seed}", [0, 10_000], [_ret(0), _ret(0.6)], algo="rad_sac", seed=seed,
+                 steps=10_000)  # fmt: skip
+        make_run(tmp_path / "runs", f"b{seed}", [0, 10_000], [_ret(0), _ret(0.3)], algo="sac", seed=seed,
+                 steps=10_000)  # fmt: skip
+    monkeypatch.setattr(study_report, "_summary_runs", lambda study, spec: load_runs([tmp_path / "runs"]).runs)
+    study = Study("s", tmp_path / "s.yaml", tmp_path / "out", 1, [])
+
+    def spec(*compare: Comparison) -> ReportSpec:
+        return ReportSpec("claims", (), (10_000,), plots=False, kind="summary", compare=compare)
+
+    written = study_report._write_summary(study, spec(Comparison("RAD-SAC", "SAC", 10_000)))
+    assert "| RAD-SAC | SAC | EdgeFollow-v0 |" in (tmp_path / "out" / "report/claims/comparisons.md").read_text()
+    assert [str(p) for p in written][-1] == "report/claims/comparisons.md"
+    with pytest.raises(StudyError, match="compare: no row of 'M2CURL-SAC'"):
+        study_report._write_summary(study, spec(Comparison("M2CURL-SAC", "SAC", 10_000)))
+    with pytest.raises(StudyError, match="no task where both have a final 50-episode evaluation"):
+        study_report._write_summary(study, spec(Comparison("RAD-SAC", "SAC")))

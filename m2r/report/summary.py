@@ -233,38 +233,46 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
 def comparisons(
     rows: Sequence[SummaryRow], pairs: Sequence[tuple[str, str]], budget: int | None = None
 ) -> list[dict[str, object]]:
-    """For each ``(method, other)`` label pair run on the same tasks: mean and IQM over tasks with
+    """For each ``(method, other)`` label pair: mean and IQM over the tasks where both have scores, with
     stratified bootstrap CIs, and the probability that ``method`` improves on ``other`` (rliable).
 
-    Scores are the final 50-episode ones, or the evaluation at ``budget`` when given."""
+    Scores are the final 50-episode ones, or the evaluation at ``budget`` when given; a task where either
+    method has none (no run there, none trained that far, no final evaluation) is left out, and a pair with
+    no such task gives no result."""
     from rliable import library as rly
     from rliable import metrics
 
-    def matrix(label: str, envs: Sequence[str]) -> np.ndarray | None:
-        cols = []
-        for env in envs:
-            row = next((r for r in rows if r.env == env and r.method.label == label), None)
-            if row is None:
-                return None
-            vals = [score_at(x, budget) if budget else final_score(x) for x in row.runs]
-            cols.append([v for v in vals if v is not None])
+    def scores(label: str, env: str) -> list[float]:
+        row = next((r for r in rows if r.env == env and r.method.label == label), None)
+        vals = [] if row is None else [score_at(x, budget) if budget else final_score(x) for x in row.runs]
+        return [v for v in vals if v is not None]
+
+    def matrix(cols: Sequence[list[float]]) -> np.ndarray:
         n = min(len(c) for c in cols)
-        return None if n == 0 else np.array([c[:n] for c in cols]).T  # (seeds, tasks)
+        return np.array([c[:n] for c in cols]).T  # (seeds, tasks)
 
     out = []
     for a, b in pairs:
-        envs = sorted({r.env for r in rows if r.method.label == a} & {r.env for r in rows if r.method.label == b})
-        xa, xb = matrix(a, envs), matrix(b, envs)
-        if xa is None or xb is None:
+        # the tasks where both methods have a score (at the budget, or a final evaluation)
+        envs = [e for e in sorted({r.env for r in rows}) if scores(a, e) and scores(b, e)]
+        if not envs:
             continue
+        xa, xb = matrix([scores(a, e) for e in envs]), matrix([scores(b, e) for e in envs])
         state = np.random.RandomState(SEED)
         agg = lambda x: np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])  # noqa: E731
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)
-            point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
-            p_point, p_ci = rly.get_interval_estimates(
-                {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
-            )
+        # rliable's stratified bootstraps draw their resamples from NumPy's global generator, not random_state:
+        # seed it for each pair (and put it back) so that the same runs give the same table
+        saved = np.random.get_state()
+        np.random.seed(SEED)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", FutureWarning)
+                point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
+                p_point, p_ci = rly.get_interval_estimates(
+                    {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
+                )
+        finally:
+            np.random.set_state(saved)
         out.append({"method": a, "other": b, "tasks": [e.split("/")[-1] for e in envs],
                     "mean": (point[a][0], *ci[a][:, 0]), "other_mean": (point[b][0], *ci[b][:, 0]),
                     "iqm": (point[a][1], *ci[a][:, 1]), "other_iqm": (point[b][1], *ci[b][:, 1]),

@@ -114,8 +114,17 @@ def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
         plot_summary(rows, folder / "summary.png")
         paths.append(Path(spec.folder) / "summary.png")
     results = []
+    labels = {r.method.label for r in rows}
     for c in spec.compare:
-        results += comparisons(rows, [(c.method, c.other)], budget=c.budget)
+        missing = [m for m in (c.method, c.other) if m not in labels]
+        if missing:
+            raise StudyError(f"{where}: compare: no row of {missing[0]!r} in the summary (its methods: "
+                             f"{', '.join(sorted(labels))})")  # fmt: skip
+        found = comparisons(rows, [(c.method, c.other)], budget=c.budget)
+        if not found:
+            at = "a final 50-episode evaluation" if c.budget is None else f"a score at {c.budget} env steps"
+            raise StudyError(f"{where}: compare: {c.method!r} and {c.other!r} have no task where both have {at}")
+        results += found
     if results:
         atomic_write_text(folder / "comparisons.md", comparisons_markdown(results, spec.precision))
         paths.append(Path(spec.folder) / "comparisons.md")
