@@ -70,7 +70,7 @@ def test_comparisons_give_mean_iqm_and_probability_of_improvement(tmp_path) -> N
     [result] = comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000)
     assert result["mean"][0] == pytest.approx(0.91) and result["other_mean"][0] == pytest.approx(0.11)
     assert result["p_improvement"][0] == pytest.approx(1.0)  # every RAD-SAC seed beats every SAC seed
-    assert "| RAD-SAC | SAC | EdgeFollow-v0 | 0.91 [" in comparisons_markdown([result])
+    assert "| RAD-SAC | SAC | at 10k | EdgeFollow-v0 | 0.91 [" in comparisons_markdown([result])
 
 
 def test_the_paper_table_covers_three_tasks_and_eight_methods() -> None:
@@ -131,7 +131,8 @@ def test_a_summary_report_refuses_a_comparison_it_cannot_make(tmp_path, monkeypa
         return ReportSpec("claims", (), (10_000,), plots=False, kind="summary", compare=compare)
 
     written = study_report._write_summary(study, spec(Comparison("RAD-SAC", "SAC", 10_000)))
-    assert "| RAD-SAC | SAC | EdgeFollow-v0 |" in (tmp_path / "out" / "report/claims/comparisons.md").read_text()
+    table = (tmp_path / "out" / "report/claims/comparisons.md").read_text()
+    assert "| RAD-SAC | SAC | at 10k | EdgeFollow-v0 |" in table
     assert [str(p) for p in written][-1] == "report/claims/comparisons.md"
     with pytest.raises(StudyError, match="compare: no row of 'M2CURL-SAC'"):
         study_report._write_summary(study, spec(Comparison("M2CURL-SAC", "SAC", 10_000)))

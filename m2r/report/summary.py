@@ -273,7 +273,7 @@ def comparisons(
                 )
         finally:
             np.random.set_state(saved)
-        out.append({"method": a, "other": b, "tasks": [e.split("/")[-1] for e in envs],
+        out.append({"method": a, "other": b, "budget": budget, "tasks": [e.split("/")[-1] for e in envs],
                     "mean": (point[a][0], *ci[a][:, 0]), "other_mean": (point[b][0], *ci[b][:, 0]),
                     "iqm": (point[a][1], *ci[a][:, 1]), "other_iqm": (point[b][1], *ci[b][:, 1]),
                     "p_improvement": (float(p_point["p"]), *p_ci["p"][:, 0])})  # fmt: skip
@@ -281,16 +281,19 @@ def comparisons(
 
 
 def comparisons_markdown(results: Sequence[Mapping[str, object]], precision: int = 2) -> str:
-    """The comparisons as a Markdown table."""
+    """The comparisons as a Markdown table: which scores each compares (at a budget, or the final 50-episode
+    evaluation), over which tasks, mean and IQM of each with their 95 % intervals, and P(method > against)."""
 
     def f(v: object) -> str:
         point, low, high = v  # type: ignore[misc]
         return f"{point:.{precision}f} [{low:.{precision}f}, {high:.{precision}f}]"
 
-    lines = ["| method | against | tasks | mean | its mean | IQM | its IQM | P(method > against) |",
-             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = ["| method | against | scores | tasks | mean | its mean | IQM | its IQM | P(method > against) |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in results:
         tasks = ", ".join(r["tasks"])  # type: ignore[arg-type]
+        budget = r.get("budget")
+        scores = "final (50 episodes)" if budget is None else f"at {_budget_text(int(budget))}"
         cells = [f(r[k]) for k in ("mean", "other_mean", "iqm", "other_iqm", "p_improvement")]
-        lines.append(f"| {r['method']} | {r['other']} | {tasks} | " + " | ".join(cells) + " |")
+        lines.append(f"| {r['method']} | {r['other']} | {scores} | {tasks} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
