@@ -199,7 +199,13 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
     envs = list(dict.fromkeys(r.env for r in rows))
     labels = list(dict.fromkeys(r.method.label for r in rows))  # one colour per method across the panels
     cmap = matplotlib.colormaps["tab10" if len(labels) <= 10 else "tab20"]
-    fig, axes = plt.subplots(1, len(envs), figsize=(4.6 * len(envs), 3.4), squeeze=False, sharey=True)
+    # the legend: as many columns as the figure's width holds of the longest label (at most 4), and the figure
+    # taller by a line for each legend row past 4
+    width = 4.6 * len(envs)
+    ncol = max(1, min(4, len(labels), int(width // (0.4 + 0.055 * max(map(len, labels))))))
+    rows_of_legend = -(-len(labels) // ncol)
+    height = 3.4 + 0.17 * max(0, rows_of_legend - 4)
+    fig, axes = plt.subplots(1, len(envs), figsize=(width, height), squeeze=False, sharey=True)
     handles: dict[str, Any] = {}
     for ax, env in zip(axes[0], envs):
         for r in (r for r in rows if r.env == env):
@@ -220,10 +226,9 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
         ax.set_xlabel("env steps (thousands, log scale)")
         ax.set_ylim(-1.5, 1.2)
     axes[0][0].set_ylabel("expert-normalised score")
-    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(4, len(handles)), fontsize=7,
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(ncol, len(handles)), fontsize=7,
                frameon=False)  # fmt: skip
-    rows_of_legend = -(-len(handles) // 4)
-    fig.tight_layout(rect=(0, 0.045 * rows_of_legend + 0.02, 1, 1))
+    fig.tight_layout(rect=(0, (0.045 * rows_of_legend + 0.02) * 3.4 / height, 1, 1))
     path = Path(path)
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
