@@ -1,8 +1,8 @@
 """How far each PPO update moved the policy: per 10k env steps, the mean over updates of SB3's logged approximate
 KL, clip fraction, entropy loss and learning rate, of the KL that `target_kl` reads in an augmented run (on the
-rollout's unshifted observations; logged since the sixteenth session), of the epochs each update ran (fewer than
-n_epochs where `target_kl` stopped it) and the share of updates that took at least one minibatch step (a stop at the
-first minibatch takes none), read from the run folder's tb/progress.csv (kept in data/, not committed).
+rollout's unshifted observations; logged by the runs made since the cap reads those), of the epochs each update ran
+(fewer than n_epochs where `target_kl` stopped it) and the share of updates that took at least one minibatch step (a
+stop at the first minibatch takes none), read from the run folder's tb/progress.csv (kept in data/, not committed).
 
     python docs/results/study/ppo_kl.py RUN [RUN ...] [--every 10000]
 """
