@@ -199,7 +199,13 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
     envs = list(dict.fromkeys(r.env for r in rows))
     labels = list(dict.fromkeys(r.method.label for r in rows))  # one colour per method across the panels
     cmap = matplotlib.colormaps["tab10" if len(labels) <= 10 else "tab20"]
-    fig, axes = plt.subplots(1, len(envs), figsize=(4.6 * len(envs), 3.4), squeeze=False, sharey=True)
+    # the legend: as many columns as the figure's width holds of the longest label (at most 4), and the figure
+    # taller by a line for each legend row past 4
+    width = 4.6 * len(envs)
+    ncol = max(1, min(4, len(labels), int(width // (0.4 + 0.055 * max(map(len, labels))))))
+    rows_of_legend = -(-len(labels) // ncol)
+    height = 3.4 + 0.17 * max(0, rows_of_legend - 4)
+    fig, axes = plt.subplots(1, len(envs), figsize=(width, height), squeeze=False, sharey=True)
     handles: dict[str, Any] = {}
     for ax, env in zip(axes[0], envs):
         for r in (r for r in rows if r.env == env):
@@ -220,10 +226,9 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
         ax.set_xlabel("env steps (thousands, log scale)")
         ax.set_ylim(-1.5, 1.2)
     axes[0][0].set_ylabel("expert-normalised score")
-    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(4, len(handles)), fontsize=7,
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(ncol, len(handles)), fontsize=7,
                frameon=False)  # fmt: skip
-    rows_of_legend = -(-len(handles) // 4)
-    fig.tight_layout(rect=(0, 0.045 * rows_of_legend + 0.02, 1, 1))
+    fig.tight_layout(rect=(0, (0.045 * rows_of_legend + 0.02) * 3.4 / height, 1, 1))
     path = Path(path)
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -233,39 +238,47 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
 def comparisons(
     rows: Sequence[SummaryRow], pairs: Sequence[tuple[str, str]], budget: int | None = None
 ) -> list[dict[str, object]]:
-    """For each ``(method, other)`` label pair run on the same tasks: mean and IQM over tasks with
+    """For each ``(method, other)`` label pair: mean and IQM over the tasks where both have scores, with
     stratified bootstrap CIs, and the probability that ``method`` improves on ``other`` (rliable).
 
-    Scores are the final 50-episode ones, or the evaluation at ``budget`` when given."""
+    Scores are the final 50-episode ones, or the evaluation at ``budget`` when given; a task where either
+    method has none (no run there, none trained that far, no final evaluation) is left out, and a pair with
+    no such task gives no result."""
     from rliable import library as rly
     from rliable import metrics
 
-    def matrix(label: str, envs: Sequence[str]) -> np.ndarray | None:
-        cols = []
-        for env in envs:
-            row = next((r for r in rows if r.env == env and r.method.label == label), None)
-            if row is None:
-                return None
-            vals = [score_at(x, budget) if budget else final_score(x) for x in row.runs]
-            cols.append([v for v in vals if v is not None])
+    def scores(label: str, env: str) -> list[float]:
+        row = next((r for r in rows if r.env == env and r.method.label == label), None)
+        vals = [] if row is None else [score_at(x, budget) if budget else final_score(x) for x in row.runs]
+        return [v for v in vals if v is not None]
+
+    def matrix(cols: Sequence[list[float]]) -> np.ndarray:
         n = min(len(c) for c in cols)
-        return None if n == 0 else np.array([c[:n] for c in cols]).T  # (seeds, tasks)
+        return np.array([c[:n] for c in cols]).T  # (seeds, tasks)
 
     out = []
     for a, b in pairs:
-        envs = sorted({r.env for r in rows if r.method.label == a} & {r.env for r in rows if r.method.label == b})
-        xa, xb = matrix(a, envs), matrix(b, envs)
-        if xa is None or xb is None:
+        # the tasks where both methods have a score (at the budget, or a final evaluation)
+        envs = [e for e in sorted({r.env for r in rows}) if scores(a, e) and scores(b, e)]
+        if not envs:
             continue
+        xa, xb = matrix([scores(a, e) for e in envs]), matrix([scores(b, e) for e in envs])
         state = np.random.RandomState(SEED)
         agg = lambda x: np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])  # noqa: E731
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)
-            point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
-            p_point, p_ci = rly.get_interval_estimates(
-                {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
-            )
-        out.append({"method": a, "other": b, "tasks": [e.split("/")[-1] for e in envs],
+        # rliable's stratified bootstraps draw their resamples from NumPy's global generator, not random_state:
+        # seed it for each pair (and put it back) so that the same runs give the same table
+        saved = np.random.get_state()
+        np.random.seed(SEED)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", FutureWarning)
+                point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
+                p_point, p_ci = rly.get_interval_estimates(
+                    {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
+                )
+        finally:
+            np.random.set_state(saved)
+        out.append({"method": a, "other": b, "budget": budget, "tasks": [e.split("/")[-1] for e in envs],
                     "mean": (point[a][0], *ci[a][:, 0]), "other_mean": (point[b][0], *ci[b][:, 0]),
                     "iqm": (point[a][1], *ci[a][:, 1]), "other_iqm": (point[b][1], *ci[b][:, 1]),
                     "p_improvement": (float(p_point["p"]), *p_ci["p"][:, 0])})  # fmt: skip
@@ -273,16 +286,19 @@ def comparisons(
 
 
 def comparisons_markdown(results: Sequence[Mapping[str, object]], precision: int = 2) -> str:
-    """The comparisons as a Markdown table."""
+    """The comparisons as a Markdown table: which scores each compares (at a budget, or the final 50-episode
+    evaluation), over which tasks, mean and IQM of each with their 95 % intervals, and P(method > against)."""
 
     def f(v: object) -> str:
         point, low, high = v  # type: ignore[misc]
         return f"{point:.{precision}f} [{low:.{precision}f}, {high:.{precision}f}]"
 
-    lines = ["| method | against | tasks | mean | its mean | IQM | its IQM | P(method > against) |",
-             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = ["| method | against | scores | tasks | mean | its mean | IQM | its IQM | P(method > against) |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in results:
         tasks = ", ".join(r["tasks"])  # type: ignore[arg-type]
+        budget = r.get("budget")
+        scores = "final (50 episodes)" if budget is None else f"at {_budget_text(int(budget))}"
         cells = [f(r[k]) for k in ("mean", "other_mean", "iqm", "other_iqm", "p_improvement")]
-        lines.append(f"| {r['method']} | {r['other']} | {tasks} | " + " | ".join(cells) + " |")
+        lines.append(f"| {r['method']} | {r['other']} | {scores} | {tasks} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
