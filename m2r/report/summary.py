@@ -1,9 +1,10 @@
 """The summary of a study: expert-normalised scores with bootstrap confidence intervals, one figure.
 
 For each task and method (the run grouping of :mod:`m2r.report.runs`) and each budget, a run's score is
-its evaluation at that budget (the last evaluation at or before it); a run that stopped before a budget
-does not count there. A cell is the mean over seeds with a 95 % percentile-bootstrap confidence interval
-over seeds (fixed seed: the same runs give the same table), and the number of seeds. The
+its evaluation at that budget (the last evaluation at or before it, or up to 1 % past it: PPO's rollouts
+end past round numbers, at 100,352 for 100k); a run that stopped before a budget does not count there.
+A cell is the mean over seeds with a 95 % percentile-bootstrap confidence interval over seeds (fixed
+seed: the same runs give the same table), and the number of seeds. The
 ``final`` column is each run's fixed evaluation of ``eval_50_episodes.csv`` (``m2r eval RUN/model.zip
 --episodes 50 --seed 12345``; the same fresh episodes for every run), where the run has one. The paper's
 Table I (its returns put on m2r's score scale, :data:`PAPER_FILE`) stands beside the budgets it reports.
@@ -74,11 +75,20 @@ def cell(values: Sequence[float]) -> Cell | None:
     return Cell(float(x.mean()), low, high, int(x.size))
 
 
+OVERSHOOT = 0.01  # an evaluation this far past a budget counts for it: PPO's rollouts end past round numbers
+
+
+def reach(budget: int) -> int:
+    """The last env step whose evaluation still counts for ``budget`` (100k: 101000, so PPO's 100352)."""
+    return int(budget * (1 + OVERSHOOT))
+
+
 def score_at(run: Run, budget: int) -> float | None:
-    """The run's expert-normalised score at ``budget`` env steps; None when it has not trained that far."""
+    """The run's expert-normalised score at ``budget`` env steps: its last evaluation at or before the budget,
+    or up to 1 % past it (:func:`reach`); None when it has not trained that far."""
     if run.trained_steps < budget:
         return None
-    value = run.value_at(budget)
+    value = run.value_at(reach(budget))
     return None if value is None else expert_score(run.env, value)
 
 
@@ -94,7 +104,7 @@ def final_score(run: Run) -> float | None:
 
 def minutes_to(run: Run, budget: int) -> float | None:
     """Wall-clock minutes the run took to its last evaluation at or before ``budget``."""
-    rows = [r for r in read_eval_csv(run.path / EVAL_FILE) if r["timesteps"] <= budget]
+    rows = [r for r in read_eval_csv(run.path / EVAL_FILE) if r["timesteps"] <= reach(budget)]
     if not rows or rows[-1].get("wall_clock") is None:
         return None
     return float(rows[-1]["wall_clock"]) / 60
