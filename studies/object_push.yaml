@@ -140,20 +140,10 @@ runs:
     mode: frozen
     encoder: default
     feature_stack: 3
-    seed: [0, 1, 2]
+    seed: 0                      # seeds 1 and 2: seed: [0, 1, 2], then m2r study run studies/object_push.yaml
     steps: 100000
     eval_freq: 10000
     variant: 3-feature stack
-  sac_frozen_noisy_expert60_feature_stack3:  # the same on the 60-episode encoder
-    config: object_push_sac
-    algo: sac
-    mode: frozen
-    encoder: noisy_expert60_2k
-    feature_stack: 3
-    seed: 0
-    steps: 100000
-    eval_freq: 10000
-    variant: 60-episode encoder, 3-feature stack
   sac_frozen_feature:            # the images and the extended feature (TCP and goal pose)
     config: object_push_sac
     algo: sac
