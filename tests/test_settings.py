@@ -18,7 +18,7 @@ from m2r.settings import LAMBDA_KEYS, TERMS, M2CURLSettings, upgrade_keys
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = "m2r/EdgeFollow-v0"
-COMMITTED_RUNS = sorted((ROOT / "docs" / "results").glob("rl*/**/config.yaml"))
+COMMITTED_RUNS = sorted((ROOT / "studies").glob("*/runs/*/*/config.yaml"))
 
 
 def _subparser(command: str):
@@ -79,7 +79,8 @@ def test_finetune_flags_default_to_the_settings() -> None:
 
 def test_pretrain_flags_default_to_the_settings() -> None:
     cfg = _parse("pretrain", "--data", "d.h5", "--out", "o")
-    assert cfg == PretrainSettings(data="d.h5", out="o").config()
+    assert cfg["data"] == ["d.h5"]  # --data takes one dataset or several; the run's config.yaml keeps one as text
+    assert {**cfg, "data": "d.h5"} == PretrainSettings(data="d.h5", out="o").config()
 
 
 # --- old files: config.yaml, presets ----------------------------------------------------------------------------
