@@ -4,6 +4,11 @@
 :class:`m2r.pretrain.M2CURLModule` or an RL algorithm, to :class:`m2r.nn.M2CURL` and
 :class:`m2r.losses.M2CURLLoss`. Files store it flat (``lambda_vv``, ..., ``temperature``, ``beta``: see
 :meth:`M2CURLSettings.flat`), as config.yaml, presets and checkpoints always have.
+
+A stage's settings (``m2r collect``, ``pretrain``, ``finetune``, ...) are one dataclass of
+:class:`StageSettings` whose fields are declared with :func:`option`: the field's type, default, help and
+checks are the command's flag (:func:`m2r.cli.flags.add_settings_flags`), a preset's keys and the run's
+``config.yaml``, so that a new setting is one field.
 """
 
 from __future__ import annotations
@@ -12,7 +17,7 @@ import dataclasses
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 from m2r.errors import InputError
 
@@ -24,6 +29,7 @@ TERMS: dict[str, tuple[str, str]] = {
     "tv": ("tactile", "visual"),
 }
 LAMBDA_KEYS = tuple(f"lambda_{t}" for t in TERMS)  # how files store the λ of each term
+DEFAULT_LAMBDA = 1.0  # the paper's weight of every term
 
 # Options renamed since files were written: old key -> today's (presets, config.yaml, checkpoints).
 RENAMED = {
@@ -49,10 +55,11 @@ class M2CURLSettings:
     """The loss L_MM and its model: λ per term of :data:`TERMS`, InfoNCE τ, EMA α, head sizes, and β.
 
     ``beta`` weighs L_MM against the RL loss (joint RL only; pretraining has L_MM alone). The defaults
-    are the paper's SAC settings; :data:`m2r.rl.algorithms.FAMILIES` holds PPO's β and τ.
+    are the paper's SAC settings and the one default of each of these settings; an RL family that differs
+    (PPO's β and temperature) says so in its :data:`m2r.rl.algorithms.FAMILIES` entry.
     """
 
-    lambdas: Mapping[str, float] = field(default_factory=lambda: dict.fromkeys(TERMS, 1.0))
+    lambdas: Mapping[str, float] = field(default_factory=lambda: dict.fromkeys(TERMS, DEFAULT_LAMBDA))
     temperature: float = 0.1
     momentum: float = 0.99
     proj_dim: int = 128
@@ -63,7 +70,7 @@ class M2CURLSettings:
         unknown = sorted(set(self.lambdas) - set(TERMS))
         if unknown:
             raise InputError(f"M2CURL λ of unknown term(s) {unknown}; the terms are {list(TERMS)}")
-        lambdas = {t: float(self.lambdas.get(t, 1.0)) for t in TERMS}
+        lambdas = {t: float(self.lambdas.get(t, DEFAULT_LAMBDA)) for t in TERMS}
         object.__setattr__(self, "lambdas", lambdas)
         for name, kind in (("temperature", float), ("momentum", float), ("beta", float), ("proj_dim", int),
                            ("hidden_dim", int)):  # fmt: skip
@@ -102,6 +109,87 @@ class M2CURLSettings:
 
 
 T = TypeVar("T")
+S = TypeVar("S", bound="StageSettings")
+
+
+def option(default: Any = dataclasses.MISSING, *, help: str | None = None, **flag: Any) -> Any:
+    """A settings field and its command-line flag (:func:`m2r.cli.flags.add_settings_flags`).
+
+    ``default``: the setting's default (a list or dict is copied for each object; none: required).
+    ``help``: the flag's help. ``flag`` holds argparse's keywords (``type``, ``choices``, ``nargs``,
+    ``metavar``, ``action``, ``const``, ``required``, ``dest``) where the field's type does not say them,
+    and m2r's: ``check`` (what :meth:`StageSettings.validate` checks the value with, e.g. a
+    :class:`~m2r.checks.Number`; by default a ``type`` that is one), ``group`` (the title of the argument
+    group this field starts: it and the fields after it), ``renamed`` (old flag names, hidden from
+    ``--help``), ``flag`` (the flag's name, default ``--field-name``), ``positional`` and ``cli=False``
+    (no flag: set from Python or files only).
+    """
+    meta = {"help": help, **flag}
+    if isinstance(default, (list, dict, set)):
+        return field(default_factory=lambda: type(default)(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+class StageSettings:
+    """What the settings dataclass of every stage shares: built from options, flags or a ``config.yaml``
+    (:meth:`from_config`, :meth:`from_args`), checked (:meth:`validate`) and saved (:meth:`config`)."""
+
+    STAGE: ClassVar[str] = "m2r"  # the command, in messages
+
+    @classmethod
+    def from_config(cls: type[S], values: Mapping[str, Any]) -> S:
+        """Settings from options or a saved ``config.yaml`` (older key names accepted; missing: defaults)."""
+        return settings_from(cls, values, cls.STAGE)
+
+    @classmethod
+    def from_args(cls: type[S], args: Any) -> S:
+        """Settings from parsed flags (an ``argparse.Namespace``, with a preset's values): its settings' fields."""
+        values = dict(args) if isinstance(args, Mapping) else vars(args)
+        names = {f.name for f in dataclasses.fields(cls)}
+        return cls.from_config({k: v for k, v in values.items() if k in names})
+
+    @classmethod
+    def coerce(cls: type[S], value: StageSettings | Mapping[str, Any]) -> S:
+        """``value`` when it is settings of this class, else settings from its options (:meth:`from_config`)."""
+        return value if isinstance(value, cls) else cls.from_config(value)  # type: ignore[arg-type]
+
+    def config(self) -> dict[str, Any]:
+        """The options as a plain dict (what ``config.yaml`` holds)."""
+        return dataclasses.asdict(self)  # type: ignore[call-overload]
+
+    def validate(self: S) -> S:
+        """The settings, when every field's value passes its check (see :func:`check_fields`)."""
+        check_fields(type(self), self.config())
+        return self
+
+
+def flag_name(f: dataclasses.Field) -> str:
+    """The command-line flag of a settings field: ``--frame-stack`` (its ``flag`` when it has one)."""
+    return f.metadata.get("flag") or "--" + f.name.replace("_", "-")
+
+
+def check_fields(cls: type, values: Mapping[str, Any], names: Any = None) -> None:
+    """Check ``values`` by the fields of settings dataclass ``cls`` (only those in ``names``, when given):
+    numbers against their ``check`` (or checking ``type``), choices against the ``choices``; ``None`` is
+    unset and passes. One :class:`~m2r.errors.InputError` names every bad field: flag, expected, got."""
+    errors = []
+    for f in dataclasses.fields(cls):
+        if f.name not in values or (names is not None and f.name not in names) or values[f.name] is None:
+            continue
+        value, name = values[f.name], flag_name(f)
+        checker = f.metadata.get("check", f.metadata.get("type"))
+        items = value if isinstance(value, (list, tuple)) and f.metadata.get("nargs") else [value]
+        try:
+            for item in items:
+                if hasattr(checker, "check"):
+                    checker.check(item, name)
+                choices = f.metadata.get("choices")
+                if choices is not None and item not in choices:
+                    raise InputError(f"{name}: expected one of {', '.join(map(str, choices))}, got {item!r}")
+        except InputError as err:
+            errors.append(str(err))
+    if errors:
+        raise InputError("; ".join(errors))
 
 
 def settings_from(cls: type[T], values: Mapping[str, Any], what: str) -> T:
@@ -111,7 +199,8 @@ def settings_from(cls: type[T], values: Mapping[str, Any], what: str) -> T:
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(values) - names)
     if unknown:
-        raise InputError(f"unknown {what} option(s) {', '.join(unknown)}; known: {', '.join(sorted(names))}")
+        raise InputError(f"unknown {what} option(s) {', '.join(unknown)} (remove them, or rename them to today's "
+                         f"options); known: {', '.join(sorted(names))}")  # fmt: skip
     required = [f.name for f in dataclasses.fields(cls) if _required(f) and f.name not in values]
     if required:
         raise InputError(f"{what} needs option(s) {', '.join(required)}")
@@ -127,7 +216,7 @@ def as_text(settings: Any, *names: str) -> None:
     for name in names:
         value = getattr(settings, name)
         if isinstance(value, os.PathLike):
-            setattr(settings, name, os.fspath(value))
+            object.__setattr__(settings, name, os.fspath(value))
 
 
 def default(cls: type, name: str) -> Any:

@@ -1,15 +1,20 @@
 """The registry of m2r's RL algorithms: one entry per ``--algo``, which everything else reads.
 
 Light to import (the SB3 classes are imported on first use of :attr:`Family.cls`), so the CLI can build
-its parser from it. A new algorithm is one entry of :data:`ALGORITHMS` (and, for a new base algorithm,
-one of :data:`FAMILIES`).
+its parser from it. What sets the algorithms apart lives here and nowhere else: their SB3 class, the
+SB3 options they take, whether they learn off-policy (a replay buffer), augment, add L_MM, their M2CURL
+defaults, labels and plot style. A new algorithm is one entry of :data:`ALGORITHMS`; a new base algorithm
+also one of :data:`FAMILIES` and the module of its class (docs/rl.md, "Adding an algorithm family").
 """
 
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import Any
+
+from m2r.settings import M2CURLSettings
 
 MODES = ("scratch", "frozen", "finetune", "joint")
 
@@ -22,9 +27,11 @@ class Family:
     display: str  # "SAC"
     class_path: str  # "module:Class" of m2r's subclass
     hyperparameters: tuple[str, ...]  # the SB3 arguments a preset or flag may set (unset: SB3's default)
-    beta: float  # the paper's weight of L_MM in joint training
-    temperature: float  # the paper's InfoNCE τ in joint training
+    off_policy: bool  # learns from a replay buffer (SAC), not from fresh rollouts (PPO)
+    # the paper's M2CURL settings of the family where they differ from M2CURLSettings' defaults (β, temperature)
+    m2curl: Mapping[str, float] = field(default_factory=dict)
     contrastive_options: tuple[str, ...] = ()  # run options its M2CURL variant takes besides the M2CURL settings
+    line_style: str = "-"  # matplotlib line style of its learning curves (m2r report)
 
     @property
     def cls(self) -> type:
@@ -32,15 +39,30 @@ class Family:
         module, name = self.class_path.split(":")
         return getattr(importlib.import_module(module), name)
 
+    def m2curl_settings(self) -> M2CURLSettings:
+        """The family's default M2CURL settings in joint training."""
+        return M2CURLSettings.from_flat(self.m2curl, strict=True)
+
+    @property
+    def beta(self) -> float:
+        """The paper's weight of L_MM in joint training."""
+        return self.m2curl_settings().beta
+
+    @property
+    def temperature(self) -> float:
+        """The paper's InfoNCE temperature in joint training."""
+        return self.m2curl_settings().temperature
+
 
 FAMILIES: dict[str, Family] = {
     "sac": Family("sac", "SAC", "m2r.rl.sac:M2RSAC",
                   ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
-                   "gradient_steps", "ent_coef", "target_update_interval"), beta=0.1, temperature=0.1,
+                   "gradient_steps", "ent_coef", "target_update_interval"), off_policy=True,
                   contrastive_options=("critic_encoder_copy_interval",)),
     "ppo": Family("ppo", "PPO", "m2r.rl.ppo:M2RPPO",
                   ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
-                   "ent_coef", "vf_coef", "max_grad_norm", "target_kl"), beta=1.0, temperature=0.05),
+                   "ent_coef", "vf_coef", "max_grad_norm", "target_kl"), off_policy=False,
+                  m2curl={"beta": 1.0, "temperature": 0.05}, line_style="--"),
 }  # fmt: skip
 
 

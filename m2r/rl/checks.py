@@ -6,33 +6,27 @@ with one line instead of an SB3, Gymnasium or torch traceback from deep inside t
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number, check_values
-from m2r.choices import LR_SCHEDULES
+from m2r.checks import NON_NEGATIVE, Number
 from m2r.errors import InputError
 from m2r.rl.algorithms import ALGORITHMS
+from m2r.rl.settings import WIDTH, FinetuneSettings
 from m2r.run_folder import is_variant
+from m2r.settings import check_fields
 
-WIDTH = Number(int, 1, 65_536)
+# the range of each numeric option: the ``check`` of its FinetuneSettings field
 NUMBERS: dict[str, Number] = {
-    "steps": POSITIVE_INT, "n_envs": Number(int, 1, 256), "frame_stack": POSITIVE_INT, "eval_freq": POSITIVE_INT,
-    "feature_stack": POSITIVE_INT, "eval_episodes": POSITIVE_INT, "save_freq": POSITIVE_INT, "image_size": POSITIVE_INT,
-    "seed": SEED, "threads": THREADS, "features_dim": WIDTH, "learning_rate": POSITIVE, "batch_size": POSITIVE_INT,
-    "gamma": UNIT, "buffer_size": POSITIVE_INT, "learning_starts": COUNT, "tau": UNIT, "train_freq": POSITIVE_INT,
-    "target_update_interval": POSITIVE_INT, "n_steps": POSITIVE_INT, "n_epochs": POSITIVE_INT, "gae_lambda": UNIT,
-    "clip_range": POSITIVE, "vf_coef": NON_NEGATIVE, "max_grad_norm": POSITIVE, "target_kl": POSITIVE,
-    "reward_scale": POSITIVE, "shift_padding": COUNT, "tactile_shift_padding": COUNT, "beta": NON_NEGATIVE,
-    "temperature": POSITIVE, "momentum": UNIT, "lambda_vv": NON_NEGATIVE, "lambda_tt": NON_NEGATIVE,
-    "lambda_vt": NON_NEGATIVE, "lambda_tv": NON_NEGATIVE, "proj_dim": WIDTH, "hidden_dim": WIDTH,
-    "critic_encoder_copy_interval": POSITIVE_INT,
-}  # fmt: skip
+    f.name: f.metadata["check"] for f in dataclasses.fields(FinetuneSettings) if "check" in f.metadata
+}
 
 
-def check_numbers(cfg: Mapping[str, Any]) -> None:
-    """Every numeric option in range (``None``: unset, the default applies)."""
-    check_values(dict(cfg), NUMBERS)
+def check_numbers(cfg: FinetuneSettings | Mapping[str, Any]) -> None:
+    """Every numeric option in range and every choice one of its choices (``None``: unset, the default applies)."""
+    cfg = cfg.config() if isinstance(cfg, FinetuneSettings) else cfg
+    check_fields(FinetuneSettings, cfg)
     steps = cfg.get("gradient_steps")
     if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or (steps < 1 and steps != -1)):
         raise InputError(f"--gradient-steps: expected a whole number >= 1, or -1 (as many as env steps), got {steps!r}")
@@ -44,18 +38,19 @@ def check_numbers(cfg: Mapping[str, Any]) -> None:
         raise InputError(f"--net-arch: expected layer sizes, whole numbers from 1 to 65536, got {arch!r}")
     if cfg.get("shape_reward") and cfg.get("gamma") == 1:
         raise InputError("--shape-reward with --gamma 1: the potential is -cost / (1 - gamma); expected gamma < 1")
-    if cfg.get("lr_schedule", "constant") not in LR_SCHEDULES:
-        raise InputError(f"--lr-schedule: expected one of {', '.join(LR_SCHEDULES)}, got {cfg['lr_schedule']!r}")
     if not is_variant(cfg.get("variant")):
         raise InputError(
             f"--variant: expected a short non-empty text such as 'random-data encoder', got {cfg['variant']!r}"
         )
-    if cfg.get("algo") in ALGORITHMS and ALGORITHMS[cfg["algo"]].family == "ppo":
+    base = ALGORITHMS[cfg["algo"]].base if cfg.get("algo") in ALGORITHMS else None
+    if base is not None and not base.off_policy:  # learns from rollouts (PPO)
         n_steps, n_envs = cfg.get("n_steps") or 2048, cfg.get("n_envs") or 1
         if n_steps * n_envs < 2:
-            raise InputError(f"--n-steps {n_steps} x --n-envs {n_envs}: PPO needs a rollout of 2 or more steps")
+            raise InputError(f"--n-steps {n_steps} x --n-envs {n_envs}: {base.display} needs a rollout of 2 or more "
+                             "steps")  # fmt: skip
         if cfg.get("batch_size") == 1:
-            raise InputError("--batch-size 1: PPO normalises advantages over a minibatch; expected 2 or more")
+            raise InputError(f"--batch-size 1: {base.display} normalises advantages over a minibatch; expected 2 or "
+                             "more")  # fmt: skip
 
 
 def observation_space(cfg: Mapping[str, Any]) -> Any:
@@ -92,8 +87,9 @@ def check_encoder_fits(encoder: Any, source: str, space: Any, cfg: Mapping[str, 
                              f"--frame-stack {stack} = {c * stack}")  # fmt: skip
 
 
-def check_config(cfg: Mapping[str, Any]) -> None:
+def check_config(cfg: FinetuneSettings | Mapping[str, Any]) -> None:
     """All of the above for a new run (a resumed run keeps the config it was checked with)."""
+    cfg = cfg.config() if isinstance(cfg, FinetuneSettings) else cfg
     check_numbers(cfg)
     stack = int(cfg.get("feature_stack") or 1)
     if stack > 1 and not (cfg.get("mode") == "frozen" and cfg.get("cache_features", True)):

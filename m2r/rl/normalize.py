@@ -70,7 +70,13 @@ class ShapeReward(VecEnvWrapper):
         return obs, shaped.astype(np.float32), dones, infos
 
 
-def uses_normalization(cfg: dict[str, Any]) -> bool:
+def _options(cfg: Any) -> dict[str, Any]:
+    """The run's options: a config dict, or :class:`~m2r.rl.settings.FinetuneSettings`."""
+    return cfg if isinstance(cfg, dict) else cfg.config()
+
+
+def uses_normalization(cfg: Any) -> bool:
+    cfg = _options(cfg)
     return bool(cfg.get("normalize_obs")) or bool(cfg.get("normalize_reward"))
 
 
@@ -83,8 +89,10 @@ def vector_keys(venv: VecEnv) -> list[str]:
     return [k for k in space.spaces if k not in images]
 
 
-def wrap_normalization(venv: VecEnv, cfg: dict[str, Any], training: bool) -> VecEnv:
-    """``venv`` with the run's reward shaping and scale (training only) and ``VecNormalize`` (when configured)."""
+def wrap_normalization(venv: VecEnv, cfg: Any, training: bool) -> VecEnv:
+    """``venv`` with the run's reward shaping and scale (training only) and ``VecNormalize`` (when configured);
+    ``cfg``: the run's settings or config."""
+    cfg = _options(cfg)
     if training and cfg.get("shape_reward"):
         venv = ShapeReward(venv, float(cfg.get("gamma") or 0.99))
     scale = float(cfg.get("reward_scale") or 1.0)

@@ -8,6 +8,7 @@ the model from ``config.yaml`` and loads only tensors and plain values into it: 
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import os
 import shutil
@@ -20,7 +21,6 @@ import numpy as np
 import torch
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecFrameStack
 
@@ -35,7 +35,7 @@ from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import FrozenFeatures
 from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
 from m2r.rl.sb3_zip import read_model_zip, restore, run_config
-from m2r.rl.settings import FinetuneSettings, complete_config
+from m2r.rl.settings import FinetuneSettings
 from m2r.rl.training_log import training_logger
 from m2r.run_folder import (
     BUFFER_FILE,
@@ -57,9 +57,13 @@ class FinetuneError(ValueError):
     """Options that do not make a valid run."""
 
 
-def resolve_mode(cfg: dict[str, Any]) -> str:
+Config = FinetuneSettings | Mapping[str, Any]  # a run's settings, or its options (a config.yaml, a caller's dict)
+
+
+def resolve_mode(cfg: Config) -> str:
     """The run's mode, checked against the algorithm, the encoder and the observation mode."""
-    name, mode, encoder = cfg["algo"], cfg.get("mode"), cfg.get("encoder")
+    s = FinetuneSettings.coerce(cfg)
+    name, mode, encoder = s.algo, s.mode, s.encoder
     if name not in ALGOS:
         raise FinetuneError(f"unknown algo {name!r}; expected one of {ALGOS}")
     algo = algorithm(name)
@@ -77,26 +81,26 @@ def resolve_mode(cfg: dict[str, Any]) -> str:
         raise FinetuneError(f"mode {mode!r} needs --encoder PATH (an m2r pretrain export or checkpoint)")
     if mode == "scratch" and encoder:
         raise FinetuneError("--encoder given with mode 'scratch'; use --mode frozen or finetune")
-    if cfg.get("obs_mode") == "state" and (mode != "scratch" or algo.image_only):
+    if s.obs_mode == "state" and (mode != "scratch" or algo.image_only):
         plain = " or ".join(a for a in ALGOS if not algorithm(a).image_only)
         raise FinetuneError(f"state observations have no images: use --algo {plain} in mode scratch")
     return mode
 
 
-def _algo_kwargs(cfg: dict[str, Any]) -> dict[str, Any]:
+def _algo_kwargs(s: FinetuneSettings) -> dict[str, Any]:
     """The arguments of the run's SB3 algorithm (those of its family that are set, and m2r's additions)."""
-    algo = algorithm(cfg["algo"])
-    kwargs = {k: cfg[k] for k in algo.base.hyperparameters if cfg.get(k) is not None}
-    if cfg.get("lr_schedule", "constant") == "linear":  # SB3 calls it with the progress left, 1 -> 0 at steps
+    algo = algorithm(s.algo)
+    kwargs = {k: getattr(s, k) for k in algo.base.hyperparameters if getattr(s, k) is not None}
+    if s.lr_schedule == "linear":  # SB3 calls it with the progress left, 1 -> 0 at steps
         kwargs["learning_rate"] = LinearSchedule(kwargs.get("learning_rate", _sb3_default(algo.cls, "learning_rate")),
                                                  0.0, 1.0)  # fmt: skip
     if algo.augment:
         kwargs["augment"] = True
-        kwargs["aug_padding"] = cfg["shift_padding"]
-        kwargs["tactile_aug_padding"] = cfg.get("tactile_shift_padding")
+        kwargs["aug_padding"] = s.shift_padding
+        kwargs["tactile_aug_padding"] = s.tactile_shift_padding
     if algo.contrastive:
-        kwargs["contrastive"] = FinetuneSettings.from_config(cfg).m2curl()
-        kwargs |= {k: cfg[k] for k in algo.base.contrastive_options}
+        kwargs["contrastive"] = s.m2curl()
+        kwargs |= {k: getattr(s, k) for k in algo.base.contrastive_options}
     return kwargs
 
 
@@ -127,60 +131,61 @@ def warn_replay_memory(env: Any, buffer_size: int) -> int:
     return need
 
 
-def caches_features(cfg: dict[str, Any]) -> bool:
+def caches_features(cfg: Config) -> bool:
     """Frozen runs encode observations once, in the env (:mod:`m2r.rl.features`), unless told not to."""
-    return cfg.get("mode") == "frozen" and bool(cfg.get("cache_features", True))
+    s = FinetuneSettings.coerce(cfg)
+    return s.mode == "frozen" and bool(s.cache_features)
 
 
-def make_run_env(
-    cfg: dict[str, Any], run_dir: Path, n_envs: int, seed: int, subproc: bool, training: bool = True
-) -> Any:
+def make_run_env(cfg: Config, run_dir: Path, n_envs: int, seed: int, subproc: bool, training: bool = True) -> Any:
     """The envs of a run as its model sees them: frame stack, frozen features when cached, and the
     run's normalisation (``training=False``: raw rewards, saved observation statistics, no updates)."""
-    env_kwargs = {"obs_mode": cfg["obs_mode"], "image_size": cfg["image_size"], **(cfg.get("env_kwargs") or {})}
-    venv = make_vec_env(cfg["env"], env_kwargs, n_envs, seed, cfg["frame_stack"], subproc)
-    if caches_features(cfg):
+    s = FinetuneSettings.coerce(cfg)
+    env_kwargs = {"obs_mode": s.obs_mode, "image_size": s.image_size, **(s.env_kwargs or {})}
+    venv = make_vec_env(s.env, env_kwargs, n_envs, seed, s.frame_stack, subproc)
+    if caches_features(s):
         venv = FrozenFeatures(venv, load_encoder(Path(run_dir) / ENCODER_FILE))
-        if int(cfg.get("feature_stack") or 1) > 1:
-            venv = VecFrameStack(venv, int(cfg["feature_stack"]), channels_order="last")
-    venv = wrap_normalization(venv, cfg, training)
-    if (Path(run_dir) / NORMALIZE_FILE).exists() and uses_normalization(cfg):
+        if int(s.feature_stack or 1) > 1:
+            venv = VecFrameStack(venv, int(s.feature_stack), channels_order="last")
+    venv = wrap_normalization(venv, s, training)
+    if (Path(run_dir) / NORMALIZE_FILE).exists() and uses_normalization(s):
         load_normalization(venv, Path(run_dir) / NORMALIZE_FILE)
     return venv
 
 
-def build_model(cfg: dict[str, Any], venv: Any, encoder_config: dict[str, Any] | None = None) -> BaseAlgorithm:
-    """The SB3 model of a run config, with pretrained weights in every extractor when given.
+def build_model(cfg: Config, venv: Any, encoder_config: dict[str, Any] | None = None) -> BaseAlgorithm:
+    """The SB3 model of a run's settings (or config: an older run's keys are read as today's), with
+    pretrained weights in every extractor when given.
 
     With cached frozen features the env already applies the encoder: the policy gets none.
     ``encoder_config``: the pretrained encoder's architecture, when a saved model is rebuilt (its
     weights come from the model's own file, so the pretraining file is not read).
     """
-    cfg = complete_config(cfg)  # an older run's config.yaml: today's option names, defaults for newer ones
-    mode = resolve_mode(cfg)
-    pretrained = bool(cfg.get("encoder")) and not caches_features(cfg)
-    encoder = load_encoder(cfg["encoder"]) if pretrained and encoder_config is None else None
+    s = FinetuneSettings.coerce(cfg)
+    mode = resolve_mode(s)
+    pretrained = bool(s.encoder) and not caches_features(s)
+    encoder = load_encoder(s.encoder) if pretrained and encoder_config is None else None
     if encoder is not None:
         encoder_config = encoder.config()
     extractor_kwargs = {
         "encoder_config": encoder_config if pretrained else None,
         "freeze": mode == "frozen",
-        "features_dim": cfg["features_dim"],
-        "architecture": cfg["architecture"],
+        "features_dim": s.features_dim,
+        "architecture": s.architecture,
     }
     policy_kwargs: dict[str, Any] = {
         "features_extractor_class": M2RExtractor,
         "features_extractor_kwargs": extractor_kwargs,
-        "net_arch": list(cfg["net_arch"]),
+        "net_arch": list(s.net_arch),
         # fused Adam: one kernel over all parameters; measured 1.2-1.4x faster updates on CPU (docs/benchmarks.md)
         "optimizer_kwargs": {"fused": True},
     }
-    cls = algorithm(cfg["algo"]).cls
-    if issubclass(cls, OffPolicyAlgorithm):  # SAC: its replay buffer is held in memory
-        warn_replay_memory(venv, cfg["buffer_size"])
-    model = cls(
-        "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=cfg["seed"], device=cfg["device"],
-        tensorboard_log=None, verbose=0, **_algo_kwargs(cfg),
+    algo = algorithm(s.algo)
+    if algo.base.off_policy:  # SAC: its replay buffer is held in memory
+        warn_replay_memory(venv, s.buffer_size)
+    model = algo.cls(
+        "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=s.seed, device=s.device,
+        tensorboard_log=None, verbose=0, **_algo_kwargs(s),
     )  # fmt: skip
     if encoder is not None:
         load_pretrained_encoders(model, encoder.state_dict())
@@ -209,26 +214,27 @@ def load_pretrained_encoders(model: BaseAlgorithm, state: dict[str, torch.Tensor
 RESUME_FREE = ("steps", "resume", "overwrite", "out", "runs_dir")
 
 
-def _where(run_dir: Path, cfg: dict[str, Any]) -> str:
+def _where(run_dir: Path, s: FinetuneSettings) -> str:
     """``run_dir`` absolute, saying when a relative one was taken from the current folder."""
-    given = cfg.get("out") or cfg.get("runs_dir") or ""
+    given = s.out or s.runs_dir or ""
     note = "" if Path(given).is_absolute() else f" (relative: taken from the current folder {Path.cwd()})"
     return f"{run_dir.absolute()}{note}"
 
 
-def _resumed_config(cfg: dict[str, Any], prev: dict[str, Any], run_dir: Path, given: set[str]) -> dict[str, Any]:
-    """The run's saved config with the new step count; warns about the options a resume ignores (of
+def _resumed_config(cfg: FinetuneSettings, prev: FinetuneSettings, run_dir: Path, given: set[str]) -> FinetuneSettings:
+    """The run's saved settings with the new step count; warns about the options a resume ignores (of
     those in ``given``, the ones the user set). A ``steps`` in ``given`` is the new target, even below
     the saved one; without one the run keeps its own."""
-    keys = sorted(set(given) & set(cfg) & set(prev))
-    ignored = [f"--{k.replace('_', '-')} {cfg[k]!r} (the run has {prev[k]!r})" for k in keys
-               if k not in RESUME_FREE and cfg[k] != prev[k]]  # fmt: skip
+    new, old = cfg.config(), prev.config()
+    keys = sorted(set(given) & set(new))
+    ignored = [f"--{k.replace('_', '-')} {new[k]!r} (the run has {old[k]!r})" for k in keys
+               if k not in RESUME_FREE and new[k] != old[k]]  # fmt: skip
     # a run already past a lowered target stops at once; one not given keeps the run's own, not the default
-    steps = int(cfg["steps"] if "steps" in given else prev["steps"])
+    steps = int(cfg.steps if "steps" in given else prev.steps)
     if ignored:
         warnings.warn(f"--resume continues {run_dir} with its saved config; ignored: {'; '.join(ignored)}",
                       M2RWarning, stacklevel=3)  # fmt: skip
-    return {**prev, "steps": steps, "resume": True}
+    return dataclasses.replace(prev, steps=steps, resume=True)
 
 
 def _with_saved_options(values: dict[str, Any], given: set[str]) -> dict[str, Any]:
@@ -245,12 +251,12 @@ def _with_saved_options(values: dict[str, Any], given: set[str]) -> dict[str, An
     return {**values, **{k: v for k, v in prev.items() if k not in given}}
 
 
-def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[str, Any], bool]:
-    """(run dir, effective config, resuming?) — never silently reuses or overwrites a run folder."""
-    run_dir = Path(cfg["out"]) if cfg.get("out") else default_run_dir(cfg)
+def _prepare_run_dir(cfg: FinetuneSettings, given: set[str]) -> tuple[Path, FinetuneSettings, bool]:
+    """(run dir, effective settings, resuming?) — never silently reuses or overwrites a run folder."""
+    run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg.config())
     saved = run_dir / CONFIG_FILE
-    if cfg.get("resume"):
-        if cfg.get("overwrite"):
+    if cfg.resume:
+        if cfg.overwrite:
             raise FinetuneError("--resume and --overwrite exclude each other")
         if not (run_dir / MODEL_FILE).exists() or not saved.is_file():
             raise FinetuneError(f"--resume: nothing to resume at {_where(run_dir, cfg)}: no {MODEL_FILE} and "
@@ -258,7 +264,7 @@ def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[s
         prev = yaml.safe_load(saved.read_text())
         if not isinstance(prev, dict) or "steps" not in prev:
             raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
-        prev = complete_config(prev)
+        prev = FinetuneSettings.from_config(prev)  # an older run's keys as today's, defaults for newer options
         return run_dir, _resumed_config(cfg, prev, run_dir, given), True
     if run_dir.exists() and not run_dir.is_dir():
         raise FinetuneError(f"--out {run_dir} is a file; expected a run folder")
@@ -267,7 +273,7 @@ def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[s
             names = ", ".join(sorted(p.name for p in run_dir.iterdir())[:5])
             raise FinetuneError(f"{run_dir} holds files that are not an m2r finetune run ({names}); refusing to "
                                 "use or replace it: give a new or empty folder")  # fmt: skip
-        if not cfg.get("overwrite"):
+        if not cfg.overwrite:
             raise FinetuneError(
                 f"{run_dir} already holds a run; pass --resume to continue it or --overwrite to start over"
             )
@@ -279,7 +285,7 @@ def _prepare_run_dir(cfg: dict[str, Any], given: set[str]) -> tuple[Path, dict[s
 def load_model(
     path: str | os.PathLike,
     env: Any,
-    cfg: dict[str, Any] | None = None,
+    cfg: Config | None = None,
     device: str | torch.device = "auto",
     training: bool = False,
 ) -> BaseAlgorithm:
@@ -291,15 +297,15 @@ def load_model(
     ``m2r finetune --resume`` loads the saved one with :func:`m2r.rl.replay.load_replay_buffer`.
     """
     path = Path(path)
-    cfg = dict(run_config(path) if cfg is None else cfg)
+    cfg = run_config(path) if cfg is None else cfg
     z = read_model_zip(path)
-    build = {**cfg, "device": device}
-    if not training:
-        build["buffer_size"] = 1  # evaluation stores no transitions (PPO has no replay buffer to size)
-    encoder_config = None
-    if cfg.get("encoder") and not caches_features(cfg) and z.m2r is not None:
-        encoder_config = z.m2r.get("encoder_config")  # the pretraining file itself is not needed any more
     try:
+        s = FinetuneSettings.coerce(cfg)
+        # evaluation stores no transitions (PPO has no replay buffer to size)
+        build = dataclasses.replace(s, device=device, buffer_size=s.buffer_size if training else 1)
+        encoder_config = None
+        if s.encoder and not caches_features(s) and z.m2r is not None:
+            encoder_config = z.m2r.get("encoder_config")  # the pretraining file itself is not needed any more
         with warnings.catch_warnings():
             if not training:  # SB3's PPO warns when one env's rollout is smaller than the batch: never filled here
                 warnings.filterwarnings("ignore", "You have specified a mini-batch size", UserWarning)
@@ -311,12 +317,18 @@ def load_model(
 
 
 def load_run_model(
-    path: str | os.PathLike, seed: int = 0, device: str | torch.device = "cpu", cfg: dict[str, Any] | None = None
+    path: str | os.PathLike, seed: int = 0, device: str | torch.device = "cpu", cfg: Config | None = None
 ) -> tuple[BaseAlgorithm, Any]:
     """``(model, env)``: a run's ``model.zip`` (:func:`load_model`) on a one-env VecEnv built like its
     evaluation env (the run's observation normalisation, frozen; raw rewards). Close the env when done."""
     path = Path(path)
-    cfg = dict(run_config(path) if cfg is None else cfg)
+    cfg = run_config(path) if cfg is None else cfg
+    try:
+        cfg = FinetuneSettings.coerce(cfg)
+    except ValueError as err:
+        raise CheckpointError(
+            f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {one_line(err)}"
+        ) from None
     env = make_run_env(cfg, path.parent, 1, seed, subproc=False, training=False)
     try:
         return load_model(path, env, cfg, device=device), env
@@ -325,7 +337,7 @@ def load_run_model(
         raise
 
 
-def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAlgorithm:
+def load_run_checkpoint(run_dir: Path, cfg: Config, venv: Any) -> BaseAlgorithm:
     """The model of an interrupted run, as its last checkpoint left it, without unpickling anything.
 
     Rebuilt from ``cfg``; ``model.zip``'s tensors (policy, optimizers, M2CURL heads and momentum
@@ -339,7 +351,7 @@ def load_run_checkpoint(run_dir: Path, cfg: dict[str, Any], venv: Any) -> BaseAl
             f"{BUFFER_FILE}); m2r does not unpickle files (a pickle runs any code in it). Delete it to resume "
             "with an empty replay buffer (the model, optimizers and step count still resume)"
         )
-    model = load_model(run_dir / MODEL_FILE, venv, cfg, device=cfg["device"], training=True)
+    model = load_model(run_dir / MODEL_FILE, venv, cfg, device=FinetuneSettings.coerce(cfg).device, training=True)
     if getattr(model, "replay_buffer", None) is not None and (run_dir / BUFFER_FILE).exists():
         load_replay_buffer(model.replay_buffer, run_dir / BUFFER_FILE, model.num_timesteps)
     return model
@@ -360,44 +372,45 @@ def finetune(
 
     from m2r.runtime import configure_torch
 
+    cls = type(cfg) if isinstance(cfg, FinetuneSettings) else FinetuneSettings
     values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
     if given is None:  # what the caller set: the keys of cfg and the keywords
         given = set(values) | set(options)
     values = _with_saved_options({**values, **options}, given)
     missing = [f"--{k}" for k in ("env", "algo") if not values.get(k)]
-    if missing and values.get("resume") and values.get("out"):
-        _prepare_run_dir(values, given)  # no run to take them from there: say so and where it looked
+    if missing and values.get("resume") and values.get("out"):  # no run to take them from there: say so and where
+        _prepare_run_dir(cls.from_config({**values, "env": values.get("env") or "", "algo": values.get("algo") or ""}),
+                         given)  # fmt: skip
     if missing:
         raise FinetuneError(f"needs {' and '.join(missing)} (or --resume --out RUN, which takes --env and --algo "
                             "from the run's config.yaml)")  # fmt: skip
-    cfg = FinetuneSettings.from_config(values).resolved().config()
-    cfg["mode"] = resolve_mode(cfg)
-    check_config(cfg)  # numbers, env kwargs, encoder against the env: before anything is written
+    s = cls.from_config(values).resolved()  # the run's settings: built once, then passed whole
+    s = dataclasses.replace(s, mode=resolve_mode(s))
+    check_config(s)  # numbers, env kwargs, encoder against the env: before anything is written
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
     # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
-    configure_torch(cfg.get("threads") or 1)
-    run_dir, cfg, resuming = _prepare_run_dir(cfg, given)
-    save_effective_config({k: v for k, v in cfg.items() if k not in ("resume", "overwrite")}, run_dir)
-    if caches_features(cfg) and not resuming:  # the run keeps its own copy of the frozen encoder
-        save_encoder(run_dir / ENCODER_FILE, load_encoder(cfg["encoder"]), {"source": str(cfg["encoder"])})
-    venv = make_run_env(cfg, run_dir, cfg["n_envs"], cfg["seed"], cfg["subproc"])
-    eval_env = make_run_env(cfg, run_dir, 1, cfg["seed"] + 10_000, subproc=False, training=False)
+    configure_torch(s.threads or 1)
+    run_dir, s, resuming = _prepare_run_dir(s, given)
+    save_effective_config(s.saved(), run_dir)
+    if caches_features(s) and not resuming:  # the run keeps its own copy of the frozen encoder
+        save_encoder(run_dir / ENCODER_FILE, load_encoder(s.encoder), {"source": str(s.encoder)})
+    venv = make_run_env(s, run_dir, s.n_envs, s.seed, s.subproc)
+    eval_env = make_run_env(s, run_dir, 1, s.seed + 10_000, subproc=False, training=False)
     if resuming:
-        model = load_run_checkpoint(run_dir, cfg, venv)
+        model = load_run_checkpoint(run_dir, s, venv)
         drop_evaluations_after(run_dir, model.num_timesteps)
     else:
-        model = build_model(cfg, venv)
+        model = build_model(s, venv)
     done = model.num_timesteps
     model.set_logger(training_logger(run_dir / TB_DIR, done if resuming else None))
-    progress = tqdm(total=cfg["steps"], initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
+    progress = tqdm(total=s.steps, initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
     logger = RunLogger(
-        eval_env, run_dir, cfg["steps"], cfg["eval_freq"], cfg["eval_episodes"], cfg["seed"] + 10_000,
-        cfg["save_freq"] or cfg["eval_freq"], cfg["save_replay_buffer"], progress, env_id=cfg["env"],
-        stop_at_score=cfg.get("stop_at_score"),
+        eval_env, run_dir, s.steps, s.eval_freq, s.eval_episodes, s.seed + 10_000, s.save_freq or s.eval_freq,
+        s.save_replay_buffer, progress, env_id=s.env, stop_at_score=s.stop_at_score,
     )  # fmt: skip
     try:
-        if cfg["steps"] > done:
-            model.learn(cfg["steps"] - done, callback=logger, reset_num_timesteps=not resuming)
+        if s.steps > done:
+            model.learn(s.steps - done, callback=logger, reset_num_timesteps=not resuming)
         else:
             logger.init_callback(model)
         logger.finish()
