@@ -100,6 +100,7 @@ NON_NEGATIVE = Number(float, 0)
 UNIT = Number(float, 0, 1)
 FRACTION = Number(float, 0, 1, high_open=True)  # a held-out fraction: 0 (none) up to, not including, 1
 OPEN_FRACTION = Number(float, 0, 1, low_open=True, high_open=True)
+WIDTH = Number(int, 1, 65_536)  # layer sizes: a typo of 1e9 would ask for terabytes
 
 
 def check_values(values: dict[str, Any], spec: dict[str, Number], flag_style: bool = True) -> None:

@@ -130,6 +130,13 @@ def option(default: Any = dataclasses.MISSING, *, help: str | None = None, **fla
     return field(default=default, metadata=meta)
 
 
+def lambda_option(term: str, **flag: Any) -> Any:
+    """The ``lambda_<term>`` field of a stage's settings: the weight of one InfoNCE term of L_MM (0 drops it),
+    default :data:`DEFAULT_LAMBDA`; ``flag``: as :func:`option`'s."""
+    query, keys = TERMS[term]
+    return option(DEFAULT_LAMBDA, help=f"weight of L_{term.upper()} ({query} queries, {keys} keys; 0 drops it)", **flag)
+
+
 class StageSettings:
     """What the settings dataclass of every stage shares: built from options, flags or a ``config.yaml``
     (:meth:`from_config`, :meth:`from_args`), checked (:meth:`validate`) and saved (:meth:`config`)."""
@@ -157,6 +164,10 @@ class StageSettings:
         """The options as a plain dict (what ``config.yaml`` holds)."""
         return dataclasses.asdict(self)  # type: ignore[call-overload]
 
+    def saved(self) -> dict[str, Any]:
+        """What the run's ``config.yaml`` holds: the options, less how this command treated the run folder."""
+        return {k: v for k, v in self.config().items() if k not in ("resume", "overwrite")}
+
     def validate(self: S) -> S:
         """The settings, when every field's value passes its check (see :func:`check_fields`)."""
         check_fields(type(self), self.config())
@@ -178,7 +189,7 @@ def check_fields(cls: type, values: Mapping[str, Any], names: Any = None) -> Non
             continue
         value, name = values[f.name], flag_name(f)
         checker = f.metadata.get("check", f.metadata.get("type"))
-        items = value if isinstance(value, (list, tuple)) and f.metadata.get("nargs") else [value]
+        items = value if isinstance(value, (list, tuple)) else [value]  # several values: each one
         try:
             for item in items:
                 if hasattr(checker, "check"):

@@ -129,11 +129,13 @@ def _run_config(values: Mapping[str, Any]) -> dict[str, Any]:
     return upgrade_keys(saved) if isinstance(saved, dict) else {}
 
 
-def _with_saved_options(values: dict[str, Any], saved: Mapping[str, Any], given: set[str] | None) -> dict[str, Any]:
+def _with_saved_options(
+    values: dict[str, Any], saved: Mapping[str, Any], given: set[str] | None, cls: type = PretrainSettings
+) -> dict[str, Any]:
     """On ``--resume``, the options the user did not set (``--data``, ``--max-steps``, ...) from the run's
     ``config.yaml`` (``saved``), as ``m2r finetune --resume`` does: the run continues to its own target, not
     to the default. ``given``: the options the user set (``None``: those in ``values``)."""
-    known = {f.name for f in dataclasses.fields(PretrainSettings)} - {"resume", "overwrite", "out"}
+    known = {f.name for f in dataclasses.fields(cls)} - {"resume", "overwrite", "out"}
     given = set(values) if given is None else given
     return {**values, **{k: v for k, v in saved.items() if k in known and k not in given}}
 
@@ -282,13 +284,14 @@ def pretrain(
     from m2r.pretrain.module import LastCheckpoint
     from m2r.runtime import configure_torch
 
+    cls = type(settings) if isinstance(settings, PretrainSettings) else PretrainSettings
     values = settings.config() if isinstance(settings, PretrainSettings) else dict(settings or {})
     values = {**values, **options}
     saved = _run_config(values)
-    values = _with_saved_options(values, saved, given)
+    values = _with_saved_options(values, saved, given, cls)
     if not values.get("data"):
         raise InputError("needs --data (the HDF5 dataset), or --resume with an --out run whose config.yaml names it")
-    args = PretrainSettings.from_config(values)
+    args = cls.from_config(values).validate()  # the run's settings: built and checked once, then passed whole
     if not args.modalities:  # argparse and presets check each value; only an empty list is left
         raise InputError(f"--modalities needs one or more of {MODALITIES}")
     _limit_val_batches(args.limit_val_batches)
@@ -329,7 +332,7 @@ def pretrain(
         shutil.rmtree(out)
         print(f"m2r pretrain: --overwrite: replaced the run in {out}")
     out.mkdir(parents=True, exist_ok=True)
-    save_effective_config({k: v for k, v in args.config().items() if k not in ("resume", "overwrite")}, out)
+    save_effective_config(args.saved(), out)
     # RolloutDataModule resumes mid-epoch itself (its sampler skips the batches already trained on).
     warnings.filterwarnings("ignore", message=".*resuming from a checkpoint that ended before the epoch ended")
     summary_path = out / "summary.json"

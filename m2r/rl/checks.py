@@ -10,10 +10,10 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from m2r.checks import NON_NEGATIVE, Number
+from m2r.checks import NON_NEGATIVE, WIDTH, Number
 from m2r.errors import InputError
 from m2r.rl.algorithms import ALGORITHMS
-from m2r.rl.settings import WIDTH, FinetuneSettings
+from m2r.rl.settings import FinetuneSettings
 from m2r.run_folder import is_variant
 from m2r.settings import check_fields
 

@@ -14,13 +14,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, Number
+from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, WIDTH, Number
 from m2r.choices import ARCHITECTURES, LR_SCHEDULES, OBS_MODES
 from m2r.rl.algorithms import ALGOS, FAMILIES, MODES, algorithm
-from m2r.settings import LAMBDA_KEYS, TERMS, M2CURLSettings, StageSettings, as_text, option
+from m2r.settings import LAMBDA_KEYS, M2CURLSettings, StageSettings, as_text, lambda_option, option
 
 _M2CURL = M2CURLSettings()
-WIDTH = Number(int, 1, 65_536)  # layer sizes: a typo of 1e9 would ask for terabytes
 
 
 def ent_coef_value(text: str) -> float | str:
@@ -36,13 +35,6 @@ def net_arch_value(text: str) -> list[int]:
 def _per_family(name: str) -> str:
     """``SAC 0.1, PPO 1``: a joint-training M2CURL setting's default per family, for the help."""
     return ", ".join(f"{f.display} {getattr(f.m2curl_settings(), name):g}" for f in FAMILIES.values())
-
-
-def _lambda(term: str, kind: Any = float) -> Any:
-    """The ``--lambda-<term>`` field: the weight of one InfoNCE term of L_MM (0 drops it)."""
-    query, keys = TERMS[term]
-    return option(_M2CURL.lambdas[term], type=kind, check=NON_NEGATIVE,
-                  help=f"weight of L_{term.upper()} ({query} queries, {keys} keys; 0 drops it)")  # fmt: skip
 
 
 SB3 = "algorithm (SB3 names; unset = SB3 default)"
@@ -158,10 +150,10 @@ class FinetuneSettings(StageSettings):
         None, check=POSITIVE, help=f"InfoNCE temperature (default, the paper's: {_per_family('temperature')})"
     )
     momentum: float = option(_M2CURL.momentum, check=UNIT, help="EMA coefficient α")
-    lambda_vv: float = _lambda("vv")
-    lambda_tt: float = _lambda("tt")
-    lambda_vt: float = _lambda("vt")
-    lambda_tv: float = _lambda("tv")
+    lambda_vv: float = lambda_option("vv", check=NON_NEGATIVE)
+    lambda_tt: float = lambda_option("tt", check=NON_NEGATIVE)
+    lambda_vt: float = lambda_option("vt", check=NON_NEGATIVE)
+    lambda_tv: float = lambda_option("tv", check=NON_NEGATIVE)
     proj_dim: int = option(_M2CURL.proj_dim, check=WIDTH, help="output size of the projection heads")
     hidden_dim: int = option(_M2CURL.hidden_dim, check=WIDTH, help="hidden size of the projection heads")
     critic_encoder_copy_interval: int = option(
@@ -183,10 +175,6 @@ class FinetuneSettings(StageSettings):
         r = self.resolved()
         keys = ("beta", "temperature", "momentum", *LAMBDA_KEYS, "proj_dim", "hidden_dim")
         return M2CURLSettings.from_flat({k: getattr(r, k) for k in keys})
-
-    def saved(self) -> dict[str, Any]:
-        """What the run's ``config.yaml`` holds: the options, less how this command treated the folder."""
-        return {k: v for k, v in self.config().items() if k not in ("resume", "overwrite")}
 
 
 def complete_config(values: Mapping[str, Any]) -> dict[str, Any]:
