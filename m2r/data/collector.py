@@ -26,6 +26,7 @@ from m2r.data.layout import Layout, check_out
 from m2r.data.policies import PolicySpec, make_policy, policy_name
 from m2r.data.progress import CollectResult, Progress
 from m2r.data.resume import check_replaceable, check_resumable, resumed_episodes
+from m2r.data.settings import CollectSettings
 from m2r.data.workers import Job, run_jobs
 from m2r.data.writer import DatasetMeta, ShardWriter, remove_shard
 
@@ -101,7 +102,7 @@ def _repair_and_check(
 
 
 def collect(
-    env_id: str,
+    env_id: str | CollectSettings,
     env_kwargs: Mapping[str, Any] | None = None,
     policy: PolicySpec = "random",
     episodes: int = 10,
@@ -125,6 +126,12 @@ def collect(
 ) -> CollectResult:
     """Collect ``episodes`` episodes (this machine's slice of them) into ``out``.
 
+    ``collect(settings)`` takes a :class:`~m2r.data.settings.CollectSettings` (what ``m2r collect`` passes)
+    and writes its :meth:`~m2r.data.settings.CollectSettings.dataset_config` beside the dataset; the other
+    collection arguments are then not used. ``collect(env_id, env_kwargs, policy, ...)`` is the same with the
+    settings as arguments (``progress``: the inverse of ``no_progress``); ``config``, when given, is written
+    instead (:func:`collect` called with arguments writes none by default).
+
     ``out`` ending in ``.h5``/``.hdf5`` is one file (one worker, one machine); anything else is a
     folder of shards, one per worker. An existing dataset is never replaced unless ``overwrite``
     (and only when it is an m2r dataset); ``resume`` continues it, collecting only the episodes it
@@ -132,35 +139,50 @@ def collect(
     With nothing there ``resume`` starts the dataset (``m2r collect --resume`` refuses that instead).
     ``policy`` is ``"random"``, ``"expert"``, a path to an SB3 zip, or a picklable ``factory(env) ->
     policy``; an SB3 zip that is not an ``m2r finetune`` model needs ``trust_pickle`` (SB3 unpickles it:
-    it runs the file's code). ``config`` (the CLI's effective options) is written beside the dataset
-    before collection starts:
+    it runs the file's code). The config is written beside the dataset before collection starts:
     ``<out stem>.config.yaml`` for a file, ``config.yaml`` (``config-shard-<i>.yaml``) in a folder.
     """
-    env_kwargs = dict(env_kwargs or {})
-    _check_arguments(workers, num_shards, shard_index, episodes, resume, overwrite, compression)
-    layout = Layout.of(out, workers, shard_index, num_shards)
+    if isinstance(env_id, CollectSettings):
+        s = env_id
+        config = s.dataset_config() if config is None else config
+    else:
+        s = CollectSettings(
+            env=env_id, env_kwargs=dict(env_kwargs or {}), policy=policy, episodes=episodes, out=os.fspath(out),
+            workers=workers, seed=seed, shard_index=shard_index, num_shards=num_shards, compression=compression,
+            resume=resume, overwrite=overwrite, max_episode_steps=max_episode_steps, expert_noise=expert_noise,
+            deterministic=deterministic, no_progress=not progress, trust_pickle=trust_pickle,
+        )  # fmt: skip
+    return _collect(s, fsync, command, config)
+
+
+def _collect(s: CollectSettings, fsync: bool, command: str | None, config: Mapping[str, Any] | None) -> CollectResult:
+    """:func:`collect` of settings ``s``."""
+    _check_arguments(s.workers, s.num_shards, s.shard_index, s.episodes, s.resume, s.overwrite, s.compression)
+    s.validate()
+    env_kwargs, policy, seed, episodes = s.env_options(), s.policy, s.seed, s.episodes
+    layout = Layout.of(s.out, s.workers, s.shard_index, s.num_shards)
     check_out(layout)
     existing = layout.existing()
-    if existing and not (resume or overwrite):
+    if existing and not (s.resume or s.overwrite):
         raise CollectError(
             f"{existing[0] if layout.single_file else layout.out} already holds a dataset "
             f"({len(existing)} shard file(s)); pass --resume to continue it or --overwrite to replace it"
         )
-    check_replaceable(existing, "overwrite" if overwrite else "resume")
+    check_replaceable(existing, "overwrite" if s.overwrite else "resume")
 
-    spec = collection_env_spec(env_id)
-    meta = _dataset_meta(spec, env_id, env_kwargs, seed, max_episode_steps, policy, expert_noise, deterministic,
-                         trust_pickle)  # fmt: skip
+    spec = collection_env_spec(s.env)
+    meta = _dataset_meta(spec, s.env, env_kwargs, seed, s.max_episode_steps, policy, s.expert_noise, s.deterministic,
+                         s.trust_pickle)  # fmt: skip
     meta.collector = {
         "policy": policy_name(policy),
         "seed": seed,
         "episodes": episodes,
-        "num_shards": num_shards,
-        "shard_index": shard_index,
-        "expert_noise": expert_noise,
-        "deterministic": deterministic,
-        "max_episode_steps": max_episode_steps,
-        "compression": compression,
+        "num_shards": s.num_shards,
+        "shard_index": s.shard_index,
+        "expert_noise": s.expert_noise,
+        "deterministic": s.deterministic,
+        "max_episode_steps": s.max_episode_steps,
+        "compression": s.compression,
         **meta.collector,  # state_source
         "seeding": "numpy SeedSequence(seed, spawn_key=(episode,)) -> (env seed, policy seed)",
         "command": command,
@@ -169,11 +191,11 @@ def collect(
     }
 
     result = CollectResult(out=layout.out, shards=[], requested=0, skipped=0)
-    if overwrite:
+    if s.overwrite:
         for p in existing:
             remove_shard(p)
         existing = []
-    done = _repair_and_check(existing, meta, compression, fsync, result)
+    done = _repair_and_check(existing, meta, s.compression, fsync, result)
     for tmp in layout.stale_temporaries():  # a shard being created when a collector was killed
         tmp.unlink(missing_ok=True)
     if existing:  # the dataset is what it holds: config.yaml and new shards record that
@@ -182,16 +204,16 @@ def collect(
     if config is not None:
         atomic_write_text(layout.config_path(), yaml.safe_dump(dict(config), sort_keys=True))
 
-    mine = list(range(shard_index, episodes, num_shards))
+    mine = list(range(s.shard_index, episodes, s.num_shards))
     todo = [e for e in mine if e not in done]
     result.requested, result.skipped = len(mine), len(mine) - len(todo)
-    n_jobs = min(workers, len(todo))
+    n_jobs = min(s.workers, len(todo))
     jobs = [
-        Job(w, layout.shard(w), todo[w::n_jobs], spec, env_kwargs, max_episode_steps, policy, expert_noise,
-            deterministic, seed, compression, fsync, meta, trust_pickle=trust_pickle)
+        Job(w, layout.shard(w), todo[w::n_jobs], spec, env_kwargs, s.max_episode_steps, policy, s.expert_noise,
+            s.deterministic, seed, s.compression, fsync, meta, trust_pickle=s.trust_pickle)
         for w in range(n_jobs)
     ]  # fmt: skip
-    bar = Progress(len(mine), result.skipped, progress, result)
+    bar = Progress(len(mine), result.skipped, not s.no_progress, result)
     try:
         result.interrupted = not run_jobs(jobs, bar) if jobs else False
     finally:
