@@ -193,3 +193,82 @@ def test_pretrain_from_python_with_keyword_arguments(tmp_path, edge_rollouts) ->
     hparams = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"]
     assert M2CURLSettings.from_flat(hparams) == PretrainSettings(data="d", out="o", **options).m2curl()
     assert (out / "encoder.pt").is_file()
+
+
+# --- a new setting is one field ----------------------------------------------------------------------------------
+def _with_new_field(monkeypatch, cls: type, **kwargs) -> type:
+    """``cls`` with one more field, ``extra_knob`` (default 3), wherever m2r names ``cls``."""
+    import sys
+
+    from m2r.settings import option
+
+    extended = dataclasses.make_dataclass(
+        cls.__name__, [("extra_knob", int, option(3, help="a setting added as one field"))], bases=(cls,), **kwargs
+    )
+    for module in list(sys.modules.values()):
+        if getattr(module, "__name__", "").startswith("m2r") and getattr(module, cls.__name__, None) is cls:
+            monkeypatch.setattr(module, cls.__name__, extended)
+    return extended
+
+
+def test_a_new_finetune_setting_is_a_flag_a_preset_key_and_in_config_yaml(tmp_path, monkeypatch) -> None:
+    from m2r.cli import main
+
+    _with_new_field(monkeypatch, FinetuneSettings)
+    helptext = " ".join(_subparser("finetune").format_help().split())
+    assert "--extra-knob EXTRA_KNOB a setting added as one field" in helptext
+    preset = tmp_path / "preset.yaml"
+    preset.write_text("extra_knob: 7\nobs_mode: state\n")
+    assert _parse("finetune", "--config", str(preset), "--env", ENV, "--algo", "ppo")["extra_knob"] == 7
+    assert _parse("finetune", "--env", ENV, "--algo", "ppo")["extra_knob"] == 3
+    argv = ["finetune", "--config", str(preset), "--env", ENV, "--algo", "ppo", "--extra-knob", "5", "--steps", "32",
+            "--n-steps", "16", "--batch-size", "16", "--n-epochs", "1", "--eval-freq", "32", "--eval-episodes", "1",
+            "--env-kwargs", '{"max_episode_steps": 20}', "--out", str(tmp_path / "run"), "--threads", "1"]  # fmt: skip
+    assert main(argv) == 0
+    saved = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    assert saved["extra_knob"] == 5 and saved["obs_mode"] == "state"
+
+
+def test_a_new_collect_setting_is_a_flag_a_preset_key_and_in_the_dataset_config(tmp_path, monkeypatch) -> None:
+    from data_helpers import TOY
+
+    from m2r.cli import main
+    from m2r.data.settings import CollectSettings
+
+    _with_new_field(monkeypatch, CollectSettings, frozen=True)
+    assert "--extra-knob EXTRA_KNOB" in _subparser("collect").format_help()
+    preset = tmp_path / "preset.yaml"
+    preset.write_text(f"env: {TOY}\nextra_knob: 7\npolicy: random\nepisodes: 1\n")
+    assert main(["collect", "--config", str(preset), "--out", str(tmp_path / "d.h5"), "--no-progress"]) == 0
+    assert yaml.safe_load((tmp_path / "d.config.yaml").read_text())["extra_knob"] == 7
+
+
+def test_a_new_pretrain_setting_is_a_flag_and_a_preset_key(tmp_path, monkeypatch) -> None:
+    extended = _with_new_field(monkeypatch, PretrainSettings)
+    preset = tmp_path / "preset.yaml"
+    preset.write_text("extra_knob: 9\n")
+    cfg = _parse("pretrain", "--config", str(preset), "--data", "d.h5", "--out", "o")
+    assert cfg["extra_knob"] == 9 and extended.from_config(cfg).saved()["extra_knob"] == 9
+
+
+def test_settings_name_every_bad_field_with_what_was_expected() -> None:
+    bad = FinetuneSettings(env=ENV, algo="sac", steps=0, gamma=2.0, obs_mode="smell")
+    with pytest.raises(InputError) as err:
+        bad.validate()
+    assert str(err.value) == (
+        "--obs-mode: expected one of visuotactile, visual, tactile, state, visuotactile_and_feature, "
+        "visual_and_feature, tactile_and_feature, got 'smell'; --steps: expected a whole number >= 1, got 0; "
+        "--gamma: expected a number in [0, 1], got 2.0"
+    )
+    assert FinetuneSettings(env=ENV, algo="sac").validate().steps == 100_000
+
+
+def test_flags_follow_the_field_types() -> None:
+    """int / float / text flags parse as their field's type; bool is --x/--no-x; a list takes several values."""
+    from m2r.data.settings import CollectSettings
+
+    cfg = _parse("pretrain", "--data", "d", "--out", "o", "--no-cache", "--modalities", "tactile", "--lr", "0.5")
+    assert cfg["cache"] is False and cfg["modalities"] == ["tactile"] and cfg["lr"] == 0.5
+    cfg = _parse("finetune", "--env", ENV, "--algo", "sac", "--no-subproc", "--steps", "7", "--net-arch", "8 8")
+    assert cfg["subproc"] is False and cfg["steps"] == 7 and cfg["net_arch"] == [8, 8]
+    assert {f.name for f in dataclasses.fields(CollectSettings)} == set(_parse("collect", "--env", ENV, "--out", "o"))
