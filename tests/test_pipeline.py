@@ -10,6 +10,7 @@ import yaml
 from m2r.cli import build_parser, main
 from m2r.config import apply_preset, effective_config
 from m2r.rl.algorithms import ALGORITHMS, FAMILIES
+from m2r.rl.settings import FinetuneSettings
 from m2r.rl.train import resolve_mode
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +27,8 @@ def test_rl_presets_parse_for_every_algorithm_of_their_family(preset: Path) -> N
         preset_values = yaml.safe_load(preset.read_text())
         for key, value in preset_values.items():  # every preset key is a flag, and reaches the run's config
             assert cfg[key] == value, key
-        assert (cfg["beta"], cfg["temperature"]) == ((0.1, 0.1) if fam == "sac" else (1.0, 0.05))
+        m2curl = FinetuneSettings.from_config(cfg).m2curl()  # the run's β and temperature: preset, else family's
+        assert (m2curl.beta, m2curl.temperature) == ((0.1, 0.1) if fam == "sac" else (1.0, 0.05))
         if fam == "sac":  # the settings the tuning found (docs/rl-tuning.md), shared by the whole family
             assert cfg["shape_reward"] and cfg["normalize_obs"] and cfg["reward_scale"] == 10.0
 

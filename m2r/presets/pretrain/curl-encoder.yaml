@@ -7,9 +7,3 @@
 architecture: curl
 features_dim: 512
 modalities: [visual, tactile]
-lambda_vv: 1.0
-lambda_tt: 1.0
-lambda_vt: 1.0
-lambda_tv: 1.0
-temperature: 0.1
-momentum: 0.99

@@ -11,22 +11,17 @@ val_batch_size: 64         # fixed-size held-out batches: retrieval chance = 1/6
 num_workers: 0
 cache: false
 
-# encoders (Tactile Gym 2 / M2CURL setup: NatureCNN per modality) and heads (2 layers, hidden 2048)
+# encoders (Tactile Gym 2 / M2CURL setup: NatureCNN per modality); the heads: see the loss below
 architecture: nature
 features_dim: 512
-proj_dim: 128
-hidden_dim: 2048
 normalize: dataset         # per-channel mean/std of the training frames, stored with the encoder
 norm_frames: 2048
 channels_last: true
 
-# loss: L_MM = λ_VV L_VV + λ_TT L_TT + λ_VT L_VT + λ_TV L_TV
-lambda_vv: 1.0
-lambda_tt: 1.0
-lambda_vt: 1.0
-lambda_tv: 1.0
-temperature: 0.1           # τ (the paper's SAC value; PPO uses 0.05)
-momentum: 0.99             # α of the EMA θ_m ← α θ_m + (1 − α) θ (CURL / MoCo practice)
+# loss: L_MM = λ_VV L_VV + λ_TT L_TT + λ_VT L_VT + λ_TV L_TV, with M2CURLSettings' defaults, the paper's:
+# λ = 1 (lambda_vv ... lambda_tv), temperature 0.1 (its SAC value; PPO uses 0.05), momentum 0.99 (α of the EMA
+# θ_m ← α θ_m + (1 − α) θ, CURL / MoCo practice), projection heads of 128 outputs (proj_dim) and 2048 hidden
+# units (hidden_dim); set one here to change it
 shift_padding: null        # random crop = shifts of up to this many pixels; null: image size / 16
 tactile_shift_padding: null # the tactile images' shift; null: image size / 64 (docs/pretrain.md)
 

@@ -3,7 +3,3 @@
 modalities: [visual, tactile]
 lambda_vv: 0.0
 lambda_tt: 0.0
-lambda_vt: 1.0
-lambda_tv: 1.0
-temperature: 0.1
-momentum: 0.99

@@ -1,9 +1,5 @@
 # Ablation: intra-modal terms only (L_VV + L_TT); otherwise the paper's settings (default.yaml).
 #   m2r pretrain --config intra-only --data data/edge.h5 --out data/pretrain/edge-intra
 modalities: [visual, tactile]
-lambda_vv: 1.0
-lambda_tt: 1.0
 lambda_vt: 0.0
 lambda_tv: 0.0
-temperature: 0.1
-momentum: 0.99

@@ -32,13 +32,7 @@ normalize_obs: true        # VecNormalize of the state / cached features; the pa
 normalize_reward: true     # the paper: none
 shift_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
 tactile_shift_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
-# M2CURL (m2curl_ppo only): the paper's β and τ for PPO, λ = 1
+# M2CURL (m2curl_ppo only): the paper's β and temperature for PPO; the rest are M2CURLSettings' defaults
+# (momentum 0.99, λ = 1, heads 128 / 2048)
 beta: 1.0
 temperature: 0.05
-momentum: 0.99
-lambda_vv: 1.0
-lambda_tt: 1.0
-lambda_vt: 1.0
-lambda_tv: 1.0
-proj_dim: 128
-hidden_dim: 2048

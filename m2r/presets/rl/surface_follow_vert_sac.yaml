@@ -31,14 +31,6 @@ normalize_obs: true        # VecNormalize of the state / cached features; the pa
 normalize_reward: false
 shift_padding: 4           # RAD/M2CURL random shift of the visual images (pixels)
 tactile_shift_padding: null # of the tactile images; null: image size / 64 (2 px at 128)
-# M2CURL (m2curl_sac only): the paper's β and τ for SAC, λ = 1
-beta: 0.1
-temperature: 0.1
-momentum: 0.99
-lambda_vv: 1.0
-lambda_tt: 1.0
-lambda_vt: 1.0
-lambda_tv: 1.0
-proj_dim: 128
-hidden_dim: 2048
+# M2CURL (m2curl_sac only): the paper's SAC settings are M2CURLSettings' defaults (β 0.1, temperature 0.1,
+# momentum 0.99, λ = 1, heads 128 / 2048), so only what differs from them would be set here
 critic_encoder_copy_interval: 1000
