@@ -112,29 +112,30 @@ T = TypeVar("T")
 S = TypeVar("S", bound="StageSettings")
 
 
-def option(default: Any = dataclasses.MISSING, *, help: str | None = None, **flag: Any) -> Any:
+def option(default: Any = dataclasses.MISSING, *, help: str | None = None, **keywords: Any) -> Any:
     """A settings field and its command-line flag (:func:`m2r.cli.flags.add_settings_flags`).
 
     ``default``: the setting's default (a list or dict is copied for each object; none: required).
-    ``help``: the flag's help. ``flag`` holds argparse's keywords (``type``, ``choices``, ``nargs``,
-    ``metavar``, ``action``, ``const``, ``required``, ``dest``) where the field's type does not say them,
+    ``help``: the flag's help. ``keywords`` are argparse's (``type``, ``choices``, ``nargs``, ``metavar``,
+    ``action``, ``const``, ``required``) where the field's type does not say them,
     and m2r's: ``check`` (what :meth:`StageSettings.validate` checks the value with, e.g. a
     :class:`~m2r.checks.Number`; by default a ``type`` that is one), ``group`` (the title of the argument
     group this field starts: it and the fields after it), ``renamed`` (old flag names, hidden from
     ``--help``), ``flag`` (the flag's name, default ``--field-name``), ``positional`` and ``cli=False``
     (no flag: set from Python or files only).
     """
-    meta = {"help": help, **flag}
+    meta = {"help": help, **keywords}
     if isinstance(default, (list, dict, set)):
         return field(default_factory=lambda: type(default)(default), metadata=meta)
     return field(default=default, metadata=meta)
 
 
-def lambda_option(term: str, **flag: Any) -> Any:
+def lambda_option(term: str, **keywords: Any) -> Any:
     """The ``lambda_<term>`` field of a stage's settings: the weight of one InfoNCE term of L_MM (0 drops it),
-    default :data:`DEFAULT_LAMBDA`; ``flag``: as :func:`option`'s."""
+    default :data:`DEFAULT_LAMBDA`; ``keywords``: as :func:`option`'s."""
     query, keys = TERMS[term]
-    return option(DEFAULT_LAMBDA, help=f"weight of L_{term.upper()} ({query} queries, {keys} keys; 0 drops it)", **flag)
+    text = f"weight of L_{term.upper()} ({query} queries, {keys} keys; 0 drops it)"
+    return option(DEFAULT_LAMBDA, help=text, **keywords)
 
 
 class StageSettings:

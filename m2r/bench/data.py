@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,35 +26,45 @@ import h5py
 import numpy as np
 
 from m2r.bench.common import machine, markdown_table
+from m2r.cli.flags import add_settings_flags
 from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION, is_image
+from m2r.settings import StageSettings, option
 
 
 def _ints(value: str) -> list[int]:
     return [int(v) for v in value.split(",") if v]
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="m2r/EdgeFollow-v0", help="Gymnasium id (module:EnvId works)")
-    parser.add_argument("--env-kwargs", default=None, help='JSON or "key=value,key=value"')
-    parser.add_argument("--obs-mode", default="visuotactile")
-    parser.add_argument("--image-size", type=int, default=64)
-    parser.add_argument("--policy", default="random", help="expert | random | PATH.zip")
-    parser.add_argument("--episodes", type=int, default=10, help="episodes per collection arm")
-    parser.add_argument("--max-episode-steps", type=int, default=None)
-    parser.add_argument(
-        "--repeats", type=int, default=2, help="interleaved repetitions of each collection arm and reading source"
-    )
-    parser.add_argument("--compressions", nargs="+", default=list(COMPRESSIONS), choices=COMPRESSIONS)
-    parser.add_argument(
-        "--read-compressions", nargs="+", default=[DEFAULT_COMPRESSION, "none"], choices=COMPRESSIONS,
+@dataclass(kw_only=True)
+class DataBenchSettings(StageSettings):
+    """Everything ``m2r bench data`` takes (see its ``--help``)."""
+
+    STAGE = "bench data"
+
+    env: str = option("m2r/EdgeFollow-v0", help="Gymnasium id (module:EnvId works)")
+    env_kwargs: str | None = option(None, help='JSON or "key=value,key=value"')
+    obs_mode: str = option("visuotactile")
+    image_size: int = option(64)
+    policy: str = option("random", help="expert | random | PATH.zip")
+    episodes: int = option(10, help="episodes per collection arm")
+    max_episode_steps: int | None = option(None)
+    repeats: int = option(2, help="interleaved repetitions of each collection arm and reading source")
+    compressions: list[str] = option(list(COMPRESSIONS), choices=COMPRESSIONS)
+    read_compressions: list[str] = option(
+        [DEFAULT_COMPRESSION, "none"], choices=COMPRESSIONS,
         help="compressions of the files the reading table reads (each must be in --compressions)",
     )  # fmt: skip
-    parser.add_argument("--batch-size", type=int, default=256)
-    parser.add_argument("--batches", type=int, default=20, help="timed batches per reading row")
-    parser.add_argument("--workers", type=_ints, default=[0, 2], help="DataLoader worker counts, e.g. 0,2")
-    parser.add_argument("--frame-stack", type=int, default=1)
-    parser.add_argument("--dir", default=None, help="where the benchmark's files go (default: a temp folder)")
-    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+    batch_size: int = option(256)
+    batches: int = option(20, help="timed batches per reading row")
+    workers: list[int] = option([0, 2], type=_ints, help="DataLoader worker counts, e.g. 0,2")
+    frame_stack: int = option(1)
+    dir: str | None = option(None, help="where the benchmark's files go (default: a temp folder)")
+    out: str | None = option(None, help="also write the tables as Markdown to this file")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """One flag per field of :class:`DataBenchSettings`."""
+    add_settings_flags(parser, DataBenchSettings)
 
 
 class _Discard:
@@ -216,6 +227,7 @@ def reading(paths: dict[str, Path], args: argparse.Namespace) -> list[list]:
 def run(args: argparse.Namespace) -> int:
     from m2r.checks import env_kwargs_of
 
+    args = DataBenchSettings.from_args(args)  # the benchmark's settings, by the names of its flags
     env_kwargs = env_kwargs_of(args)
     unwritten = [c for c in args.read_compressions if c not in args.compressions]
     if unwritten:

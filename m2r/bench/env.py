@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -15,6 +16,8 @@ import pybullet as p
 
 from m2r.bench.common import machine, markdown_table
 from m2r.choices import BASIC_OBS_MODES
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
 from m2r.tasks import TASKS
 
 TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer (shared/reference)
@@ -27,13 +30,23 @@ TACTILE_GYM_2 = {  # steps/s measured on a 2-core machine, 128x128, TinyRenderer
 }  # fmt: skip
 
 
+@dataclass(kw_only=True)
+class EnvBenchSettings(StageSettings):
+    """Everything ``m2r bench env`` takes (see its ``--help``)."""
+
+    STAGE = "bench env"
+
+    tasks: list[str] = option(list(TASKS))
+    modes: list[str] = option(list(BASIC_OBS_MODES))
+    sizes: list[int] = option([64, 128])
+    steps: int = option(300, help="timed steps per configuration")
+    workers: int = option(2, help="SubprocVecEnv workers (0 = skip)")
+    out: str | None = option(None, help="also write the tables as Markdown to this file")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--tasks", nargs="+", default=list(TASKS))
-    parser.add_argument("--modes", nargs="+", default=list(BASIC_OBS_MODES))
-    parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
-    parser.add_argument("--steps", type=int, default=300, help="timed steps per configuration")
-    parser.add_argument("--workers", type=int, default=2, help="SubprocVecEnv workers (0 = skip)")
-    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+    """One flag per field of :class:`EnvBenchSettings`."""
+    add_settings_flags(parser, EnvBenchSettings)
 
 
 def _make(env_id: str, mode: str, size: int):
@@ -106,6 +119,7 @@ def vectorized(env_id: str, mode: str, size: int, steps: int, workers: int) -> f
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    args = EnvBenchSettings.from_args(args)  # the benchmark's settings, by the names of its flags
     rows, parts = [], []
     configs = [(t, m, s) for t in args.tasks for s in args.sizes for m in args.modes]
     for env_id, mode, size in tqdm(configs, desc="bench env", unit="config"):

@@ -15,31 +15,43 @@ import argparse
 import itertools
 import time
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import torch
+
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
 
 
 def _ints(value: str) -> list[int]:
     return [int(v) for v in value.split(",") if v]
 
 
+@dataclass(kw_only=True)
+class PretrainBenchSettings(StageSettings):
+    """Everything ``m2r bench pretrain`` takes (see its ``--help``)."""
+
+    STAGE = "bench pretrain"
+
+    data: str = option(required=True, help="an m2r HDF5 dataset (e.g. from m2r collect)")
+    modalities: list[str] = option(["visual", "tactile"])
+    batch_size: int = option(128)
+    steps: int = option(20, help="timed steps (and batches read) per row")
+    warmup: int = option(3, help="untimed steps before each row")
+    threads: list[int] | None = option(None, type=_ints, help="CPU thread counts, e.g. 1,2 (default: 1 and all)")
+    devices: list[str] | None = option(None, help="cpu and/or cuda (default: cpu, plus cuda if present)")
+    num_workers: int = option(0, help="DataLoader workers for the reading rows")
+    architecture: str = option("nature")
+    features_dim: int = option(512)
+    hidden_dim: int = option(2048)
+    proj_dim: int = option(128)
+    out: str | None = option(None, help="also write the tables as Markdown to this file")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--data", required=True, help="an m2r HDF5 dataset (e.g. from m2r collect)")
-    parser.add_argument("--modalities", nargs="+", default=["visual", "tactile"])
-    parser.add_argument("--batch-size", type=int, default=128)
-    parser.add_argument("--steps", type=int, default=20, help="timed steps (and batches read) per row")
-    parser.add_argument("--warmup", type=int, default=3, help="untimed steps before each row")
-    parser.add_argument("--threads", type=_ints, default=None, help="CPU thread counts, e.g. 1,2 (default: 1 and all)")
-    parser.add_argument(
-        "--devices", nargs="+", default=None, help="cpu and/or cuda (default: cpu, plus cuda if present)"
-    )
-    parser.add_argument("--num-workers", type=int, default=0, help="DataLoader workers for the reading rows")
-    parser.add_argument("--architecture", default="nature")
-    parser.add_argument("--features-dim", type=int, default=512)
-    parser.add_argument("--hidden-dim", type=int, default=2048)
-    parser.add_argument("--proj-dim", type=int, default=128)
-    parser.add_argument("--out", help="also write the tables as Markdown to this file")
+    """One flag per field of :class:`PretrainBenchSettings`."""
+    add_settings_flags(parser, PretrainBenchSettings)
 
 
 def _sync(device: torch.device) -> None:
@@ -120,6 +132,7 @@ def step_split(
 
 
 def run(args: argparse.Namespace) -> int:
+    args = PretrainBenchSettings.from_args(args)  # the benchmark's settings, by the names of its flags
     from torch.utils.data import DataLoader
 
     from m2r.bench.common import machine, markdown_table

@@ -9,10 +9,13 @@ from __future__ import annotations
 import argparse
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from m2r.bench.common import machine, markdown_table
-from m2r.rl.algorithms import ALGORITHMS, FAMILIES, find
+from m2r.cli.flags import add_settings_flags
+from m2r.rl.algorithms import ALGORITHMS, FAMILIES, algorithm, find
+from m2r.settings import StageSettings, option
 
 # Per family: plain (scratch and frozen), then each addition in its default mode (RAD scratch, M2CURL joint).
 CONFIGS = [
@@ -23,22 +26,29 @@ CONFIGS = [
 ]
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="m2r/EdgeFollow-v0")
-    parser.add_argument("--sizes", nargs="+", type=int, default=[64, 128])
-    parser.add_argument("--algos", nargs="+", default=[f"{a}:{m}" for a, m in CONFIGS], help="algo:mode pairs")
-    parser.add_argument("--steps", type=int, default=256, help="timed env steps per configuration")
-    parser.add_argument("--batch-size", type=int, default=64)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--device", default="cpu")
-    parser.add_argument("--out", help="also write the table as Markdown to this file")
-    parser.add_argument(
-        "--time-to-score",
-        type=float,
-        metavar="SCORE",
-        help="instead: env steps and wall clock until the runs under --runs first reach SCORE",
+@dataclass(kw_only=True)
+class RLBenchSettings(StageSettings):
+    """Everything ``m2r bench rl`` takes (see its ``--help``)."""
+
+    STAGE = "bench rl"
+
+    env: str = option("m2r/EdgeFollow-v0")
+    sizes: list[int] = option([64, 128])
+    algos: list[str] = option([f"{a}:{m}" for a, m in CONFIGS], help="algo:mode pairs")
+    steps: int = option(256, help="timed env steps per configuration")
+    batch_size: int = option(64)
+    threads: int = option(1)
+    device: str = option("cpu")
+    out: str | None = option(None, help="also write the table as Markdown to this file")
+    time_to_score: float | None = option(
+        None, metavar="SCORE", help="instead: env steps and wall clock until the runs under --runs first reach SCORE"
     )
-    parser.add_argument("--runs", nargs="+", default=["data/runs"], help="run folders for --time-to-score")
+    runs: list[str] = option(["data/runs"], help="run folders for --time-to-score")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """One flag per field of :class:`RLBenchSettings`."""
+    add_settings_flags(parser, RLBenchSettings)
 
 
 def _config(env: str, algo: str, mode: str, size: int, encoder: str | None, args: argparse.Namespace) -> dict:
@@ -74,7 +84,7 @@ def measure(cfg: dict, steps: int, run_dir: Path) -> tuple[float, float]:
     start = model.num_timesteps
     model.learn(steps, reset_num_timesteps=False)
     env_rate = (model.num_timesteps - start) / (time.perf_counter() - t0)
-    if ALGORITHMS[cfg["algo"]].family == "sac":
+    if algorithm(cfg["algo"]).base.off_policy:  # SAC: gradient steps on replayed batches
         n = 32
         t0 = time.perf_counter()
         model.train(gradient_steps=n, batch_size=cfg["batch_size"])
@@ -90,6 +100,7 @@ def measure(cfg: dict, steps: int, run_dir: Path) -> tuple[float, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    args = RLBenchSettings.from_args(args)  # the benchmark's settings, by the names of its flags
     if args.time_to_score is not None:
         from m2r.bench.time_to_score import time_to_score_table
 
@@ -124,10 +135,11 @@ def run(args: argparse.Namespace) -> int:
             joint = m2curl and rates.get((m2curl.name, "joint", size))
             rad = rad_algo and rates.get((rad_algo.name, "scratch", size))
             if frozen and joint:
-                name = f"{fam.upper()} frozen / M2CURL joint, env steps/s"
+                name = f"{FAMILIES[fam].display} frozen / M2CURL joint, env steps/s"
                 ratios.append([name, size, f"{frozen[0] / joint[0]:.2f}x"])
             if rad and joint:
-                ratios.append([f"M2CURL / RAD cost per update ({fam.upper()})", size, f"{rad[1] / joint[1]:.2f}x"])
+                ratios.append([f"M2CURL / RAD cost per update ({FAMILIES[fam].display})", size,
+                               f"{rad[1] / joint[1]:.2f}x"])  # fmt: skip
     text = "\n\n".join([
         f"Machine: {machine()}; torch threads {args.threads}; batch {args.batch_size}; env {args.env} (visuotactile)",
         markdown_table(["algo", "mode", "size", "env steps/s (learn)", "updates/s (train)"], rows),

@@ -9,24 +9,39 @@ The expert-normalised score of a return R is (R - R_zero) / (R_expert - R_zero) 
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 from m2r.checks import POSITIVE_INT, SEED
+from m2r.cli.flags import add_settings_flags
 from m2r.errors import InputError
+from m2r.settings import StageSettings, option
+
+
+@dataclass(kw_only=True)
+class BaselinesSettings(StageSettings):
+    """Everything ``m2r baselines`` takes (see its ``--help``)."""
+
+    STAGE = "baselines"
+
+    env: list[str] | None = option(None, action="append", help="task id to measure (repeatable); none: print the "
+                                   "table")  # fmt: skip
+    episodes: int | None = option(None, type=POSITIVE_INT, help="episodes per policy (default 20)")
+    seed: int | None = option(None, type=SEED, help="first episode seed (default 777000)")
+    table: Path | None = option(None, help="table to update (default: the one m2r ships)")
+    dry_run: bool = option(False, action="store_true", help="measure and print, but do not store")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", action="append", help="task id to measure (repeatable); none: print the table")
-    parser.add_argument("--episodes", type=POSITIVE_INT, default=None, help="episodes per policy (default 20)")
-    parser.add_argument("--seed", type=SEED, default=None, help="first episode seed (default 777000)")
-    parser.add_argument("--table", type=Path, default=None, help="table to update (default: the one m2r ships)")
-    parser.add_argument("--dry-run", action="store_true", help="measure and print, but do not store")
+    """One flag per field of :class:`BaselinesSettings`."""
+    add_settings_flags(parser, BaselinesSettings)
 
 
 def run(args: argparse.Namespace) -> int:
     import m2r.envs
     from m2r import scores
 
+    args = BaselinesSettings.from_args(args)  # the command's settings, by the names of its flags
     table_path = args.table or scores.REFERENCE_FILE
     for env_id in args.env or []:  # every name before the first measurement
         if env_id not in m2r.envs.TASKS:

@@ -4,22 +4,35 @@ tactile streams."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from m2r.checks import POSITIVE_INT, SEED
+from m2r.cli.flags import add_settings_flags
 from m2r.errors import InputError
+from m2r.settings import StageSettings, option
+
+
+@dataclass(kw_only=True)
+class EvalSettings(StageSettings):
+    """Everything ``m2r eval`` takes (see its ``--help``)."""
+
+    STAGE = "eval"
+
+    model: Path = option(positional=True, help="model.zip of an `m2r finetune` run (its config.yaml beside it)")
+    episodes: int = option(10, type=POSITIVE_INT)
+    seed: int = option(12_345, type=SEED)
+    gif: Path | None = option(None, help="write the first episode's visual | tactile streams as a GIF")
+    csv: Path | None = option(None, help="write one row per episode (the columns of eval_episodes.csv)")
+    overwrite: bool = option(False, action="store_true", help="replace an existing --csv file")
+    device: str = option("auto")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("model", type=Path, help="model.zip of an `m2r finetune` run (its config.yaml beside it)")
-    parser.add_argument("--episodes", type=POSITIVE_INT, default=10)
-    parser.add_argument("--seed", type=SEED, default=12_345)
-    parser.add_argument("--gif", type=Path, help="write the first episode's visual | tactile streams as a GIF")
-    parser.add_argument("--csv", type=Path, help="write one row per episode (the columns of eval_episodes.csv)")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing --csv file")
-    parser.add_argument("--device", default="auto")
+    """One flag per field of :class:`EvalSettings`."""
+    add_settings_flags(parser, EvalSettings)
 
 
 def outputs(args: argparse.Namespace) -> list[Path]:
@@ -42,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from m2r.run_folder import CONFIG_FILE, EPISODE_COLUMNS, read_config, write_eval_csv
     from m2r.scores import format_score
 
+    args = EvalSettings.from_args(args)  # the command's settings, by the names of its flags
     cfg_path = args.model.parent / CONFIG_FILE
     if not args.model.is_file() or not cfg_path.is_file():
         raise InputError(f"{args.model}: expected the model.zip of an m2r finetune run, with {CONFIG_FILE} beside it")

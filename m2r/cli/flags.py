@@ -13,14 +13,15 @@ import dataclasses
 import sys
 import types
 import typing
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
-from m2r.settings import LAMBDA_KEYS, TERMS, default, flag_name
+from m2r.settings import flag_name
 
 # argparse keywords a field's metadata may carry (the other keys are m2r's: see m2r.settings.option)
-ARGPARSE_KEYS = ("type", "choices", "nargs", "metavar", "action", "const", "required", "dest")
-_TEXT_TYPES = {int: int, float: float, str: None}
+ARGPARSE_KEYS = ("type", "choices", "nargs", "metavar", "action", "const", "required")
+_TEXT_TYPES = {int: int, float: float, str: None, Path: Path}
 
 
 class RenamedFlag(argparse.Action):
@@ -33,31 +34,6 @@ class RenamedFlag(argparse.Action):
     def __call__(self, parser: Any, namespace: argparse.Namespace, values: Any, option_string: Any = None) -> None:
         print(f"{parser.prog}: warning: {option_string} is now called {self.new}", file=sys.stderr)
         setattr(namespace, self.dest, values)
-
-
-def add_shift_arguments(group: Any, old: str, settings: type, what: str, kind: Callable[[str], Any]) -> None:
-    """``--shift-padding`` / ``--tactile-shift-padding`` (how far the random shift moves the visual and the
-    tactile images, in pixels) with ``settings``' defaults, and their old names ``--<old>-padding`` and
-    ``--tactile-<old>-padding`` (hidden: ``m2r pretrain`` called them crop, ``m2r finetune`` aug)."""
-    visual = default(settings, "shift_padding")
-    shown = "image size / 16" if visual is None else f"{visual}"
-    group.add_argument("--shift-padding", type=kind, default=visual,
-                       help=f"random shift of the visual images {what}, in pixels (default: {shown})")  # fmt: skip
-    group.add_argument("--tactile-shift-padding", type=kind, default=default(settings, "tactile_shift_padding"),
-                       help="random shift of the tactile images, in pixels (default: image size / 64, "
-                       "docs/pretrain.md)")  # fmt: skip
-    for flag in ("shift-padding", "tactile-shift-padding"):
-        group.add_argument(f"--{flag.replace('shift', old)}", dest=flag.replace("-", "_"), type=kind,
-                           action=RenamedFlag, new=f"--{flag}")  # fmt: skip
-
-
-def add_lambda_arguments(group: Any, settings: type, kind: Callable[[str], Any]) -> None:
-    """``--lambda-vv`` … ``--lambda-tv``: the weight of each InfoNCE term of L_MM, with ``settings``' defaults
-    (0 drops a term: the paper's intra-only and inter-only ablations)."""
-    for key, term in zip(LAMBDA_KEYS, TERMS):
-        query, keys = TERMS[term]
-        group.add_argument(f"--{key.replace('_', '-')}", type=kind, default=default(settings, key),
-                           help=f"weight of L_{term.upper()} ({query} queries, {keys} keys; 0 drops it)")  # fmt: skip
 
 
 def _base_type(hint: Any) -> tuple[Any, bool]:
@@ -82,10 +58,11 @@ def flag_kwargs(f: dataclasses.Field, hint: Any) -> dict[str, Any]:
             kwargs["type"] = _TEXT_TYPES[base]
         if is_list and "type" not in meta and "nargs" not in kwargs:
             kwargs["nargs"] = "+"
-    if not meta.get("positional"):
-        kwargs["default"] = None if dataclasses.MISSING is f.default is f.default_factory else default_of(f)
-    elif not (f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING):
+    required = f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    if not required:
         kwargs["default"] = default_of(f)
+    elif not meta.get("positional"):
+        kwargs["default"] = None  # a required setting may come from a preset (or, on a resume, from the run)
     if meta.get("help") is not None:
         kwargs["help"] = meta["help"]
     return kwargs
@@ -107,8 +84,11 @@ def add_settings_flags(
     target: Any = parser
     groups: dict[str, Any] = {}
     for f in dataclasses.fields(settings):
-        if "group" in f.metadata:
-            target = groups.setdefault(f.metadata["group"], parser.add_argument_group(f.metadata["group"]))
+        title = f.metadata.get("group")
+        if title is not None:
+            if title not in groups:
+                groups[title] = parser.add_argument_group(title)
+            target = groups[title]
         if f.metadata.get("cli", True) is False or f.name in skip:
             continue
         kwargs = flag_kwargs(f, hints[f.name]) | overrides.get(f.name, {})

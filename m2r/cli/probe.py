@@ -13,44 +13,52 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import dataclass
 
 from m2r.checks import OPEN_FRACTION, POSITIVE, POSITIVE_INT, SEED, THREADS
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--encoder", required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
-    parser.add_argument(
-        "--trust-pickle",
+@dataclass(kw_only=True)
+class ProbeSettings(StageSettings):
+    """Everything ``m2r probe`` takes (see its ``--help``)."""
+
+    STAGE = "probe"
+
+    encoder: str = option(required=True, help="encoder.pt, a pretrain .ckpt or an SB3 zip")
+    trust_pickle: bool = option(
+        False,
         action="store_true",
         help="also read a foreign SB3 zip (not from m2r finetune) by unpickling it: this RUNS ANY CODE the file "
         "holds, so only for a file you trust as much as a program (m2r's own files never need it)",
     )
-    parser.add_argument("--data", required=True, help="HDF5 dataset with the state in it")
-    parser.add_argument(
-        "--val-fraction",
-        type=OPEN_FRACTION,
-        default=None,
-        help="held-out episodes (default: the encoder's pretraining split, else 0.1)",
+    data: str = option(required=True, help="HDF5 dataset with the state in it")
+    val_fraction: float | None = option(
+        None, type=OPEN_FRACTION, help="held-out episodes (default: the encoder's pretraining split, else 0.1)"
     )
-    parser.add_argument(
-        "--seed", type=SEED, default=None, help="episode split seed (default: the encoder's pretraining split, else 0)"
+    seed: int | None = option(
+        None, type=SEED, help="episode split seed (default: the encoder's pretraining split, else 0)"
     )
-    parser.add_argument(
-        "--random-init",
-        action="store_true",
-        help="probe a fresh encoder of the same config instead (baseline)",
+    random_init: bool = option(
+        False, action="store_true", help="probe a fresh encoder of the same config instead (baseline)"
     )
-    parser.add_argument("--init-seed", type=SEED, default=0, help="torch seed of --random-init")
-    parser.add_argument(
-        "--all-fields",
+    init_seed: int = option(0, type=SEED, help="torch seed of --random-init")
+    all_fields: bool = option(
+        False,
         action="store_true",
         help="average R² over every state field (default: leave out the env's unscored_state)",
     )
-    parser.add_argument("--alphas", type=POSITIVE, nargs="+", default=None, help="ridge strengths to choose from")
-    parser.add_argument("--batch-size", type=POSITIVE_INT, default=256)
-    parser.add_argument("--device", default="cpu")
-    parser.add_argument("--threads", type=THREADS, default=None, help="torch CPU threads")
-    parser.add_argument("--out", default=None, help="write the result as JSON here")
+    alphas: list[float] | None = option(None, type=POSITIVE, nargs="+", help="ridge strengths to choose from")
+    batch_size: int = option(256, type=POSITIVE_INT)
+    device: str = option("cpu")
+    threads: int | None = option(None, type=THREADS, help="torch CPU threads")
+    out: str | None = option(None, help="write the result as JSON here")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """One flag per field of :class:`ProbeSettings`."""
+    add_settings_flags(parser, ProbeSettings)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
     from m2r.probe import DEFAULT_ALPHAS, DEFAULT_SPLIT, probe_encoder
     from m2r.runtime import configure_torch
 
+    args = ProbeSettings.from_args(args)  # the command's settings, by the names of its flags
     configure_torch(args.threads)
     encoder = load_encoder(args.encoder, freeze=True, allow_pickle=args.trust_pickle)
     # score on the episodes the encoder was never trained on: its own pretraining split by default

@@ -13,9 +13,12 @@ import argparse
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from m2r.checks import POSITIVE_INT, SEED
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
 
 
 def rl_preset(env_id: str) -> str:
@@ -26,22 +29,33 @@ def rl_preset(env_id: str) -> str:
     return f"{re.sub(r'(?<!^)(?=[A-Z])', '_', name).lower()}_sac"
 
 
+@dataclass(kw_only=True)
+class QuickstartSettings(StageSettings):
+    """Everything ``m2r quickstart`` takes (see its ``--help``)."""
+
+    STAGE = "quickstart"
+
+    env: str = option("m2r/EdgeFollow-v0")
+    out: Path = option(Path("data/quickstart"))
+    episodes: int = option(12, type=POSITIVE_INT, help="expert episodes to collect")
+    pretrain_steps: int = option(200, type=POSITIVE_INT)
+    rl_steps: int = option(15_000, type=POSITIVE_INT, help="env steps of the main run (SAC, frozen)")
+    eval_episodes: int = option(5, type=POSITIVE_INT, help="episodes per evaluation")
+    joint_steps: int = option(1600, type=POSITIVE_INT, help="env steps of the short M2CURL-SAC run")
+    seed: int = option(0, type=SEED)
+    rl_config: str | None = option(None, help="preset of both RL runs (default: the task's shipped <task>_sac)")
+    pretrain_config: str = option("default", help="preset of the pretraining stage")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="m2r/EdgeFollow-v0")
-    parser.add_argument("--out", type=Path, default=Path("data/quickstart"))
-    parser.add_argument("--episodes", type=POSITIVE_INT, default=12, help="expert episodes to collect")
-    parser.add_argument("--pretrain-steps", type=POSITIVE_INT, default=200)
-    parser.add_argument("--rl-steps", type=POSITIVE_INT, default=15_000, help="env steps of the main run (SAC, frozen)")
-    parser.add_argument("--eval-episodes", type=POSITIVE_INT, default=5, help="episodes per evaluation")
-    parser.add_argument("--joint-steps", type=POSITIVE_INT, default=1600, help="env steps of the short M2CURL-SAC run")
-    parser.add_argument("--seed", type=SEED, default=0)
-    parser.add_argument("--rl-config", help="preset of both RL runs (default: the task's shipped <task>_sac)")
-    parser.add_argument("--pretrain-config", default="default", help="preset of the pretraining stage")
+    """One flag per field of :class:`QuickstartSettings`."""
+    add_settings_flags(parser, QuickstartSettings)
 
 
 def run(args: argparse.Namespace) -> int:
     from m2r.config import resolve_preset
 
+    args = QuickstartSettings.from_args(args)  # the command's settings, by the names of its flags
     out: Path = args.out
     data, pretrain, runs, report = out / "dataset", out / "pretrain", out / "runs", out / "report"
     rl_cfg, pretrain_cfg = args.rl_config or rl_preset(args.env), args.pretrain_config

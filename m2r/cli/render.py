@@ -3,22 +3,35 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 from m2r.checks import NON_NEGATIVE, POSITIVE_INT, SEED, Number
+from m2r.cli.flags import add_settings_flags
 from m2r.errors import InputError
+from m2r.settings import StageSettings, option
 from m2r.tasks import make_env
 
 
+@dataclass(kw_only=True)
+class RenderSettings(StageSettings):
+    """Everything ``m2r render`` takes (see its ``--help``)."""
+
+    STAGE = "render"
+
+    env: str = option(required=True, help="task id, e.g. m2r/EdgeFollow-v0")
+    out: Path = option(required=True, help="PNG to write (a contact sheet of frames)")
+    gif: Path | None = option(None, help="also write the whole episode as a GIF")
+    image_size: int = option(128, type=POSITIVE_INT)
+    seed: int = option(0, type=SEED)
+    noise: float = option(0.0, type=NON_NEGATIVE, help="expert action noise (std)")
+    frames: int = option(6, type=Number(int, 1, 1000), help="frames on the contact sheet")
+    max_steps: int | None = option(None, type=POSITIVE_INT, help="stop the episode early")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", required=True, help="task id, e.g. m2r/EdgeFollow-v0")
-    parser.add_argument("--out", required=True, type=Path, help="PNG to write (a contact sheet of frames)")
-    parser.add_argument("--gif", type=Path, help="also write the whole episode as a GIF")
-    parser.add_argument("--image-size", type=POSITIVE_INT, default=128)
-    parser.add_argument("--seed", type=SEED, default=0)
-    parser.add_argument("--noise", type=NON_NEGATIVE, default=0.0, help="expert action noise (std)")
-    parser.add_argument("--frames", type=Number(int, 1, 1000), default=6, help="frames on the contact sheet")
-    parser.add_argument("--max-steps", type=POSITIVE_INT, help="stop the episode early")
+    """One flag per field of :class:`RenderSettings`."""
+    add_settings_flags(parser, RenderSettings)
 
 
 def outputs(args: argparse.Namespace) -> list[Path]:
@@ -44,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
     import m2r.envs
     from m2r.envs.viz import contact_sheet, record_episode, write_gif
 
+    args = RenderSettings.from_args(args)  # the command's settings, by the names of its flags
     _check_suffixes(args)
     env = make_env(args.env, {"obs_mode": "visuotactile", "image_size": args.image_size})
     try:

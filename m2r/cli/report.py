@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass
 
 from m2r.checks import Number
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
 
 
 def _positive_int(text: str) -> int:
@@ -27,26 +30,37 @@ def _positive_int(text: str) -> int:
     return value
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("runs", nargs="*", metavar="RUNS", help="run folders, or folders searched for them")
-    parser.add_argument("--out", default=None, help="output folder (default: <common parent of the runs>/report)")
-    parser.add_argument(
-        "--milestones", type=_positive_int, nargs="+", default=[100_000, 500_000], metavar="STEPS",
+@dataclass(kw_only=True)
+class ReportSettings(StageSettings):
+    """Everything ``m2r report`` takes (see its ``--help``)."""
+
+    STAGE = "report"
+
+    runs: list[str] = option([], positional=True, nargs="*", metavar="RUNS",
+                             help="run folders, or folders searched for them")  # fmt: skip
+    out: str | None = option(None, help="output folder (default: <common parent of the runs>/report)")
+    milestones: list[int] = option(
+        [100_000, 500_000], type=_positive_int, nargs="+", metavar="STEPS",
         help="env steps at which to read the returns (default: 100000 500000, as in the paper)",
     )  # fmt: skip
-    parser.add_argument(
-        "--reference", default=None, metavar="LABEL",
+    reference: str | None = option(
+        None, metavar="LABEL",
         help='method every other method is compared with, e.g. "M2CURL-SAC (joint)" '
         "(default: the M2CURL method of each method's family)",
     )  # fmt: skip
-    parser.add_argument("--precision", type=Number(int, 0, 12), default=1,
-                        help="decimals of the returns in the Markdown table")  # fmt: skip
-    parser.add_argument("--no-plots", action="store_true", help="skip the learning-curve PNGs")
+    precision: int = option(1, type=Number(int, 0, 12), help="decimals of the returns in the Markdown table")
+    no_plots: bool = option(False, action="store_true", help="skip the learning-curve PNGs")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """One flag per field of :class:`ReportSettings`."""
+    add_settings_flags(parser, ReportSettings)
 
 
 def run(args: argparse.Namespace) -> int:
     from m2r.report import ReportError, build_report, default_out_dir, load_runs, to_markdown, write_report
 
+    args = ReportSettings.from_args(args)  # the command's settings, by the names of its flags
     try:
         if not args.runs:
             raise ReportError("give run folders (or folders containing them): m2r report RUNS...")
