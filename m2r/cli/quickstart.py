@@ -20,6 +20,9 @@ from m2r.checks import POSITIVE_INT, SEED
 from m2r.cli.flags import add_settings_flags
 from m2r.settings import StageSettings, option
 
+MAIN_RUN = ("sac", "frozen")  # (algo, mode) of the main run: SAC on the frozen pretrained encoder
+JOINT_RUN = ("m2curl_sac", "joint")  # and of the short demonstration of online M2CURL
+
 
 def rl_preset(env_id: str) -> str:
     """The name of a task's shipped SAC preset: ``m2r/EdgeFollow-v0`` → ``edge_follow_sac``."""
@@ -79,8 +82,9 @@ def run(args: argparse.Namespace) -> int:
                       str(args.pretrain_steps), "--seed", str(args.seed)]),
         # the two RL runs side by side, one core each: the joint run in a second process, logged to a file
         (("finetune: SAC, frozen pretrained encoder",
-          ["finetune", "--algo", "sac", "--mode", "frozen", "--encoder", str(pretrain / "encoder.pt"), *main_run]),
-         ("finetune: M2CURL-SAC, joint", ["finetune", "--algo", "m2curl_sac", *joint_run])),
+          ["finetune", "--algo", MAIN_RUN[0], "--mode", MAIN_RUN[1], "--encoder", str(pretrain / "encoder.pt"),
+           *main_run]),
+         ("finetune: M2CURL-SAC, joint", ["finetune", "--algo", JOINT_RUN[0], *joint_run])),
         ("report", ["report", str(runs), "--out", str(report), "--milestones",
                     *sorted({str(args.joint_steps), str(args.rl_steps)}, key=int)]),
     ]  # fmt: skip
@@ -156,7 +160,7 @@ def _main_run_summary(out: Path, args: argparse.Namespace) -> str:
     from m2r.run_folder import EVAL_FILE, read_eval_csv
     from m2r.scores import format_score
 
-    rows = read_eval_csv(_run_dir(out, args, "sac", "frozen") / EVAL_FILE)
+    rows = read_eval_csv(_run_dir(out, args, *MAIN_RUN) / EVAL_FILE)
     if not rows:
         return "main run: no evaluation"
     last = rows[-1]
@@ -179,7 +183,7 @@ def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
             return "interrupted"
         return "restart" if run.is_dir() and any(run.iterdir()) else "todo"
     if stage.startswith("finetune"):
-        run = _run_dir(out, args, *(("sac", "frozen") if "frozen" in stage else ("m2curl_sac", "joint")))
+        run = _run_dir(out, args, *(MAIN_RUN if "frozen" in stage else JOINT_RUN))
         if run_state(run) == DONE:
             return "done"
         return "interrupted" if (run / MODEL_FILE).exists() else "todo"

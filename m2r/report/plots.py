@@ -10,6 +10,7 @@ from pathlib import Path
 
 from m2r.report.render import fmt_steps
 from m2r.report.table import TaskResult
+from m2r.rl.algorithms import FAMILIES
 from m2r.scores import normalized_score
 
 
@@ -36,7 +37,7 @@ def plot_task(task: TaskResult, path: str | os.PathLike, milestones: Sequence[in
         if not len(curve.timesteps):
             continue
         color = cmap(i % cmap.N)
-        style = "-" if result.method.family == "sac" else "--"
+        style = FAMILIES[result.method.family].line_style
         n, k = len(result.runs), result.n_in_progress
         label = f"{result.label}  ({n} seed{'s' if n != 1 else ''}{f', {k} running' if k else ''})"
         marker = "o" if len(curve.timesteps) < 2 else None

@@ -8,6 +8,7 @@ import math
 from collections.abc import Mapping
 
 from m2r.report.table import Efficiency, MethodResult, MilestoneValue, Report, TaskResult
+from m2r.rl.algorithms import FAMILIES, find
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 CSV_COLUMNS = (
@@ -18,6 +19,16 @@ CSV_COLUMNS = (
     "steps_provisional",
 )  # fmt: skip
 UNIFORM = tuple(M2CURLSettings().lambdas.values())  # the paper's λ (a method's lambdas is None for them)
+
+
+def _references_by_family() -> str:
+    """``M2CURL-SAC for the SAC family, M2CURL-PPO for PPO``: each family's default reference."""
+    parts = []
+    for family in FAMILIES.values():
+        m2curl = find(family.name, augment=True, contrastive=True)
+        if m2curl is not None:
+            parts.append(f"{m2curl.display} for " + (family.display if parts else f"the {family.display} family"))
+    return ", ".join(parts)
 
 
 def fmt_steps(steps: int) -> str:
@@ -118,8 +129,8 @@ def to_markdown(report: Report, precision: int = 1, images: Mapping[str, str] | 
                 eff_rows.append([task.name, result.label, ref.label if ref else "—", *map(fmt_efficiency, effs)])
     ref_text = (
         f"the reference {report.reference_label}" if report.reference_label
-        else "the M2CURL method of the same family (M2CURL-SAC for the SAC family, M2CURL-PPO for PPO) "
-        "and of the same variant where there is one"
+        else f"the M2CURL method of the same family ({_references_by_family()}) and of the same variant where there "
+        "is one"
     )  # fmt: skip
     out = [
         "# m2r report",

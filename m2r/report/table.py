@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from m2r.report.runs import Method, ReportError, Run, config_differences, group_runs
+from m2r.rl.algorithms import FAMILIES, find
 from m2r.scores import normalized_score, reference_returns
 
 DEFAULT_MILESTONES = (100_000, 500_000)
@@ -269,8 +270,9 @@ def build_report(
                 main = default_reference(methods, family)
                 if main is None:
                     notes.append(
-                        f"{env}: no M2CURL-{family.upper()} run (visuotactile, all λ=1) to compare the "
-                        f"{family.upper()} family with; no sample-efficiency numbers for it"
+                        f"{env}: no {find(family, augment=True, contrastive=True).display} run (visuotactile, all "
+                        f"λ=1) to compare the {FAMILIES[family].display} family with; no sample-efficiency numbers "
+                        "for it"
                     )
                     continue
                 chosen.add(main.method)
