@@ -82,4 +82,4 @@ class M2CURLLoss(nn.Module):
 
     def extra_repr(self) -> str:
         lams = ", ".join(f"λ_{t}={v:g}" for t, v in self.lambdas.items())
-        return f"{lams}, τ={self.temperature:g}"
+        return f"{lams}, temperature={self.temperature:g}"

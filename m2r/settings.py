@@ -52,7 +52,7 @@ def upgrade_keys(values: Mapping[str, Any]) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class M2CURLSettings:
-    """The loss L_MM and its model: λ per term of :data:`TERMS`, InfoNCE τ, EMA α, head sizes, and β.
+    """The loss L_MM and its model: λ per term of :data:`TERMS`, InfoNCE temperature, EMA α, head sizes, and β.
 
     ``beta`` weighs L_MM against the RL loss (joint RL only; pretraining has L_MM alone). The defaults
     are the paper's SAC settings and the one default of each of these settings; an RL family that differs

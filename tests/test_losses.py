@@ -12,14 +12,14 @@ from m2r.settings import M2CURLSettings
 def test_info_nce_matches_hand_computation():
     q = torch.tensor([[2.0, 0.0], [0.0, 3.0]])  # scale must not matter: cosine similarity
     k = torch.tensor([[1.0, 0.0], [1.0, 1.0]])
-    tau = 0.5
+    temperature = 0.5
     r2 = math.sqrt(2.0)
-    # normalised k = [[1, 0], [1/√2, 1/√2]]; logits = q̂ k̂ᵀ / τ = [[2, √2], [0, √2]]
+    # normalised k = [[1, 0], [1/√2, 1/√2]]; logits = q̂ k̂ᵀ / temperature = [[2, √2], [0, √2]]
     loss0 = -math.log(math.exp(2.0) / (math.exp(2.0) + math.exp(r2)))
     loss1 = -math.log(math.exp(r2) / (math.exp(0.0) + math.exp(r2)))
     expected = (loss0 + loss1) / 2
-    assert info_nce(q, k, tau).item() == pytest.approx(expected, rel=1e-6)
-    assert torch.allclose(similarity(q, k, tau), torch.tensor([[2.0, r2], [0.0, r2]]))
+    assert info_nce(q, k, temperature).item() == pytest.approx(expected, rel=1e-6)
+    assert torch.allclose(similarity(q, k, temperature), torch.tensor([[2.0, r2], [0.0, r2]]))
 
 
 def test_info_nce_is_low_for_aligned_pairs_and_high_for_shuffled():

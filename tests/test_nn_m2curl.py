@@ -64,12 +64,12 @@ def test_each_term_pairs_the_right_online_and_momentum_networks():
         out = model.loss(v1, v2)
         z = {m: model.encoder.encode(m, v1[m]) for m in ("visual", "tactile")}
         zk = {m: model.momentum_encoder.encode(m, v2[m]) for m in ("visual", "tactile")}
-    h, hm, tau = model.heads, model.momentum_heads, model.criterion.temperature
+    h, hm, temperature = model.heads, model.momentum_heads, model.criterion.temperature
     expected = {
-        "vv": info_nce(h["vv"](z["visual"]), hm["vv"](zk["visual"]), tau),
-        "tt": info_nce(h["tt"](z["tactile"]), hm["tt"](zk["tactile"]), tau),
-        "vt": info_nce(h["vt"](z["visual"]), hm["tv"](zk["tactile"]), tau),
-        "tv": info_nce(h["tv"](z["tactile"]), hm["vt"](zk["visual"]), tau),
+        "vv": info_nce(h["vv"](z["visual"]), hm["vv"](zk["visual"]), temperature),
+        "tt": info_nce(h["tt"](z["tactile"]), hm["tt"](zk["tactile"]), temperature),
+        "vt": info_nce(h["vt"](z["visual"]), hm["tv"](zk["tactile"]), temperature),
+        "tv": info_nce(h["tv"](z["tactile"]), hm["vt"](zk["visual"]), temperature),
     }
     for t, value in expected.items():
         assert out[t].item() == pytest.approx(value.item(), rel=1e-5), t

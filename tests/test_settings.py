@@ -51,7 +51,7 @@ def test_registry_classes_and_family_defaults() -> None:
 
     assert algorithm("m2curl_sac").cls is M2RSAC and issubclass(M2RSAC, SAC)
     assert algorithm("rad_ppo").cls is M2RPPO and issubclass(M2RPPO, PPO)
-    # the paper's β and τ per family (docs/DESIGN): SAC 0.1, 0.1; PPO 1, 0.05
+    # the paper's β and temperature per family (docs/DESIGN): SAC 0.1, 0.1; PPO 1, 0.05
     assert (FAMILIES["sac"].beta, FAMILIES["sac"].temperature) == (0.1, 0.1)
     assert (FAMILIES["ppo"].beta, FAMILIES["ppo"].temperature) == (1.0, 0.05)
     ppo = FinetuneSettings(env=ENV, algo="m2curl_ppo").m2curl()

@@ -27,7 +27,7 @@ from m2r.settings import M2CURLSettings
 
 class M2CURL(nn.Module):
     """Momentum multimodal contrastive learning over a :class:`MultimodalEncoder`, as ``settings`` say
-    (:class:`~m2r.settings.M2CURLSettings`: λ per term, τ, momentum α, head sizes; default: the paper's).
+    (:class:`~m2r.settings.M2CURLSettings`: λ per term, temperature, momentum α, head sizes; default: the paper's).
 
     Terms whose modalities the encoder lacks are dropped (one modality alone is single-modality
     CURL: only L_VV or L_TT). Heads are built for the active terms and for the heads their keys
