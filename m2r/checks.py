@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -89,6 +90,20 @@ class Number:
             return self.parse(str(text))
         except InputError as err:
             raise argparse.ArgumentTypeError(str(err)) from None
+
+
+@dataclass(frozen=True)
+class Check:
+    """A check of a whole value that no range says: ``test(value)`` holds, else an error saying ``expected``."""
+
+    test: Callable[[Any], bool]
+    expected: str
+
+    def check(self, value: Any, name: str = "value") -> Any:
+        """``value`` when it passes, else :class:`InputError` naming ``name``, what was expected and what came."""
+        if not self.test(value):
+            raise InputError(f"{name}: expected {self.expected}, got {value!r}")
+        return value
 
 
 POSITIVE_INT = Number(int, 1)

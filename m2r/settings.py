@@ -190,7 +190,8 @@ def check_fields(cls: type, values: Mapping[str, Any], names: Any = None) -> Non
             continue
         value, name = values[f.name], flag_name(f)
         checker = f.metadata.get("check", f.metadata.get("type"))
-        items = value if isinstance(value, (list, tuple)) else [value]  # several values: each one
+        whole = getattr(checker, "expected", None) is not None  # a m2r.checks.Check: of the whole value
+        items = value if isinstance(value, (list, tuple)) and not whole else [value]  # several values: each one
         try:
             for item in items:
                 if hasattr(checker, "check"):

@@ -10,38 +10,27 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from m2r.checks import NON_NEGATIVE, WIDTH, Number
+from m2r.checks import Number
 from m2r.errors import InputError
 from m2r.rl.algorithms import ALGORITHMS
 from m2r.rl.settings import FinetuneSettings
-from m2r.run_folder import is_variant
 from m2r.settings import check_fields
 
 # the range of each numeric option: the ``check`` of its FinetuneSettings field
 NUMBERS: dict[str, Number] = {
-    f.name: f.metadata["check"] for f in dataclasses.fields(FinetuneSettings) if "check" in f.metadata
+    f.name: f.metadata["check"]
+    for f in dataclasses.fields(FinetuneSettings)
+    if isinstance(f.metadata.get("check"), Number)
 }
 
 
 def check_numbers(cfg: FinetuneSettings | Mapping[str, Any]) -> None:
-    """Every numeric option in range and every choice one of its choices (``None``: unset, the default applies)."""
+    """Every option valid alone (its range, choice or check: ``None`` is unset, the default applies), and
+    together (shaping needs gamma < 1, PPO a rollout of 2 or more steps)."""
     cfg = cfg.config() if isinstance(cfg, FinetuneSettings) else cfg
-    check_fields(FinetuneSettings, cfg)
-    steps = cfg.get("gradient_steps")
-    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, int) or (steps < 1 and steps != -1)):
-        raise InputError(f"--gradient-steps: expected a whole number >= 1, or -1 (as many as env steps), got {steps!r}")
-    ent = cfg.get("ent_coef")
-    if ent is not None and not (isinstance(ent, str) and ent.startswith("auto")):
-        NON_NEGATIVE.check(ent, "--ent-coef")
-    arch = cfg.get("net_arch")
-    if arch is not None and (not isinstance(arch, list) or not all(WIDTH._ok(n) for n in arch)):
-        raise InputError(f"--net-arch: expected layer sizes, whole numbers from 1 to 65536, got {arch!r}")
+    check_fields(FinetuneSettings, cfg)  # each option alone: its range, choices or check
     if cfg.get("shape_reward") and cfg.get("gamma") == 1:
         raise InputError("--shape-reward with --gamma 1: the potential is -cost / (1 - gamma); expected gamma < 1")
-    if not is_variant(cfg.get("variant")):
-        raise InputError(
-            f"--variant: expected a short non-empty text such as 'random-data encoder', got {cfg['variant']!r}"
-        )
     base = ALGORITHMS[cfg["algo"]].base if cfg.get("algo") in ALGORITHMS else None
     if base is not None and not base.off_policy:  # learns from rollouts (PPO)
         n_steps, n_envs = cfg.get("n_steps") or 2048, cfg.get("n_envs") or 1

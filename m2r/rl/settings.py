@@ -14,9 +14,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, WIDTH, Number
+from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, WIDTH, Check, Number
 from m2r.choices import ARCHITECTURES, LR_SCHEDULES, OBS_MODES
 from m2r.rl.algorithms import ALGOS, FAMILIES, MODES, algorithm
+from m2r.run_folder import is_variant
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings, StageSettings, as_text, lambda_option, option
 
 _M2CURL = M2CURLSettings()
@@ -30,6 +31,16 @@ def ent_coef_value(text: str) -> float | str:
 def net_arch_value(text: str) -> list[int]:
     """``--net-arch '256 256'`` (or ``256,256``): the layer sizes."""
     return [int(x) for x in text.replace(",", " ").split()]
+
+
+GRADIENT_STEPS = Check(lambda v: isinstance(v, int) and not isinstance(v, bool) and (v >= 1 or v == -1),
+                       "a whole number >= 1, or -1 (as many as env steps)")  # fmt: skip
+ENT_COEF = Check(
+    lambda v: (isinstance(v, str) and v.startswith("auto")) or NON_NEGATIVE._ok(v), NON_NEGATIVE.describe()
+)
+NET_ARCH = Check(lambda v: isinstance(v, list) and all(WIDTH._ok(n) for n in v),
+                 "layer sizes, whole numbers from 1 to 65536")  # fmt: skip
+VARIANT = Check(is_variant, "a short non-empty text such as 'random-data encoder'")
 
 
 def _per_family(name: str) -> str:
@@ -75,6 +86,7 @@ class FinetuneSettings(StageSettings):
     runs_dir: str = option("data/runs", help="parent of the run folder")
     variant: str | None = option(
         None,
+        check=VARIANT,
         help="short text naming what sets this run apart from others of its method, e.g. its encoder's "
         "pretraining ('random-data encoder'): m2r report keeps such runs apart and shows it in the label",
     )
@@ -89,17 +101,19 @@ class FinetuneSettings(StageSettings):
     # networks
     features_dim: int = option(512, group="networks", check=WIDTH, help="per-modality features of a fresh encoder")
     architecture: str = option("nature", choices=ARCHITECTURES)
-    net_arch: list[int] = option([256, 256], type=net_arch_value, help="policy/value MLP, e.g. '256 256'")
+    net_arch: list[int] = option(
+        [256, 256], type=net_arch_value, check=NET_ARCH, help="policy/value MLP, e.g. '256 256'"
+    )
     # SB3 (None: SB3's default)
     learning_rate: float | None = option(None, group=SB3, check=POSITIVE)
     batch_size: int | None = option(None, check=POSITIVE_INT)
     gamma: float | None = option(None, check=UNIT)
-    ent_coef: float | str | None = option(None, type=ent_coef_value)
+    ent_coef: float | str | None = option(None, type=ent_coef_value, check=ENT_COEF)
     buffer_size: int = option(100_000, check=POSITIVE_INT)
     learning_starts: int | None = option(None, check=COUNT)
     tau: float | None = option(None, check=UNIT)  # SB3's target-network (Polyak) rate
     train_freq: int | None = option(None, check=POSITIVE_INT)
-    gradient_steps: int | None = option(None)
+    gradient_steps: int | None = option(None, check=GRADIENT_STEPS)
     target_update_interval: int | None = option(None, check=POSITIVE_INT)
     n_steps: int | None = option(None, check=POSITIVE_INT)
     n_epochs: int | None = option(None, check=POSITIVE_INT)
