@@ -16,7 +16,16 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-SKIP = ("data", ".git", "docs", "notebooks", "tests", "studies", "build", "dist", "*.egg-info", "__pycache__")
+# left out of the wheel's source: the checkout's own folders (at its top only: m2r/data is the package's) and
+# build artefacts anywhere
+TOP = ("data", "docs", "notebooks", "tests", "studies")
+SKIP = (".git", "build", "dist", "*.egg-info", "__pycache__")
+
+
+def _skip(folder: str, names: list[str]) -> set[str]:
+    top = {n for n in names if n in TOP} if Path(folder) == REPO else set()
+    return top | set(shutil.ignore_patterns(*SKIP)(folder, names))
+
 
 pytestmark = pytest.mark.slow
 
@@ -25,7 +34,7 @@ pytestmark = pytest.mark.slow
 def venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("wheel")
     src = root / "src"
-    shutil.copytree(REPO, src, symlinks=True, ignore=shutil.ignore_patterns(*SKIP))
+    shutil.copytree(REPO, src, symlinks=True, ignore=_skip)
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
                     str(root / "dist"), str(src)], check=True)  # fmt: skip
     wheel = next((root / "dist").glob("m2r-*.whl"))

@@ -26,7 +26,6 @@ import h5py
 import numpy as np
 
 from m2r.bench.common import machine, markdown_table
-from m2r.cli.flags import add_settings_flags
 from m2r.data.format import COMPRESSIONS, DEFAULT_COMPRESSION, is_image
 from m2r.settings import StageSettings, option
 
@@ -62,9 +61,7 @@ class DataBenchSettings(StageSettings):
     out: str | None = option(None, help="also write the tables as Markdown to this file")
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """One flag per field of :class:`DataBenchSettings`."""
-    add_settings_flags(parser, DataBenchSettings)
+SETTINGS = DataBenchSettings  # m2r bench data's flags: one per field (m2r.cli.bench)
 
 
 class _Discard:

@@ -16,7 +16,6 @@ import pybullet as p
 
 from m2r.bench.common import machine, markdown_table
 from m2r.choices import BASIC_OBS_MODES
-from m2r.cli.flags import add_settings_flags
 from m2r.settings import StageSettings, option
 from m2r.tasks import TASKS
 
@@ -44,9 +43,7 @@ class EnvBenchSettings(StageSettings):
     out: str | None = option(None, help="also write the tables as Markdown to this file")
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """One flag per field of :class:`EnvBenchSettings`."""
-    add_settings_flags(parser, EnvBenchSettings)
+SETTINGS = EnvBenchSettings  # m2r bench env's flags: one per field (m2r.cli.bench)
 
 
 def _make(env_id: str, mode: str, size: int):

@@ -20,7 +20,6 @@ from typing import Any
 
 import torch
 
-from m2r.cli.flags import add_settings_flags
 from m2r.settings import StageSettings, option
 
 
@@ -49,9 +48,7 @@ class PretrainBenchSettings(StageSettings):
     out: str | None = option(None, help="also write the tables as Markdown to this file")
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """One flag per field of :class:`PretrainBenchSettings`."""
-    add_settings_flags(parser, PretrainBenchSettings)
+SETTINGS = PretrainBenchSettings  # m2r bench pretrain's flags: one per field (m2r.cli.bench)
 
 
 def _sync(device: torch.device) -> None:

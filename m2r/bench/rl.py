@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from m2r.bench.common import machine, markdown_table
-from m2r.cli.flags import add_settings_flags
 from m2r.rl.algorithms import ALGORITHMS, FAMILIES, algorithm, find
 from m2r.settings import StageSettings, option
 
@@ -46,9 +45,7 @@ class RLBenchSettings(StageSettings):
     runs: list[str] = option(["data/runs"], help="run folders for --time-to-score")
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """One flag per field of :class:`RLBenchSettings`."""
-    add_settings_flags(parser, RLBenchSettings)
+SETTINGS = RLBenchSettings  # m2r bench rl's flags: one per field (m2r.cli.bench)
 
 
 def _config(env: str, algo: str, mode: str, size: int, encoder: str | None, args: argparse.Namespace) -> dict:

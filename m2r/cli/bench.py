@@ -1,6 +1,7 @@
 """``m2r bench TARGET``: benchmarks that print a table (env | data | pretrain | rl).
 
-Each target is a module ``m2r.bench.<target>`` with ``add_arguments(parser)`` and ``run(args)``; it is
+Each target is a module ``m2r.bench.<target>`` with ``SETTINGS`` (the settings dataclass its flags are
+generated from; or ``add_arguments(parser)``) and ``run(args)``; it is
 imported only when run (they import torch, h5py or pybullet), so ``m2r --help`` stays fast.
 """
 
@@ -25,9 +26,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def target_parser(target: str) -> tuple[argparse.ArgumentParser, object]:
     """The parser of one target and its module."""
+    from m2r.cli.flags import add_settings_flags
+
     module = importlib.import_module(f"m2r.bench.{target}")
     parser = argparse.ArgumentParser(prog=f"m2r bench {target}", description=TARGETS[target])
-    module.add_arguments(parser)
+    if hasattr(module, "add_arguments"):
+        module.add_arguments(parser)
+    else:
+        add_settings_flags(parser, module.SETTINGS)
     return parser, module
 
 
