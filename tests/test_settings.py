@@ -111,6 +111,8 @@ def test_committed_runs_exist() -> None:
 def test_settings_refuse_unknown_and_missing_options() -> None:
     with pytest.raises(InputError, match=r"unknown finetune option.*stepz"):
         FinetuneSettings.from_config({"env": ENV, "algo": "sac", "stepz": 10})
+    with pytest.raises(InputError, match=r"option\(s\) stepz \(remove them, or rename them to today's options\)"):
+        FinetuneSettings.from_config({"env": ENV, "algo": "sac", "stepz": 10})  # an old file: says how to convert it
     with pytest.raises(InputError, match=r"needs option.*algo"):
         FinetuneSettings.from_config({"env": ENV})
     with pytest.raises(InputError, match=r"needs option.*out"):
