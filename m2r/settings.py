@@ -171,7 +171,7 @@ class StageSettings:
 
     def validate(self: S) -> S:
         """The settings, when every field's value passes its check (see :func:`check_fields`)."""
-        check_fields(type(self), self.config())
+        check_fields(type(self), {f.name: getattr(self, f.name) for f in dataclasses.fields(self)})  # no copies
         return self
 
 
@@ -180,13 +180,13 @@ def flag_name(f: dataclasses.Field) -> str:
     return f.metadata.get("flag") or "--" + f.name.replace("_", "-")
 
 
-def check_fields(cls: type, values: Mapping[str, Any], names: Any = None) -> None:
-    """Check ``values`` by the fields of settings dataclass ``cls`` (only those in ``names``, when given):
-    numbers against their ``check`` (or checking ``type``), choices against the ``choices``; ``None`` is
-    unset and passes. One :class:`~m2r.errors.InputError` names every bad field: flag, expected, got."""
+def check_fields(cls: type, values: Mapping[str, Any]) -> None:
+    """Check ``values`` by the fields of settings dataclass ``cls``: each against its ``check`` (or a checking
+    ``type``) and ``choices``; ``None`` is unset and passes. One :class:`~m2r.errors.InputError` names every
+    bad field: flag, expected, got."""
     errors = []
     for f in dataclasses.fields(cls):
-        if f.name not in values or (names is not None and f.name not in names) or values[f.name] is None:
+        if values.get(f.name) is None:
             continue
         value, name = values[f.name], flag_name(f)
         checker = f.metadata.get("check", f.metadata.get("type"))
