@@ -18,7 +18,9 @@ from m2r.settings import LAMBDA_KEYS, TERMS, M2CURLSettings, upgrade_keys
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = "m2r/EdgeFollow-v0"
-COMMITTED_RUNS = sorted((ROOT / "docs" / "results").glob("rl*/**/config.yaml"))
+# the committed finetune runs: their study's folders (studies/<task>/runs), and older ones under docs/results
+COMMITTED_RUNS = sorted([*(ROOT / "studies").glob("*/runs/**/config.yaml"),
+                         *(ROOT / "docs" / "results").glob("rl*/**/config.yaml")])  # fmt: skip
 
 
 def _subparser(command: str):
@@ -32,7 +34,7 @@ def _parse(*argv: str) -> dict:
 # --- the registry ------------------------------------------------------------------------------------------------
 def test_every_cli_algo_is_in_the_registry_and_back() -> None:
     from m2r.bench.rl import CONFIGS
-    from m2r.report.runs import ALGOS as REPORTED
+    from m2r.report.methods import ALGOS as REPORTED
 
     assert set(next(a for a in _subparser("finetune")._actions if a.dest == "algo").choices) == set(ALGORITHMS)
     assert set(REPORTED) == set(ALGORITHMS)
@@ -51,6 +53,10 @@ def test_registry_classes_and_family_defaults() -> None:
 
     assert algorithm("m2curl_sac").cls is M2RSAC and issubclass(M2RSAC, SAC)
     assert algorithm("rad_ppo").cls is M2RPPO and issubclass(M2RPPO, PPO)
+    from m2r.rl.features import FeaturesPPOPolicy, FeaturesSACPolicy
+
+    # a frozen run with cached features acts through its family's features policy (m2r.load_policy)
+    assert (FAMILIES["sac"].features_policy, FAMILIES["ppo"].features_policy) == (FeaturesSACPolicy, FeaturesPPOPolicy)
     # the paper's β and temperature per family (docs/DESIGN): SAC 0.1, 0.1; PPO 1, 0.05
     assert (FAMILIES["sac"].beta, FAMILIES["sac"].temperature) == (0.1, 0.1)
     assert (FAMILIES["ppo"].beta, FAMILIES["ppo"].temperature) == (1.0, 0.05)

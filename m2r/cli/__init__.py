@@ -29,6 +29,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "presets": ("m2r.cli.presets", "list the presets shipped with m2r, or print one (m2r presets show NAME)"),
     "export": ("m2r.cli.export", "write an encoder as a shareable folder: config.json, model.safetensors, README.md"),
     "quickstart": ("m2r.cli.quickstart", "collect -> pretrain -> finetune -> report, tiny scale"),
+    "study": ("m2r.cli.study", "a study file's whole experiment grid: run (and resume), status, report"),
     "bench": ("m2r.cli.bench", "benchmarks: env | data | pretrain | rl"),
 }
 
@@ -56,6 +57,11 @@ def build_parser() -> argparse.ArgumentParser:
                        "of these options; flags override it")  # fmt: skip
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the traceback of an error")
         importlib.import_module(module).add_arguments(p)
+        if "--env" in p._option_string_actions or name == "eval":  # commands that build an env
+            p.add_argument("--trust-env-module", dest="_trust_env_module", action="store_true",
+                           help="import the module of a module:EnvId env that a file (a preset, a run's config.yaml) "
+                           "names: this RUNS ITS CODE, so only for files you trust as much as a program; a module "
+                           "named by --env on the command line needs no flag")  # fmt: skip
     return parser
 
 
@@ -118,14 +124,15 @@ def _one_line_warnings(command: str) -> Iterator[None]:
 
 def _fail(command: str, err: BaseException, created: Sequence[Path]) -> int:
     """Print an input error on one line (and its traceback when debugging); returns exit code 2."""
-    from m2r.errors import debug_enabled, is_disk_error, one_line
+    from m2r.errors import debug_enabled, is_full_disk, one_line
+    from m2r.run_folder import FolderInUse
 
     if debug_enabled():
         traceback.print_exception(err)
     message = one_line(err)
-    if is_disk_error(err):  # work done before the disk filled up is kept, to be resumed
+    if is_full_disk(err):  # work done before the disk filled up is kept, to be resumed
         message += "; what was written is kept: rerun with --resume once there is space"
-    else:
+    elif not isinstance(err, FolderInUse):  # another process's run folder (made while this one started)
         _remove(created)
     print(f"m2r {command}: error: {message}", file=sys.stderr)
     return 2
@@ -139,7 +146,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``--debug`` or ``M2R_DEBUG=1`` also prints the traceback.
     """
     from m2r.config import ConfigError, apply_preset
-    from m2r.errors import is_input_error
+    from m2r.errors import Interrupted, is_input_error
 
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
@@ -156,14 +163,42 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     module = importlib.import_module(args._module)
     created = _new_outputs(module, args)
-    with _one_line_warnings(args.command), _debug(args.debug):
+    with _one_line_warnings(args.command), _debug(args.debug), _env_modules(args):
         try:
+            _check_preset_env(args)
             result = module.run(args)
+        except Interrupted as err:  # stopped by a signal: what it saved is kept, to resume
+            print(f"m2r {args.command}: interrupted: {err}", file=sys.stderr)
+            return err.code
         except Exception as err:
             if not is_input_error(err):
                 raise
             return _fail(args.command, err, created)
     return int(result or 0)
+
+
+def _named_envs(args: argparse.Namespace) -> list[str]:
+    env = getattr(args, "env", None)
+    return [e for e in (env if isinstance(env, list) else [env]) if isinstance(e, str)]
+
+
+def _env_modules(args: argparse.Namespace) -> contextlib.AbstractContextManager[None]:
+    """The env modules this command may import: those of ``--env`` given on the command line (not by a preset),
+    or all with ``--trust-env-module`` (:func:`m2r.tasks.trusting`)."""
+    from m2r.tasks import trusting
+
+    on_command_line = "env" in getattr(args, "_given", set()) - getattr(args, "_from_preset", set())
+    named = _named_envs(args) if on_command_line else []
+    return trusting(*named, all_modules=getattr(args, "_trust_env_module", False))
+
+
+def _check_preset_env(args: argparse.Namespace) -> None:
+    """A preset's ``env: module:EnvId`` is refused unless trusted (so the message names the preset)."""
+    from m2r.tasks import check_env_module
+
+    if "env" in getattr(args, "_from_preset", set()):
+        for env in _named_envs(args):
+            check_env_module(env, f"preset {args.config}")
 
 
 @contextlib.contextmanager

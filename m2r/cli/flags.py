@@ -1,7 +1,7 @@
 """Command-line flags generated from a stage's settings dataclass (light: building parsers imports no torch).
 
 :func:`add_settings_flags` turns each field declared with :func:`m2r.settings.option` into one flag: its
-name (``frame_stack`` -> ``--frame-stack``), type (``int``, ``float``, text; ``bool`` as ``--x/--no-x``;
+name (``frame_stack`` -> ``--frame-stack``), type (``int``, ``float``, text as ``type=str``; ``bool`` as ``--x/--no-x``;
 a list as several values), default, choices and help, so that the settings, the flags and the presets
 (whose keys are the flags') agree by construction.
 """
@@ -21,7 +21,7 @@ from m2r.settings import flag_name
 
 # argparse keywords a field's metadata may carry (the other keys are m2r's: see m2r.settings.option)
 ARGPARSE_KEYS = ("type", "choices", "nargs", "metavar", "action", "const", "required")
-_TEXT_TYPES = {int: int, float: float, str: None, Path: Path}
+_TEXT_TYPES = {int: int, float: float, str: str, Path: Path}  # str: a preset's value must be a text (m2r.config)
 
 
 class RenamedFlag(argparse.Action):
@@ -34,6 +34,23 @@ class RenamedFlag(argparse.Action):
     def __call__(self, parser: Any, namespace: argparse.Namespace, values: Any, option_string: Any = None) -> None:
         print(f"{parser.prog}: warning: {option_string} is now called {self.new}", file=sys.stderr)
         setattr(namespace, self.dest, values)
+
+
+class OneOrMore(argparse._StoreAction):
+    """``nargs="+"`` of a setting that is one value or several (``data: str | list[str]``): one value given
+    is stored as itself, as the settings keep it (``--data a.h5`` -> ``'a.h5'``; ``--data a.h5 b.h5`` -> a list)."""
+
+    def __call__(self, parser: Any, namespace: argparse.Namespace, values: Any, option_string: Any = None) -> None:
+        setattr(namespace, self.dest, values[0] if isinstance(values, list) and len(values) == 1 else values)
+
+
+def _one_or_more(hint: Any) -> bool:
+    """``T | list[T]``: one value, or a list of them."""
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    if typing.get_origin(hint) not in (typing.Union, types.UnionType) or len(args) != 2:
+        return False
+    lists = [a for a in args if typing.get_origin(a) is list]
+    return len(lists) == 1 and typing.get_args(lists[0]) == tuple(a for a in args if a is not lists[0])
 
 
 def _base_type(hint: Any) -> tuple[Any, bool]:
@@ -51,6 +68,8 @@ def flag_kwargs(f: dataclasses.Field, hint: Any) -> dict[str, Any]:
     meta = f.metadata
     kwargs = {k: meta[k] for k in ARGPARSE_KEYS if k in meta}
     base, is_list = _base_type(hint)
+    if _one_or_more(hint) and kwargs.get("nargs") in ("+", "*") and "action" not in kwargs:
+        kwargs["action"] = OneOrMore
     if base is bool and "action" not in kwargs:
         kwargs["action"] = argparse.BooleanOptionalAction
     if kwargs.get("action") is None:

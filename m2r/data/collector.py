@@ -29,6 +29,7 @@ from m2r.data.resume import check_replaceable, check_resumable, resumed_episodes
 from m2r.data.settings import CollectSettings
 from m2r.data.workers import Job, run_jobs
 from m2r.data.writer import DatasetMeta, ShardWriter, remove_shard
+from m2r.tasks import trusts_env_argument
 
 __all__ = ["CollectError", "CollectResult", "collect"]
 
@@ -101,6 +102,7 @@ def _repair_and_check(
     return done
 
 
+@trusts_env_argument  # named by the caller (m2r collect: on the command line, or a preset it checked)
 def collect(
     env_id: str | CollectSettings,
     env_kwargs: Mapping[str, Any] | None = None,
@@ -141,6 +143,8 @@ def collect(
     policy``; an SB3 zip that is not an ``m2r finetune`` model needs ``trust_pickle`` (SB3 unpickles it:
     it runs the file's code). The config is written beside the dataset before collection starts:
     ``<out stem>.config.yaml`` for a file, ``config.yaml`` (``config-shard-<i>.yaml``) in a folder.
+    The module of a ``module:EnvId`` ``env_id`` is imported (the caller names it: see
+    :func:`m2r.tasks.check_env_module` for ids read from files).
     """
     if isinstance(env_id, CollectSettings):
         s = env_id

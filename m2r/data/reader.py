@@ -7,7 +7,7 @@ import hashlib
 import json
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,6 +28,7 @@ from m2r.data.format import (
     space_from_json,
 )
 from m2r.data.journal import JournalError, recover, writer_pid
+from m2r.data.structure import check_compatible, check_episode, check_unique_episodes
 from m2r.data.writer import DatasetMeta
 from m2r.errors import InputError
 
@@ -167,31 +168,6 @@ def read_meta(path: Path, f: h5py.File) -> DatasetMeta:
     )
 
 
-def check_episode(path: Path, name: str, g: h5py.Group, meta: DatasetMeta) -> int:
-    """Validate one complete episode group against the shard's spaces; returns its length N."""
-    if "length" not in g.attrs:
-        raise fail(path, f"{name}.attrs", "missing attr 'length'")
-    n = int(g.attrs["length"])
-    expected: dict[str, tuple[tuple[int, ...], np.dtype]] = {}
-    for key, space in meta.observation_space.spaces.items():
-        expected[f"observations/{key}"] = ((n + 1, *space.shape), np.dtype(space.dtype))
-    expected["actions"] = ((n, *meta.action_space.shape), np.dtype(meta.action_space.dtype))
-    expected["rewards"] = ((n,), np.dtype(np.float32))
-    expected["terminations"] = ((n,), np.dtype(bool))
-    expected["truncations"] = ((n,), np.dtype(bool))
-    for key, (shape, dtype) in expected.items():
-        obj = g.get(key)
-        if obj is None:
-            raise fail(path, f"{name}/{key}", "missing dataset")
-        if not isinstance(obj, h5py.Dataset):
-            raise fail(path, f"{name}/{key}", "not a dataset", "dataset", type(obj).__name__)
-        if obj.dtype != dtype:
-            raise fail(path, f"{name}/{key}", "wrong dtype", dtype, obj.dtype)
-        if obj.shape != shape:
-            raise fail(path, f"{name}/{key}", "wrong shape", shape, obj.shape)
-    return n
-
-
 def scan_shard(path: str | os.PathLike, validate: bool = True) -> ShardInfo:
     """Read one shard's meta and episode list (only ``complete`` episodes count)."""
     path = Path(path)
@@ -202,72 +178,22 @@ def scan_shard(path: str | os.PathLike, validate: bool = True) -> ShardInfo:
     with open_h5(path) as f:
         meta = read_meta(path, f)
         episodes, incomplete = [], []
-        for name in f:
-            m = EPISODE_RE.match(name)
-            if m is None:
-                continue
-            g = f[name]
-            if not bool(g.attrs.get("complete", False)):
-                incomplete.append(name)
-                continue
-            n = check_episode(path, name, g, meta) if validate else int(g.attrs["length"])
-            episodes.append(
-                EpisodeRef(path, int(m.group(1)), n, int(g.attrs.get("seed", -1)), float(g.attrs.get("return", 0.0)))
-            )
+        try:
+            for name in f:
+                m = EPISODE_RE.match(name)
+                if m is None:
+                    continue
+                g = f[name]
+                if not bool(g.attrs.get("complete", False)):
+                    incomplete.append(name)
+                    continue
+                n = check_episode(path, name, g, meta) if validate else int(g.attrs["length"])
+                seed, ret = int(g.attrs.get("seed", -1)), float(g.attrs.get("return", 0.0))
+                episodes.append(EpisodeRef(path, int(m.group(1)), n, seed, ret))
+        except (OSError, KeyError, RuntimeError) as err:  # HDF5's own structures do not read back
+            raise DatasetError(f"{path}: HDF5 cannot read it ({' '.join(str(err).split())}): a damaged file?") from None
     episodes.sort(key=lambda e: e.index)
     return ShardInfo(path, meta, episodes, incomplete, repaired, writer_pid(path))
-
-
-def check_compatible(shards: Iterable[tuple[Path, DatasetMeta]]) -> None:
-    """Raise when shards of one dataset come from different envs or spaces."""
-    shards = list(shards)
-    first_path, first = shards[0]
-    ref = first.identity()
-    for path, meta in shards[1:]:
-        other = meta.identity()
-        for key, value in ref.items():
-            if other[key] != value:
-                raise DatasetError(
-                    f"shards from different datasets mixed: {first_path} has {key}={value}, "
-                    f"but {path} has {key}={other[key]}"
-                )
-
-
-# The collector settings that decide what episode i of a collection holds (its env and policy seeds are
-# a function of seed and i). Two collections that differ in one of them hold different episodes under
-# the same indices (expert and random rollouts, two seeds), so they may share a dataset.
-EPISODE_DEFINING_KEYS = ("policy", "seed", "expert_noise", "deterministic", "max_episode_steps")
-
-
-def collection_of(meta: DatasetMeta) -> str:
-    """What defines a shard's episodes (:data:`EPISODE_DEFINING_KEYS`), as one comparable string."""
-    return json.dumps([meta.collector.get(k) for k in EPISODE_DEFINING_KEYS])
-
-
-def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
-    """Raise when two shards (or one shard twice) of the same collection hold the same episode index:
-    one collection never reuses an index, so it is the same episode twice (a shard copied or given
-    twice), which could land in both the training and the validation split. Shards of different
-    collections (another policy, seed, expert noise, ...) may hold the same indices."""
-    seen: dict[tuple[str, int], tuple[Path, EpisodeRef]] = {}
-    for shard in shards:
-        collection = collection_of(shard.meta)
-        for e in shard.episodes:
-            key = (collection, e.index)
-            if key not in seen:
-                seen[key] = (shard.path, e)
-                continue
-            first, other = seen[key]
-            same = "the same file twice" if first.resolve() == shard.path.resolve() else "two files"
-            what = (
-                f"the same episode (seed {e.seed}) in {same}: a shard copied or given twice?"
-                if other.seed == e.seed
-                else f"different episodes (seeds {other.seed} and {e.seed}) with the same collector settings?"
-            )
-            raise DatasetError(
-                f"episode {e.index} is in both {first} and {shard.path}: {what} Each episode index must occur "
-                "once per collection in a dataset; remove one of the files"
-            )
 
 
 def resolve_shards(spec: Spec) -> list[Path]:

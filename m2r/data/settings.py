@@ -26,7 +26,7 @@ class CollectSettings(StageSettings):
 
     env: str = option(required=True, help="Gymnasium id: m2r/EdgeFollow-v0, or module:EnvId for any env")
     # "expert", "random", a path to an SB3 zip, or (from Python) a picklable factory(env) -> policy
-    policy: Any = option("expert", help="expert | random | PATH to an SB3 model .zip")
+    policy: Any = option("expert", type=str, help="expert | random | PATH to an SB3 model .zip")
     trust_pickle: bool = option(
         False,
         action="store_true",

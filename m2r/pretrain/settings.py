@@ -7,6 +7,7 @@ it: :func:`m2r.settings.option`), one preset key and one key of the run's ``conf
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 from m2r.checks import COUNT, FRACTION, NON_NEGATIVE, POSITIVE, POSITIVE_INT, SEED, THREADS, UNIT, WIDTH, Number
@@ -33,7 +34,11 @@ class PretrainSettings(StageSettings):
 
     STAGE = "pretrain"
 
-    data: str = option(group="data", help="HDF5 dataset: a file, a folder of shards or a glob (a --resume: the run's)")
+    data: str | list[str] = option(  # several: one dataset of them all
+        group="data", type=str, nargs="+",
+        help="HDF5 dataset: a file, a folder of shards or a glob; several: one dataset of them all (a --resume: "
+        "the run's)",
+    )  # fmt: skip
     out: str = option(required=True, help="run folder (checkpoints, logs, encoder.pt)")
     modalities: list[str] = option(list(MODALITIES), choices=MODALITIES, help="image modalities to encode (visual, "
                                    "tactile); one alone is single-modality CURL")  # fmt: skip
@@ -94,6 +99,9 @@ class PretrainSettings(StageSettings):
     overwrite: bool = option(False, action="store_true", help="replace the run already in --out")
 
     def __post_init__(self) -> None:
+        if isinstance(self.data, (list, tuple)):  # several datasets (m2r pretrain --data A B); one stays a path
+            data = [os.fspath(d) for d in self.data]
+            self.data = data[0] if len(data) == 1 else data
         as_text(self, "data", "out", "resume")
 
     def m2curl(self) -> M2CURLSettings:

@@ -32,12 +32,19 @@ class Family:
     m2curl: Mapping[str, float] = field(default_factory=dict)
     contrastive_options: tuple[str, ...] = ()  # run options its M2CURL variant takes besides the M2CURL settings
     line_style: str = "-"  # matplotlib line style of its learning curves (m2r report)
+    # "module:Class" of its policy on cached frozen features, which also acts on the env's own observations
+    features_policy_path: str = ""
+    zip_marker: str = ""  # an SB3 value only this family's model.zip holds (tells the family of a zip without m2r.json)
 
     @property
     def cls(self) -> type:
         """m2r's SB3 algorithm class (imports SB3 and torch)."""
-        module, name = self.class_path.split(":")
-        return getattr(importlib.import_module(module), name)
+        return _load(self.class_path)
+
+    @property
+    def features_policy(self) -> type:
+        """The SB3 policy class of a frozen run with cached features (imports SB3 and torch)."""
+        return _load(self.features_policy_path)
 
     def m2curl_settings(self) -> M2CURLSettings:
         """The family's default M2CURL settings in joint training."""
@@ -54,15 +61,22 @@ class Family:
         return self.m2curl_settings().temperature
 
 
+def _load(path: str) -> type:
+    module, name = path.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
 FAMILIES: dict[str, Family] = {
     "sac": Family("sac", "SAC", "m2r.rl.sac:M2RSAC",
                   ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
                    "gradient_steps", "ent_coef", "target_update_interval"), off_policy=True,
-                  contrastive_options=("critic_encoder_copy_interval",)),
+                  contrastive_options=("critic_encoder_copy_interval",),
+                  features_policy_path="m2r.rl.features:FeaturesSACPolicy", zip_marker="buffer_size"),
     "ppo": Family("ppo", "PPO", "m2r.rl.ppo:M2RPPO",
                   ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
                    "ent_coef", "vf_coef", "max_grad_norm", "target_kl"), off_policy=False,
-                  m2curl={"beta": 1.0, "temperature": 0.05}, line_style="--"),
+                  m2curl={"beta": 1.0, "temperature": 0.05}, line_style="--",
+                  features_policy_path="m2r.rl.features:FeaturesPPOPolicy", zip_marker="n_steps"),
 }  # fmt: skip
 
 

@@ -8,10 +8,10 @@ the model from ``config.yaml`` and loads only tensors and plain values into it: 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import inspect
 import os
-import shutil
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -19,22 +19,21 @@ from typing import Any
 
 import numpy as np
 import torch
-import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecFrameStack
 
 from m2r.checkpoint import CheckpointError, load_encoder, save_encoder
-from m2r.config import save_effective_config
+from m2r.config import read_yaml, save_effective_config
 from m2r.errors import M2RWarning, one_line
-from m2r.rl.algorithms import ALGOS, MODES, algorithm
+from m2r.rl.algorithms import ALGOS, FAMILIES, MODES, algorithm
 from m2r.rl.checks import check_config
 from m2r.rl.envs import make_vec_env
 from m2r.rl.evaluation import RunLogger
 from m2r.rl.extractor import M2RExtractor
 from m2r.rl.features import FrozenFeatures
 from m2r.rl.normalize import load_normalization, uses_normalization, wrap_normalization
-from m2r.rl.sb3_zip import read_model_zip, restore, run_config
+from m2r.rl.sb3_zip import ModelZip, read_model_zip, restore, run_config, run_identity
 from m2r.rl.settings import FinetuneSettings
 from m2r.rl.training_log import training_logger
 from m2r.run_folder import (
@@ -46,11 +45,15 @@ from m2r.run_folder import (
     OLD_BUFFER_FILE,
     RUN_FILES,
     TB_DIR,
+    RunLock,
+    clear_folder,
     default_run_dir,
     drop_evaluations_after,
+    folder_entries,
     read_config,
 )
 from m2r.scores import format_score
+from m2r.tasks import check_env_module, trusting
 
 
 class FinetuneError(ValueError):
@@ -113,21 +116,32 @@ def _sb3_default(cls: type, name: str) -> Any:
     raise ValueError(f"{cls.__name__} has no default {name}")
 
 
-def warn_replay_memory(env: Any, buffer_size: int) -> int:
-    """Bytes a uint8 replay buffer of ``buffer_size`` needs (obs and next obs); warns when it exceeds RAM."""
-    per = sum(int(np.prod(s.shape)) * np.dtype(s.dtype).itemsize for s in env.observation_space.spaces.values())
-    need = 2 * per * int(buffer_size)
+def available_memory() -> int | None:
+    """Bytes of RAM available to a new allocation (``MemAvailable``), ``None`` where it cannot be read."""
     try:
         with open("/proc/meminfo") as fh:
-            available = next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
-    except (OSError, StopIteration):
+            return next(int(line.split()[1]) * 1024 for line in fh if line.startswith("MemAvailable"))
+    except (OSError, StopIteration, ValueError):
+        return None
+
+
+def check_replay_memory(env: Any, buffer_size: int) -> int:
+    """Bytes SB3's replay buffer of ``buffer_size`` takes (observations and next observations, actions, rewards):
+    a :class:`FinetuneError` before anything is allocated when they exceed the available RAM, a warning above 80%."""
+    per = sum(int(np.prod(s.shape)) * np.dtype(s.dtype).itemsize for s in env.observation_space.spaces.values())
+    per = 2 * per + int(np.prod(env.action_space.shape)) * 4 + 3 * 4  # float32 actions; reward, done, timeout
+    need = per * int(buffer_size)  # SB3 splits the transitions over the envs
+    available = available_memory()
+    if available is None:
         return need
+    what = f"the replay buffer of --buffer-size {buffer_size} needs {need / 2**30:.1f} GiB ({per} bytes a transition)"
+    if need > available:
+        fits = max(1, int(0.8 * available) // per)
+        raise FinetuneError(f"{what}, but only {available / 2**30:.1f} GiB of memory are available; expected "
+                            f"--buffer-size {fits} or less (80% of it)")  # fmt: skip
     if need > 0.8 * available:
-        warnings.warn(
-            f"the replay buffer needs {need / 2**30:.1f} GiB ({buffer_size} transitions x {2 * per} bytes) but only "
-            f"{available / 2**30:.1f} GiB are available; lower --buffer-size",
-            stacklevel=2,
-        )
+        warnings.warn(f"{what}, {100 * need / available:.0f}% of the {available / 2**30:.1f} GiB available; lower "
+                      "--buffer-size to leave room for the rest", M2RWarning, stacklevel=2)  # fmt: skip
     return need
 
 
@@ -141,8 +155,20 @@ def make_run_env(cfg: Config, run_dir: Path, n_envs: int, seed: int, subproc: bo
     """The envs of a run as its model sees them: frame stack, frozen features when cached, and the
     run's normalisation (``training=False``: raw rewards, saved observation statistics, no updates)."""
     s = FinetuneSettings.coerce(cfg)
-    env_kwargs = {"obs_mode": s.obs_mode, "image_size": s.image_size, **(s.env_kwargs or {})}
-    venv = make_vec_env(s.env, env_kwargs, n_envs, seed, s.frame_stack, subproc)
+    venv = make_vec_env(s.env, run_env_kwargs(s), n_envs, seed, s.frame_stack, subproc)
+    return wrap_run_env(venv, s, run_dir, training)
+
+
+def run_env_kwargs(cfg: Config) -> dict[str, Any]:
+    """The env kwargs of a run: its observation mode and image size, and its ``env_kwargs``."""
+    s = FinetuneSettings.coerce(cfg)
+    return {"obs_mode": s.obs_mode, "image_size": s.image_size, **(s.env_kwargs or {})}
+
+
+def wrap_run_env(venv: Any, cfg: Config, run_dir: str | os.PathLike, training: bool = True) -> Any:
+    """``venv`` (frame-stacked) as the run's model sees it: frozen features when cached (and stacked), and the
+    run's normalisation with its saved statistics (see :func:`make_run_env`)."""
+    s = FinetuneSettings.coerce(cfg)
     if caches_features(s):
         venv = FrozenFeatures(venv, load_encoder(Path(run_dir) / ENCODER_FILE))
         if int(s.feature_stack or 1) > 1:
@@ -182,9 +208,12 @@ def build_model(cfg: Config, venv: Any, encoder_config: dict[str, Any] | None = 
     }
     algo = algorithm(s.algo)
     if algo.base.off_policy:  # SAC: its replay buffer is held in memory
-        warn_replay_memory(venv, s.buffer_size)
+        check_replay_memory(venv, s.buffer_size)
+    policy: Any = "MultiInputPolicy"
+    if caches_features(s):  # says how to act on the env's own observations when given one
+        policy = algo.base.features_policy
     model = algo.cls(
-        "MultiInputPolicy", venv, policy_kwargs=policy_kwargs, seed=s.seed, device=s.device,
+        policy, venv, policy_kwargs=policy_kwargs, seed=s.seed, device=s.device,
         tensorboard_log=None, verbose=0, **_algo_kwargs(s),
     )  # fmt: skip
     if encoder is not None:
@@ -251,35 +280,85 @@ def _with_saved_options(values: dict[str, Any], given: set[str]) -> dict[str, An
     return {**values, **{k: v for k, v in prev.items() if k not in given}}
 
 
-def _prepare_run_dir(cfg: FinetuneSettings, given: set[str]) -> tuple[Path, FinetuneSettings, bool]:
-    """(run dir, effective settings, resuming?) — never silently reuses or overwrites a run folder."""
+def _saved_run_config(saved: Path) -> FinetuneSettings:
+    prev = read_yaml(saved, "the run config")
+    if not isinstance(prev, dict) or "steps" not in prev:
+        raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
+    return FinetuneSettings.from_config(prev)  # an older run's keys as today's, defaults for newer options
+
+
+def _prepare_run_dir(cfg: FinetuneSettings, given: set[str]) -> tuple[Path, FinetuneSettings, bool, RunLock]:
+    """(run dir, effective settings, resuming?, the folder's lock, held) — never silently reuses or overwrites a
+    run folder, nor one another process trains in. A ``--resume`` of a run killed before its first checkpoint
+    (a config.yaml, no model.zip) starts it again from step 0 with its config."""
     run_dir = Path(cfg.out) if cfg.out else default_run_dir(cfg.config())
     saved = run_dir / CONFIG_FILE
     if cfg.resume:
         if cfg.overwrite:
             raise FinetuneError("--resume and --overwrite exclude each other")
-        if not (run_dir / MODEL_FILE).exists() or not saved.is_file():
+        if not saved.is_file():
             raise FinetuneError(f"--resume: nothing to resume at {_where(run_dir, cfg)}: no {MODEL_FILE} and "
                                 f"{CONFIG_FILE} there; start it without --resume")  # fmt: skip
-        prev = yaml.safe_load(saved.read_text())
-        if not isinstance(prev, dict) or "steps" not in prev:
-            raise FinetuneError(f"--resume: {saved} is not the config of an m2r finetune run")
-        prev = FinetuneSettings.from_config(prev)  # an older run's keys as today's, defaults for newer options
-        return run_dir, _resumed_config(cfg, prev, run_dir, given), True
+        prev = _saved_run_config(saved)
+        lock = RunLock(run_dir).acquire()
+        resumed = _resumed_config(cfg, prev, run_dir, given)
+        if (run_dir / MODEL_FILE).exists():
+            return run_dir, resumed, True, lock
+        warnings.warn(f"--resume: {run_dir} has saved no checkpoint yet (it stopped before its first one): "
+                      f"starting it again from step 0 with its {CONFIG_FILE}", M2RWarning, stacklevel=3)  # fmt: skip
+        clear_folder(run_dir, keep=(CONFIG_FILE,))
+        return run_dir, dataclasses.replace(resumed, resume=False), False, lock
     if run_dir.exists() and not run_dir.is_dir():
         raise FinetuneError(f"--out {run_dir} is a file; expected a run folder")
-    if run_dir.exists() and any(run_dir.iterdir()):
+    lock = None
+    if run_dir.exists() and folder_entries(run_dir):
         if not any((run_dir / name).exists() for name in RUN_FILES):
-            names = ", ".join(sorted(p.name for p in run_dir.iterdir())[:5])
+            names = ", ".join(p.name for p in folder_entries(run_dir)[:5])
             raise FinetuneError(f"{run_dir} holds files that are not an m2r finetune run ({names}); refusing to "
                                 "use or replace it: give a new or empty folder")  # fmt: skip
         if not cfg.overwrite:
+            if not (run_dir / MODEL_FILE).exists() and saved.is_file():
+                raise FinetuneError(f"{run_dir} holds a run that saved no checkpoint yet; pass --resume to start it "
+                                    "again from step 0 with its config.yaml, or --overwrite to start over with these "
+                                    "options")  # fmt: skip
             raise FinetuneError(
                 f"{run_dir} already holds a run; pass --resume to continue it or --overwrite to start over"
             )
-        shutil.rmtree(run_dir)
+        lock = RunLock(run_dir).acquire()  # not while another process trains in it
+        clear_folder(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    return run_dir, cfg, False
+    return run_dir, cfg, False, lock or RunLock(run_dir).acquire()
+
+
+def check_model_config(z: ModelZip, cfg: Config) -> None:
+    """The run config ``cfg`` (the config.yaml beside ``z``) is the one the model was trained with: the same
+    algorithm family, and (for zips whose m2r.json records it) the same task, episode limit, observations and
+    networks; a :class:`CheckpointError` naming the first difference otherwise, before any env is built."""
+    where, s = z.path.parent / CONFIG_FILE, FinetuneSettings.coerce(cfg)
+    own = z.m2r or {}
+    want = algorithm(s.algo).base
+    trained = own.get("algorithm")
+    have = next((f for f in FAMILIES.values() if isinstance(trained, str) and f.class_path.endswith(f":{trained}")),
+                None)  # fmt: skip
+    if not isinstance(trained, str):  # a zip without m2r.json: its plain SB3 values tell the family
+        have = next((f for f in FAMILIES.values() if f.zip_marker and f.zip_marker in z.data), None)
+    if have is not None and have.name != want.name:
+        raise CheckpointError(
+            f"{z.path} holds a {have.display} model, but {where} says algo {s.algo!r} ({want.display}): the "
+            "model and config.yaml are of different runs; put the model back beside its own config.yaml"
+        )
+    run = own.get("run")
+    if not isinstance(run, dict):
+        return
+    mine = run_identity(s.config())
+    differ = [k for k in mine if k in run and run[k] != mine[k]]
+    if differ:
+        k = differ[0]
+        more = f" (and {', '.join(differ[1:])})" if differ[1:] else ""
+        raise CheckpointError(
+            f"{where} says {k} {mine[k]!r}, but {z.path} was trained with {k} {run[k]!r}{more}: its scores would be "
+            "of another task, episode limit or observation than the model's; restore the run's own config.yaml"
+        )
 
 
 def load_model(
@@ -301,6 +380,12 @@ def load_model(
     z = read_model_zip(path)
     try:
         s = FinetuneSettings.coerce(cfg)
+    except ValueError as err:
+        raise CheckpointError(
+            f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {one_line(err)}"
+        ) from None
+    check_model_config(z, s)
+    try:
         # evaluation stores no transitions (PPO has no replay buffer to size)
         build = dataclasses.replace(s, device=device, buffer_size=s.buffer_size if training else 1)
         encoder_config = None
@@ -313,7 +398,9 @@ def load_model(
     except (ValueError, KeyError, FileNotFoundError) as err:  # FinetuneError, CheckpointError, InputError
         what = f"no option {err}" if isinstance(err, KeyError) else one_line(err)
         raise CheckpointError(f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {what}") from None
-    return restore(model, z)
+    model = restore(model, z)
+    model.m2r_run = run_identity(s.config())
+    return model
 
 
 def load_run_model(
@@ -329,6 +416,8 @@ def load_run_model(
         raise CheckpointError(
             f"{path}: cannot rebuild its model from {path.parent / CONFIG_FILE}: {one_line(err)}"
         ) from None
+    check_env_module(cfg.env or "", str(path.parent / CONFIG_FILE))  # never a module the folder names
+    check_model_config(read_model_zip(path, tensors=False), cfg)  # before the env (and its encoder.pt) is built
     env = make_run_env(cfg, path.parent, 1, seed, subproc=False, training=False)
     try:
         return load_model(path, env, cfg, device=device), env
@@ -366,21 +455,29 @@ def finetune(
     :class:`~m2r.rl.settings.FinetuneSettings`, as settings, a dict (``cfg``) and/or keyword arguments
     (which win); unset ones take its defaults. ``given``: the options the user set (a resume warns about
     those it ignores, and takes ``steps`` only from them); by default the keys of ``cfg`` (all of them
-    for settings) and the keywords.
+    for settings) and the keywords. The module of a ``module:EnvId`` env is imported when the caller gives the
+    env, not when a resume takes it from the run's config.yaml (:func:`m2r.tasks.check_env_module`).
     """
-    from tqdm import tqdm
-
-    from m2r.runtime import configure_torch
-
     cls = type(cfg) if isinstance(cfg, FinetuneSettings) else FinetuneSettings
     values = cfg.config() if isinstance(cfg, FinetuneSettings) else dict(cfg or {})
     if given is None:  # what the caller set: the keys of cfg and the keywords
         given = set(values) | set(options)
     values = _with_saved_options({**values, **options}, given)
+    if "env" in given or not (values.get("resume") and values.get("out")):
+        with trusting(values.get("env")):  # the caller named it
+            return _finetune(cls, values, given)
+    # a resume's env from the run's config.yaml: its module is imported only when trusted
+    check_env_module(values.get("env") or "", str(Path(values["out"]) / CONFIG_FILE))
+    return _finetune(cls, values, given)
+
+
+def _finetune(cls: type[FinetuneSettings], values: dict[str, Any], given: set[str]) -> Path:
+    from m2r.runtime import configure_torch
+
     missing = [f"--{k}" for k in ("env", "algo") if not values.get(k)]
     if missing and values.get("resume") and values.get("out"):  # no run to take them from there: say so and where
-        _prepare_run_dir(cls.from_config({**values, "env": values.get("env") or "", "algo": values.get("algo") or ""}),
-                         given)  # fmt: skip
+        blank = {"env": values.get("env") or "", "algo": values.get("algo") or ""}
+        _prepare_run_dir(cls.from_config({**values, **blank}), given)[3].release()
     if missing:
         raise FinetuneError(f"needs {' and '.join(missing)} (or --resume --out RUN, which takes --env and --algo "
                             "from the run's config.yaml)")  # fmt: skip
@@ -390,17 +487,49 @@ def finetune(
     # One torch thread by default: the envs step on the other core, and OpenMP threads that wait on a
     # busy core cost far more than they give (a 64x64 conv batch measured 4 ms on 1 thread, 120 ms on 2).
     configure_torch(s.threads or 1)
-    run_dir, s, resuming = _prepare_run_dir(s, given)
-    save_effective_config(s.saved(), run_dir)
-    if caches_features(s) and not resuming:  # the run keeps its own copy of the frozen encoder
-        save_encoder(run_dir / ENCODER_FILE, load_encoder(s.encoder), {"source": str(s.encoder)})
-    venv = make_run_env(s, run_dir, s.n_envs, s.seed, s.subproc)
-    eval_env = make_run_env(s, run_dir, 1, s.seed + 10_000, subproc=False, training=False)
-    if resuming:
-        model = load_run_checkpoint(run_dir, s, venv)
-        drop_evaluations_after(run_dir, model.num_timesteps)
-    else:
-        model = build_model(s, venv)
+    made = not (Path(s.out) if s.out else default_run_dir(s.config())).exists()
+    run_dir, s, resuming, lock = _prepare_run_dir(s, given)
+    try:
+        if not resuming and values.get("resume"):  # started again from its config: checked as a new run
+            check_config(s)
+        return _train(s, run_dir, resuming)
+    except BaseException:
+        lock.release()
+        if made and not resuming:  # a new run that could not start: its (emptied) folder goes too
+            with contextlib.suppress(OSError):
+                run_dir.rmdir()
+        raise
+    finally:
+        lock.release()
+
+
+def _train(s: FinetuneSettings, run_dir: Path, resuming: bool) -> Path:
+    """The run in its prepared (and locked) folder: envs, model, training with evaluations and checkpoints.
+    A new run that fails before its first step leaves its folder empty."""
+    from tqdm import tqdm
+
+    venv = eval_env = None
+    try:
+        if resuming:  # before the env (and its encoder.pt) is built
+            check_model_config(read_model_zip(run_dir / MODEL_FILE, tensors=False), s)
+        save_effective_config(s.saved(), run_dir)
+        if caches_features(s) and not resuming:  # the run keeps its own copy of the frozen encoder
+            save_encoder(run_dir / ENCODER_FILE, load_encoder(s.encoder), {"source": str(s.encoder)})
+        venv = make_run_env(s, run_dir, s.n_envs, s.seed, s.subproc)
+        eval_env = make_run_env(s, run_dir, 1, s.seed + 10_000, subproc=False, training=False)
+        if resuming:
+            model = load_run_checkpoint(run_dir, s, venv)
+            drop_evaluations_after(run_dir, model.num_timesteps)
+        else:
+            model = build_model(s, venv)
+    except BaseException:
+        for env in (venv, eval_env):
+            if env is not None:
+                env.close()
+        if not resuming:
+            clear_folder(run_dir)
+        raise
+    model.m2r_run = run_identity(s.config())
     done = model.num_timesteps
     model.set_logger(training_logger(run_dir / TB_DIR, done if resuming else None))
     progress = tqdm(total=s.steps, initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
