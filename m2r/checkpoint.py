@@ -12,7 +12,9 @@ An m2r export (``save_encoder``) is a ``torch.save`` of primitives and tensors o
 ``m2r pretrain`` (the encoder config is in its hyperparameters), or an SB3 model zip, whose loader
 (:func:`m2r.rl.zip_encoder.load_encoder_from_sb3_zip`) is named here as ``"module:function"`` and
 imported on the first zip, like a Gymnasium entry point: this module imports nothing of ``m2r.rl``,
-which builds on it. :func:`register_loader` adds file types.
+which builds on it; an encoder folder of ``m2r export`` is read the same way, by
+:func:`m2r.export.load_pretrained` named here (``m2r.export`` builds on this module's
+:func:`encoder_from_state` and :class:`CheckpointError`). :func:`register_loader` adds file types.
 
 Nothing is unpickled: exports and Lightning checkpoints are read with ``torch.load(...,
 weights_only=True)``; an SB3 zip's ``.pth`` entries the same way, its architecture from m2r's own
@@ -40,6 +42,7 @@ FORMAT_VERSION = 1
 LIGHTNING_CONFIG_KEY = "encoder_config"
 LIGHTNING_ENCODER_PREFIX = "model.encoder."
 
+FOLDER_CONFIG = "config.json"  # what makes a folder an encoder folder of `m2r export` (m2r.export's CONFIG_JSON)
 EXPECTED = (
     "an encoder folder from `m2r export` (config.json + model.safetensors), "
     "an m2r encoder export (m2r.checkpoint.save_encoder, e.g. <run>/encoder.pt), "
@@ -113,6 +116,11 @@ def _from_lightning(obj: dict[str, Any], source: str) -> MultimodalEncoder:
     return encoder_from_state(config, state, source)
 
 
+def is_encoder_folder(path: str | os.PathLike) -> bool:
+    """A folder with an encoder folder's ``config.json`` (:mod:`m2r.export`)."""
+    return Path(path).is_dir() and (Path(path) / FOLDER_CONFIG).is_file()
+
+
 def is_sb3_zip(path: Path) -> bool:
     """A zip with SB3's ``policy.pth`` entry."""
     if not zipfile.is_zipfile(path):
@@ -124,8 +132,10 @@ def is_sb3_zip(path: Path) -> bool:
 Loader = Callable[..., torch.nn.Module]
 
 # name -> (sniff(path) -> bool, load(path, **kwargs) -> module, or its "module:function"). Tried in
-# order before the torch-file formats.
+# order before the torch-file formats. Named by string, the loaders of the layers above (m2r.export's encoder
+# folders, m2r.rl's model zips) are imported on first use: this module imports neither (both build on it).
 _LOADERS: dict[str, tuple[Callable[[Path], bool], Loader | str]] = {
+    "folder": (is_encoder_folder, "m2r.export:load_pretrained"),
     "sb3": (is_sb3_zip, "m2r.rl.zip_encoder:load_encoder_from_sb3_zip"),
 }
 
@@ -164,21 +174,16 @@ def load_encoder(
     it, so pass it only for a file you trust as much as a program.
     """
     path = Path(path)
-    if path.is_dir():
-        from m2r.export import CONFIG_JSON, is_encoder_folder, load_pretrained
-
-        if not is_encoder_folder(path):
-            raise CheckpointError(f"{path}: a folder without {CONFIG_JSON}; expected {EXPECTED}")
-        encoder = load_pretrained(path, map_location).eval()
-        return encoder.requires_grad_(False) if freeze else encoder
-    if not path.is_file():
+    if not path.exists():
         raise FileNotFoundError(f"{path}: no such file; expected {EXPECTED}")
     encoder: torch.nn.Module | None = None
     for sniff, load in _LOADERS.values():
         if sniff(path):
-            options = {"allow_pickle": True} if allow_pickle else {}
+            options = {"allow_pickle": True} if allow_pickle and not path.is_dir() else {}
             encoder = _loader(path, load)(path, map_location=map_location, **options)
             break
+    if encoder is None and path.is_dir():
+        raise CheckpointError(f"{path}: a folder without {FOLDER_CONFIG}; expected {EXPECTED}")
     if encoder is None:
         encoder = _load_torch_file(path, map_location)
     encoder = encoder.to(map_location).eval()

@@ -22,20 +22,15 @@ from typing import Any
 
 import torch
 
-from m2r.checkpoint import CheckpointError, encoder_from_state
+from m2r.checkpoint import FOLDER_CONFIG, CheckpointError, encoder_from_state, is_encoder_folder  # noqa: F401 (its name here)
 from m2r.config import atomic_write_text
 from m2r.nn.encoders import MultimodalEncoder
 
 FOLDER_FORMAT = "m2r-encoder-folder"
 FOLDER_FORMAT_VERSION = 1
-CONFIG_JSON = "config.json"
+CONFIG_JSON = FOLDER_CONFIG
 WEIGHTS = "model.safetensors"
 CARD = "README.md"
-
-
-def is_encoder_folder(path: str | os.PathLike) -> bool:
-    """A folder with an encoder folder's ``config.json``."""
-    return (Path(path) / CONFIG_JSON).is_file()
 
 
 def save_pretrained(

@@ -26,23 +26,24 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import os
-import signal
-import struct
 import zlib
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-if TYPE_CHECKING:
-    from m2r.data.journaled_file import JournaledFile
+from m2r.data.journal_format import (  # noqa: F401 (PAGE and the helpers: the journal's names too)
+    _HEADER,
+    _MAGIC,
+    _RECORD,
+    _SEAL,
+    _SEAL_MAGIC,
+    PAGE,
+    _crash_point,
+    _pread,
+    _pwrite_all,
+    _sync,
+)
+from m2r.data.journaled_file import JournaledFile
 
-PAGE = 4096
-_sync = getattr(os, "fdatasync", os.fsync)  # data and size, without the mtime: cheaper than fsync
 JOURNAL_SUFFIX = ".journal"
-_MAGIC = b"M2RJRNL1"
-_HEADER = struct.Struct("<8sQI")  # magic, committed size, writer pid
-_RECORD = struct.Struct("<QI")  # offset, length (then the original bytes)
-_SEAL = struct.Struct("<8sII")  # magic, record count, crc32 of the records
-_SEAL_MAGIC = b"SEALED!!"
 
 
 class JournalError(OSError):
@@ -52,47 +53,6 @@ class JournalError(OSError):
 def journal_path(path: str | os.PathLike) -> Path:
     path = Path(path)
     return path.with_name(path.name + JOURNAL_SUFFIX)
-
-
-# --- fault injection for the crash tests -----------------------------------------------------
-
-_crash_phase, _crash_at = None, 0
-if os.environ.get("M2R_JOURNAL_CRASH"):
-    _p, _n = os.environ["M2R_JOURNAL_CRASH"].split(":")
-    _crash_phase, _crash_at = _p, int(_n)
-_crash_count: dict[str, int] = {}
-
-
-def _crash_point(phase: str, last_words=None) -> None:
-    if _crash_phase != phase:
-        return
-    _crash_count[phase] = _crash_count.get(phase, 0) + 1
-    if _crash_count[phase] == _crash_at:
-        if last_words is not None:
-            last_words()
-        os.kill(os.getpid(), signal.SIGKILL)
-
-
-# --- low-level helpers -----------------------------------------------------------------------
-
-
-def _pwrite_all(fd: int, data: bytes | memoryview, offset: int) -> None:
-    view = memoryview(data)
-    while view.nbytes:
-        n = os.pwrite(fd, view, offset)
-        view, offset = view[n:], offset + n
-
-
-def _pread(fd: int, n: int, offset: int) -> bytes:
-    chunks, want = [], n
-    while want > 0:
-        b = os.pread(fd, want, offset)
-        if not b:
-            break
-        chunks.append(b)
-        want -= len(b)
-        offset += len(b)
-    return b"".join(chunks)
 
 
 def _rollback(jfd: int, path: Path) -> bool:
@@ -219,8 +179,6 @@ class Journal:
 
     def begin(self) -> JournaledFile:
         """Start a transaction: the returned file-like object is what h5py should open."""
-        from m2r.data.journaled_file import JournaledFile
-
         return JournaledFile(self)
 
     def close(self) -> None:

@@ -6,15 +6,16 @@ from __future__ import annotations
 import io
 import os
 import zlib
+from pathlib import Path
+from typing import Protocol
 
-from m2r.data.journal import (
+from m2r.data.journal_format import (
     _HEADER,
     _MAGIC,
     _RECORD,
     _SEAL,
     _SEAL_MAGIC,
     PAGE,
-    Journal,
     _crash_point,
     _pread,
     _pwrite_all,
@@ -22,10 +23,18 @@ from m2r.data.journal import (
 )
 
 
+class _Owner(Protocol):
+    """What a transaction uses of the :class:`~m2r.data.journal.Journal` that began it."""
+
+    path: Path
+    fsync: bool
+    _fd: int
+
+
 class JournaledFile(io.RawIOBase):
     """One transaction on a file, seen by h5py as a file object (see the module docstring)."""
 
-    def __init__(self, journal: Journal):
+    def __init__(self, journal: _Owner):
         super().__init__()
         self._journal = journal
         self._fd = os.open(journal.path, os.O_RDWR)

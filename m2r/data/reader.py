@@ -28,41 +28,18 @@ from m2r.data.format import (
     space_from_json,
 )
 from m2r.data.journal import JournalError, recover, writer_pid
-from m2r.data.structure import check_compatible, check_episode, check_unique_episodes
+from m2r.data.structure import (
+    EpisodeRef,
+    ShardInfo,
+    check_compatible,
+    check_episode,
+    check_unique_episodes,
+)
 from m2r.data.writer import DatasetMeta
 from m2r.errors import InputError
 
 Spec = str | os.PathLike | Sequence[str | os.PathLike]
 SHARD_SUFFIXES = (".h5", ".hdf5")
-
-
-@dataclass(frozen=True, order=True)
-class EpisodeRef:
-    """One complete episode: where it is and how long (``length`` steps, ``length + 1`` frames)."""
-
-    path: Path
-    index: int
-    length: int
-    seed: int = -1
-    episode_return: float = 0.0
-
-    @property
-    def name(self) -> str:
-        return f"episode_{self.index}"
-
-    @property
-    def num_frames(self) -> int:
-        return self.length + 1
-
-
-@dataclass
-class ShardInfo:
-    path: Path
-    meta: DatasetMeta
-    episodes: list[EpisodeRef]
-    incomplete: list[str]
-    repaired: bool = False  # a killed writer's transaction was rolled back on open
-    live_writer: int | None = None  # pid of a collector still writing it
 
 
 def _natural_key(p: Path) -> list[Any]:

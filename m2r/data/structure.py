@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
@@ -14,8 +14,34 @@ import numpy as np
 from m2r.data.format import DatasetError, fail
 from m2r.data.writer import DatasetMeta
 
-if TYPE_CHECKING:
-    from m2r.data.reader import EpisodeRef, ShardInfo
+
+@dataclass(frozen=True, order=True)
+class EpisodeRef:
+    """One complete episode: where it is and how long (``length`` steps, ``length + 1`` frames)."""
+
+    path: Path
+    index: int
+    length: int
+    seed: int = -1
+    episode_return: float = 0.0
+
+    @property
+    def name(self) -> str:
+        return f"episode_{self.index}"
+
+    @property
+    def num_frames(self) -> int:
+        return self.length + 1
+
+
+@dataclass
+class ShardInfo:
+    path: Path
+    meta: DatasetMeta
+    episodes: list[EpisodeRef]
+    incomplete: list[str]
+    repaired: bool = False  # a killed writer's transaction was rolled back on open
+    live_writer: int | None = None  # pid of a collector still writing it
 
 
 def check_episode(path: Path, name: str, g: h5py.Group, meta: DatasetMeta) -> int:

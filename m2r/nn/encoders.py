@@ -11,6 +11,7 @@ are the same whether the input came from an augmentation, a replay buffer or the
 
 from __future__ import annotations
 
+import importlib
 import os
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -21,6 +22,11 @@ from torch import nn
 
 from m2r.augment import normalize
 from m2r.choices import ARCHITECTURES
+
+# The encoder-folder format of ``m2r export`` (config.json + model.safetensors) is m2r.export's, which builds on
+# this module: named here and imported on first use (as m2r.checkpoint names its loaders), so that imports point
+# one way.
+FOLDER_FORMAT_MODULE = "m2r.export"
 
 
 def to_float_chw(x: torch.Tensor | np.ndarray, in_channels: int) -> torch.Tensor:
@@ -198,12 +204,8 @@ class MultimodalEncoder(nn.Module):
     @classmethod
     def from_pretrained(cls, path: str | os.PathLike) -> MultimodalEncoder:
         """Load an encoder folder (``m2r export``; see :mod:`m2r.export`)."""
-        from m2r.export import load_pretrained
-
-        return load_pretrained(path)
+        return importlib.import_module(FOLDER_FORMAT_MODULE).load_pretrained(path)
 
     def save_pretrained(self, path: str | os.PathLike) -> None:
         """Write this encoder as an encoder folder: config.json, model.safetensors, README.md."""
-        from m2r.export import save_pretrained
-
-        save_pretrained(self, path)
+        importlib.import_module(FOLDER_FORMAT_MODULE).save_pretrained(self, path)

@@ -68,13 +68,12 @@ def write_study_report(study: Study, note: Callable[[str], None] = print) -> lis
 
 def _summary_runs(study: Study, spec: ReportSpec) -> list:
     """The runs a summary reads: its own grids' and every run of the study files it names."""
-    from m2r.cli.study import stage_parsers
     from m2r.report import load_runs
     from m2r.study.spec import load_study
 
     folders = [study.out / f for f in run_folders(study, spec)]
     for file in spec.studies:
-        other = load_study(file, stage_parsers())
+        other = load_study(file, study.parsers)  # the parsers of the CLI, which this layer does not import
         folders += [other.out / j.folder for j in other.jobs if j.stage == "finetune" and
                     (other.out / j.folder / CONFIG_FILE).is_file()]  # fmt: skip
     return load_runs(folders).runs if folders else []

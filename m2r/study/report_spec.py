@@ -51,7 +51,7 @@ class ReportSpec:
 
 def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> list[ReportSpec]:
     """The report section: one mapping (one report of every grid by default), or a list of them with names."""
-    from m2r.study.spec import StudyError, _check_name
+    from m2r.study.errors import StudyError, check_name
 
     if value is None:
         if not grid_steps:
@@ -71,7 +71,7 @@ def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -
         if several:
             if name is None:
                 raise StudyError(f"{where}: several reports need a name each (their folder under report/)")
-            _check_name(str(name), where)
+            check_name(str(name), where)
             if name in names:
                 raise StudyError(f"{where}: two reports are named {name!r}")
             names.add(name)
@@ -121,7 +121,7 @@ def _summary_options(
     entry: Mapping[str, Any], kind: str, where: str, file: Path
 ) -> tuple[tuple[Path, ...], tuple[str, ...], tuple[Comparison, ...]]:
     """``studies``, ``methods`` and ``compare`` of a summary (an error in a table report)."""
-    from m2r.study.spec import StudyError
+    from m2r.study.errors import StudyError
 
     given = [k for k in ("studies", "methods", "compare") if k in entry]
     if kind != "summary":

@@ -15,13 +15,12 @@ import argparse
 import difflib
 import itertools
 import os
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from m2r.errors import InputError
+from m2r.study.errors import StudyError, check_name
 from m2r.study.jobs import STAGES, Job, digest
 from m2r.study.report_spec import ReportSpec, parse_reports
 
@@ -35,12 +34,7 @@ OWNED = {
     "finetune": ("out", "runs_dir", "resume", "overwrite"),
 }
 _SKIP = ("help", "config", "debug")
-_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 DEFAULT_OUT = Path("data") / "studies"
-
-
-class StudyError(InputError):
-    """A study file that cannot be run as written: the message names the file, the entry and the key."""
 
 
 @dataclass
@@ -53,6 +47,8 @@ class Study:
     threads: int
     jobs: list[Job]
     reports: list[ReportSpec] = field(default_factory=list)
+    # the stage parsers it was resolved with (those of m2r.cli): a summary resolves the studies it names with them
+    parsers: Mapping[str, argparse.ArgumentParser] = field(default_factory=dict, repr=False, compare=False)
 
     def job(self, folder: str) -> Job:
         return next(j for j in self.jobs if j.folder == folder)
@@ -83,7 +79,7 @@ def load_study(
     if missing:
         raise ValueError(f"load_study needs the parsers of {', '.join(missing)}")
     name = str(data.get("name") or file.stem)
-    _check_name(name, f"{file}: name")
+    check_name(name, f"{file}: name")
     threads = data.get("threads", 1)
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise StudyError(f"{file}: threads={threads!r}: expected a whole number of torch threads per job >= 1")
@@ -94,7 +90,7 @@ def load_study(
     reports = parse_reports(data.get("report"), resolver.grid_steps, file)
     if not jobs and not any(r.studies for r in reports):
         raise StudyError(f"{file}: no jobs: give datasets, encoders or runs (or a summary of other studies)")
-    return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports)
+    return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports, parsers)
 
 
 def _out(value: Any, given: str | os.PathLike | None, name: str, file: Path) -> Path:
@@ -114,15 +110,10 @@ def _section(data: Mapping[str, Any], key: str, file: Path) -> dict[str, dict[st
     if not isinstance(section, dict):
         raise StudyError(f"{file}: {key} must be a mapping of name: settings, got {type(section).__name__}")
     for name, value in section.items():
-        _check_name(str(name), f"{file}: {key}")
+        check_name(str(name), f"{file}: {key}")
         if not isinstance(value, dict):
             raise StudyError(f"{file}: {key} '{name}' must be a mapping of option: value, got {type(value).__name__}")
     return {str(k): dict(v) for k, v in section.items()}
-
-
-def _check_name(name: str, where: str) -> None:
-    if not _NAME.match(name):
-        raise StudyError(f"{where}: {name!r} is not a usable name (letters, digits, '.', '_', '-'; it names a folder)")
 
 
 def find_preset(value: str, file: Path, stage: str | None = None) -> Path:
