@@ -43,11 +43,12 @@ LIGHTNING_CONFIG_KEY = "encoder_config"
 LIGHTNING_ENCODER_PREFIX = "model.encoder."
 
 FOLDER_CONFIG = "config.json"  # what makes a folder an encoder folder of `m2r export` (m2r.export's CONFIG_JSON)
+# What load_encoder reads, files first (a file is never a folder, so a message about one names its kinds first).
 EXPECTED = (
-    "an encoder folder from `m2r export` (config.json + model.safetensors), "
     "an m2r encoder export (m2r.checkpoint.save_encoder, e.g. <run>/encoder.pt), "
     "a Lightning checkpoint from `m2r pretrain` (<run>/checkpoints/*.ckpt), "
-    "or an SB3 model zip from `m2r finetune`"
+    "an SB3 model zip from `m2r finetune`, "
+    f"or an encoder folder from `m2r export` ({FOLDER_CONFIG} + model.safetensors)"
 )
 
 
