@@ -14,12 +14,13 @@ of improvement of one method over another, as rliable computes them.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -230,6 +231,19 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
     return path
 
 
+@contextlib.contextmanager
+def _global_numpy_seed(seed: int) -> Iterator[None]:
+    """NumPy's global generator seeded within the block, as it was afterwards: rliable's stratified bootstrap
+    draws its resamples from it (``np.random.choice``) whatever ``random_state`` it is given, so without this
+    the same runs gave other confidence intervals on every call."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
+
+
 def comparisons(
     rows: Sequence[SummaryRow], pairs: Sequence[tuple[str, str]], budget: int | None = None
 ) -> list[dict[str, object]]:
@@ -259,7 +273,7 @@ def comparisons(
             continue
         state = np.random.RandomState(SEED)
         agg = lambda x: np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])  # noqa: E731
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _global_numpy_seed(SEED):
             warnings.simplefilter("ignore", FutureWarning)
             point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
             p_point, p_ci = rly.get_interval_estimates(
