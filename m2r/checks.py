@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -91,6 +92,20 @@ class Number:
             raise argparse.ArgumentTypeError(str(err)) from None
 
 
+@dataclass(frozen=True)
+class Check:
+    """A check of a whole value that no range says: ``test(value)`` holds, else an error saying ``expected``."""
+
+    test: Callable[[Any], bool]
+    expected: str
+
+    def check(self, value: Any, name: str = "value") -> Any:
+        """``value`` when it passes, else :class:`InputError` naming ``name``, what was expected and what came."""
+        if not self.test(value):
+            raise InputError(f"{name}: expected {self.expected}, got {value!r}")
+        return value
+
+
 POSITIVE_INT = Number(int, 1)
 COUNT = Number(int, 0)  # zero allowed
 SEED = Number(int, 0, 2**32 - 1)  # numpy and Lightning take seeds in this range
@@ -100,6 +115,7 @@ NON_NEGATIVE = Number(float, 0)
 UNIT = Number(float, 0, 1)
 FRACTION = Number(float, 0, 1, high_open=True)  # a held-out fraction: 0 (none) up to, not including, 1
 OPEN_FRACTION = Number(float, 0, 1, low_open=True, high_open=True)
+WIDTH = Number(int, 1, 65_536)  # layer sizes: a typo of 1e9 would ask for terabytes
 
 
 def check_values(values: dict[str, Any], spec: dict[str, Number], flag_style: bool = True) -> None:

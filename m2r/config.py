@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from m2r.atomic import atomic_write_text
 from m2r.settings import upgrade_keys
 
 CONFIG_FILE = "config.yaml"
@@ -256,23 +256,6 @@ def effective_config(args: argparse.Namespace) -> dict[str, Any]:
             continue
         out[key] = str(value) if isinstance(value, os.PathLike) else value
     return out
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never a half-written file)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as err:  # name the file meant, not the temporary one
-        raise OSError(err.errno, err.strerror, str(path)) from None
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def save_effective_config(args: argparse.Namespace | dict[str, Any], out_dir: str | os.PathLike) -> Path:

@@ -22,20 +22,15 @@ from typing import Any
 
 import torch
 
-from m2r.checkpoint import CheckpointError, encoder_from_state
-from m2r.config import atomic_write_text
+from m2r.atomic import atomic_path, atomic_write_text
+from m2r.checkpoint import FOLDER_CONFIG, CheckpointError, encoder_from_state, is_encoder_folder  # noqa: F401 (its name here)
 from m2r.nn.encoders import MultimodalEncoder
 
 FOLDER_FORMAT = "m2r-encoder-folder"
 FOLDER_FORMAT_VERSION = 1
-CONFIG_JSON = "config.json"
+CONFIG_JSON = FOLDER_CONFIG
 WEIGHTS = "model.safetensors"
 CARD = "README.md"
-
-
-def is_encoder_folder(path: str | os.PathLike) -> bool:
-    """A folder with an encoder folder's ``config.json``."""
-    return (Path(path) / CONFIG_JSON).is_file()
 
 
 def save_pretrained(
@@ -57,9 +52,8 @@ def save_pretrained(
         **dict(info or {}),
     }
     state = {k: v.detach().cpu().contiguous() for k, v in encoder.state_dict().items()}
-    tmp = out / f".{WEIGHTS}.tmp"
-    save_file(state, str(tmp), metadata={"format": FOLDER_FORMAT})
-    os.replace(tmp, out / WEIGHTS)
+    with atomic_path(out / WEIGHTS) as tmp:
+        save_file(state, str(tmp), metadata={"format": FOLDER_FORMAT})
     # not sorted: the order of the modalities is the order of the features
     atomic_write_text(out / CONFIG_JSON, json.dumps(config, indent=2) + "\n")
     atomic_write_text(out / CARD, card if card is not None else model_card(config))
@@ -99,15 +93,6 @@ def load_pretrained(path: str | os.PathLike, map_location: str | torch.device = 
             f"{encoder.features_dim}"
         )
     return encoder.to(map_location)
-
-
-def load_encoder_folder(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> MultimodalEncoder:
-    """:func:`m2r.load_encoder` of a folder: an encoder folder, or an error saying what a folder must hold."""
-    from m2r.checkpoint import EXPECTED
-
-    if not is_encoder_folder(path):
-        raise CheckpointError(f"{path}: a folder without {CONFIG_JSON}; expected {EXPECTED}")
-    return load_pretrained(path, map_location)
 
 
 def _check_weights(config: Mapping[str, Any], state: Mapping[str, torch.Tensor], source: Path) -> None:

@@ -26,7 +26,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from m2r.config import CONFIG_FILE, atomic_write_text, read_yaml
+from m2r.atomic import atomic_write_text
+from m2r.config import CONFIG_FILE, read_yaml
 from m2r.errors import InputError
 from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
@@ -63,7 +64,7 @@ def is_variant(value: Any) -> bool:
 def m2curl_lambdas(cfg: Mapping[str, Any]) -> tuple[float, float, float, float] | None:
     """A config's λ weights ``(vv, tt, vt, tv)`` when it trains jointly with the contrastive loss and they are
     not the paper's uniform ones (``None`` otherwise); ValueError / TypeError on a non-number."""
-    if cfg.get("mode") != "joint":  # joint mode ⇔ a contrastive algorithm (m2r.rl.train refuses any other pairing)
+    if cfg.get("mode") != "joint":  # joint mode ⇔ a contrastive algorithm (m2r.rl.build refuses any other pairing)
         return None
     values = tuple(float(cfg.get(key, 1.0)) for key in LAMBDA_KEYS)
     return None if values == tuple(M2CURLSettings().lambdas.values()) else values  # type: ignore[return-value]

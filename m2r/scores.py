@@ -95,7 +95,7 @@ def measure_reference(env_id: str, episodes: int = REFERENCE_EPISODES, seed: int
 
 def write_reference_table(entries: dict[str, dict[str, Any]], path: str | Path = REFERENCE_FILE) -> Path:
     """Merge ``entries`` into the table at ``path`` (atomically)."""
-    from m2r.config import atomic_write_text
+    from m2r.atomic import atomic_write_text
 
     path = Path(path)
     table = reference_table(path)

@@ -79,11 +79,12 @@ def trusting(*env_ids: str | None, all_modules: bool = False) -> Iterator[None]:
 
 
 def trusts_env_argument(func: Callable[..., T]) -> Callable[..., T]:
-    """A function whose first argument is an env id its caller names: within a call, its module may be imported."""
+    """A function whose first argument is an env id its caller names (or a stage's settings, whose ``env`` it is):
+    within a call, its module may be imported."""
 
     @functools.wraps(func)
-    def wrapper(env_id: str, *args: Any, **kwargs: Any) -> T:
-        with trusting(env_id):
+    def wrapper(env_id: Any, *args: Any, **kwargs: Any) -> T:
+        with trusting(env_id if isinstance(env_id, str) else getattr(env_id, "env", None)):
             return func(env_id, *args, **kwargs)
 
     return wrapper

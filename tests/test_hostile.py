@@ -323,7 +323,7 @@ def test_load_policy_acts_on_the_envs_own_observations(frozen_run) -> None:
     import gymnasium as gym
     from stable_baselines3 import SAC
 
-    from m2r.rl.train import load_run_model
+    from m2r.rl.loading import load_run_model
 
     policy = m2r.load_policy(frozen_run)
     model, venv = load_run_model(frozen_run / "model.zip", seed=3)  # the run's own wrapped eval env

@@ -110,3 +110,25 @@ def test_the_checkpoint_layer_does_not_import_rl() -> None:
     """``m2r.rl`` builds on ``m2r.checkpoint``; the SB3 zip loader is named there, imported on demand."""
     graph = import_graph()
     assert not {t for t in graph["m2r.checkpoint"] if t.startswith("m2r.rl")}
+
+
+def _reach(graph: dict[str, set[str]], start: str) -> set[str]:
+    """Every module ``start`` imports, directly or through others."""
+    seen, todo = set(), [start]
+    while todo:
+        for nxt in graph.get(todo.pop(), ()):
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return seen
+
+
+def test_loading_a_run_does_not_import_the_trainer() -> None:
+    """Evaluation, rollouts and plots load a run through ``m2r.rl.loading``, which never reaches the training
+    loop; the layers below rl (envs, data, nn, viz) import nothing of it."""
+    graph = import_graph()
+    trainer = {"m2r.rl.train", "m2r.rl.run_dir", "m2r.rl.evaluation", "m2r.rl.training_log"}
+    assert not _reach(graph, "m2r.rl.loading") & trainer
+    for part in ("m2r.envs", "m2r.data", "m2r.nn", "m2r.viz"):
+        for name in (n for n in graph if n == part or n.startswith(part + ".")):
+            assert not _reach(graph, name) & trainer, name

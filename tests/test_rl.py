@@ -25,7 +25,8 @@ from m2r.cli import main
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
-from m2r.rl.train import extractors, load_model, load_run_checkpoint, make_run_env
+from m2r.rl.build import extractors, make_run_env
+from m2r.rl.loading import load_model, load_run_checkpoint
 from m2r.run_folder import TB_DIR, read_eval_csv
 from m2r.scores import expert_score
 

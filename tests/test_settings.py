@@ -51,7 +51,11 @@ def test_registry_classes_and_family_defaults() -> None:
 
     assert algorithm("m2curl_sac").cls is M2RSAC and issubclass(M2RSAC, SAC)
     assert algorithm("rad_ppo").cls is M2RPPO and issubclass(M2RPPO, PPO)
-    # the paper's β and τ per family (docs/DESIGN): SAC 0.1, 0.1; PPO 1, 0.05
+    from m2r.rl.features import FeaturesPPOPolicy, FeaturesSACPolicy
+
+    # a frozen run with cached features acts through its family's features policy (m2r.load_policy)
+    assert (FAMILIES["sac"].features_policy, FAMILIES["ppo"].features_policy) == (FeaturesSACPolicy, FeaturesPPOPolicy)
+    # the paper's β and temperature per family (docs/DESIGN): SAC 0.1, 0.1; PPO 1, 0.05
     assert (FAMILIES["sac"].beta, FAMILIES["sac"].temperature) == (0.1, 0.1)
     assert (FAMILIES["ppo"].beta, FAMILIES["ppo"].temperature) == (1.0, 0.05)
     ppo = FinetuneSettings(env=ENV, algo="m2curl_ppo").m2curl()
@@ -79,8 +83,7 @@ def test_finetune_flags_default_to_the_settings() -> None:
 
 def test_pretrain_flags_default_to_the_settings() -> None:
     cfg = _parse("pretrain", "--data", "d.h5", "--out", "o")
-    assert cfg["data"] == ["d.h5"]  # --data takes one dataset or several; the run's config.yaml keeps one as text
-    assert {**cfg, "data": "d.h5"} == PretrainSettings(data="d.h5", out="o").config()
+    assert cfg == PretrainSettings(data="d.h5", out="o").config()  # one dataset stays a path in config.yaml
 
 
 # --- old files: config.yaml, presets ----------------------------------------------------------------------------
@@ -112,6 +115,8 @@ def test_committed_runs_exist() -> None:
 def test_settings_refuse_unknown_and_missing_options() -> None:
     with pytest.raises(InputError, match=r"unknown finetune option.*stepz"):
         FinetuneSettings.from_config({"env": ENV, "algo": "sac", "stepz": 10})
+    with pytest.raises(InputError, match=r"option\(s\) stepz \(remove them, or rename them to today's options\)"):
+        FinetuneSettings.from_config({"env": ENV, "algo": "sac", "stepz": 10})  # an old file: says how to convert it
     with pytest.raises(InputError, match=r"needs option.*algo"):
         FinetuneSettings.from_config({"env": ENV})
     with pytest.raises(InputError, match=r"needs option.*out"):
@@ -143,7 +148,7 @@ def test_each_stage_keeps_its_shift_default() -> None:
 
 def test_old_config_rebuilds_its_model() -> None:
     """A config.yaml with the old key names (and without options added since) builds the run's model."""
-    from m2r.rl.train import build_model, make_run_env
+    from m2r.rl.build import build_model, make_run_env
 
     cfg = FinetuneSettings(env=ENV, algo="m2curl_ppo", features_dim=16, proj_dim=8, hidden_dim=16, n_steps=8,
                            batch_size=8, lambda_tv=0.0, shift_padding=3, tactile_shift_padding=2).config()  # fmt: skip
@@ -194,3 +199,82 @@ def test_pretrain_from_python_with_keyword_arguments(tmp_path, edge_rollouts) ->
     hparams = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["hyper_parameters"]
     assert M2CURLSettings.from_flat(hparams) == PretrainSettings(data="d", out="o", **options).m2curl()
     assert (out / "encoder.pt").is_file()
+
+
+# --- a new setting is one field ----------------------------------------------------------------------------------
+def _with_new_field(monkeypatch, cls: type, **kwargs) -> type:
+    """``cls`` with one more field, ``extra_knob`` (default 3), wherever m2r names ``cls``."""
+    import sys
+
+    from m2r.settings import option
+
+    extended = dataclasses.make_dataclass(
+        cls.__name__, [("extra_knob", int, option(3, help="a setting added as one field"))], bases=(cls,), **kwargs
+    )
+    for module in list(sys.modules.values()):
+        if getattr(module, "__name__", "").startswith("m2r") and getattr(module, cls.__name__, None) is cls:
+            monkeypatch.setattr(module, cls.__name__, extended)
+    return extended
+
+
+def test_a_new_finetune_setting_is_a_flag_a_preset_key_and_in_config_yaml(tmp_path, monkeypatch) -> None:
+    from m2r.cli import main
+
+    _with_new_field(monkeypatch, FinetuneSettings)
+    helptext = " ".join(_subparser("finetune").format_help().split())
+    assert "--extra-knob EXTRA_KNOB a setting added as one field" in helptext
+    preset = tmp_path / "preset.yaml"
+    preset.write_text("extra_knob: 7\nobs_mode: state\n")
+    assert _parse("finetune", "--config", str(preset), "--env", ENV, "--algo", "ppo")["extra_knob"] == 7
+    assert _parse("finetune", "--env", ENV, "--algo", "ppo")["extra_knob"] == 3
+    argv = ["finetune", "--config", str(preset), "--env", ENV, "--algo", "ppo", "--extra-knob", "5", "--steps", "32",
+            "--n-steps", "16", "--batch-size", "16", "--n-epochs", "1", "--eval-freq", "32", "--eval-episodes", "1",
+            "--env-kwargs", '{"max_episode_steps": 20}', "--out", str(tmp_path / "run"), "--threads", "1"]  # fmt: skip
+    assert main(argv) == 0
+    saved = yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())
+    assert saved["extra_knob"] == 5 and saved["obs_mode"] == "state"
+
+
+def test_a_new_collect_setting_is_a_flag_a_preset_key_and_in_the_dataset_config(tmp_path, monkeypatch) -> None:
+    from data_helpers import TOY
+
+    from m2r.cli import main
+    from m2r.data.settings import CollectSettings
+
+    _with_new_field(monkeypatch, CollectSettings, frozen=True)
+    assert "--extra-knob EXTRA_KNOB" in _subparser("collect").format_help()
+    preset = tmp_path / "preset.yaml"
+    preset.write_text(f"env: {TOY}\nextra_knob: 7\npolicy: random\nepisodes: 1\n")
+    assert main(["collect", "--config", str(preset), "--out", str(tmp_path / "d.h5"), "--no-progress"]) == 0
+    assert yaml.safe_load((tmp_path / "d.config.yaml").read_text())["extra_knob"] == 7
+
+
+def test_a_new_pretrain_setting_is_a_flag_and_a_preset_key(tmp_path, monkeypatch) -> None:
+    extended = _with_new_field(monkeypatch, PretrainSettings)
+    preset = tmp_path / "preset.yaml"
+    preset.write_text("extra_knob: 9\n")
+    cfg = _parse("pretrain", "--config", str(preset), "--data", "d.h5", "--out", "o")
+    assert cfg["extra_knob"] == 9 and extended.from_config(cfg).saved()["extra_knob"] == 9
+
+
+def test_settings_name_every_bad_field_with_what_was_expected() -> None:
+    bad = FinetuneSettings(env=ENV, algo="sac", steps=0, gamma=2.0, obs_mode="smell")
+    with pytest.raises(InputError) as err:
+        bad.validate()
+    assert str(err.value) == (
+        "--obs-mode: expected one of visuotactile, visual, tactile, state, visuotactile_and_feature, "
+        "visual_and_feature, tactile_and_feature, got 'smell'; --steps: expected a whole number >= 1, got 0; "
+        "--gamma: expected a number in [0, 1], got 2.0"
+    )
+    assert FinetuneSettings(env=ENV, algo="sac").validate().steps == 100_000
+
+
+def test_flags_follow_the_field_types() -> None:
+    """int / float / text flags parse as their field's type; bool is --x/--no-x; a list takes several values."""
+    from m2r.data.settings import CollectSettings
+
+    cfg = _parse("pretrain", "--data", "d", "--out", "o", "--no-cache", "--modalities", "tactile", "--lr", "0.5")
+    assert cfg["cache"] is False and cfg["modalities"] == ["tactile"] and cfg["lr"] == 0.5
+    cfg = _parse("finetune", "--env", ENV, "--algo", "sac", "--no-subproc", "--steps", "7", "--net-arch", "8 8")
+    assert cfg["subproc"] is False and cfg["steps"] == 7 and cfg["net_arch"] == [8, 8]
+    assert {f.name for f in dataclasses.fields(CollectSettings)} == set(_parse("collect", "--env", ENV, "--out", "o"))

@@ -4,17 +4,31 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import dataclass
+
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("path", nargs="+", help="a .h5 file, a folder of shards, or a glob")
-    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.add_argument(
-        "--no-verify",
+@dataclass(kw_only=True)
+class InfoSettings(StageSettings):
+    """Everything ``m2r info`` takes (see its ``--help``)."""
+
+    STAGE = "info"
+
+    path: list[str] = option(positional=True, nargs="+", help="a .h5 file, a folder of shards, or a glob")
+    json: bool = option(False, action="store_true", help="print the summary as JSON")
+    no_verify: bool = option(
+        False,
         action="store_true",
         help="do not read back every frame (by default a damaged frame or a non-finite state, action or reward is "
         "an error naming its file, episode and frame)",
     )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """One flag per field of :class:`InfoSettings`."""
+    add_settings_flags(parser, InfoSettings)
 
 
 def run(args: argparse.Namespace) -> int:

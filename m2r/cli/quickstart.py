@@ -13,9 +13,15 @@ import argparse
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from m2r.checks import POSITIVE_INT, SEED
+from m2r.cli.flags import add_settings_flags
+from m2r.settings import StageSettings, option
+
+MAIN_RUN = ("sac", "frozen")  # (algo, mode) of the main run: SAC on the frozen pretrained encoder
+JOINT_RUN = ("m2curl_sac", "joint")  # and of the short demonstration of online M2CURL
 
 
 def rl_preset(env_id: str) -> str:
@@ -26,22 +32,33 @@ def rl_preset(env_id: str) -> str:
     return f"{re.sub(r'(?<!^)(?=[A-Z])', '_', name).lower()}_sac"
 
 
+@dataclass(kw_only=True)
+class QuickstartSettings(StageSettings):
+    """Everything ``m2r quickstart`` takes (see its ``--help``)."""
+
+    STAGE = "quickstart"
+
+    env: str = option("m2r/EdgeFollow-v0")
+    out: Path = option(Path("data/quickstart"))
+    episodes: int = option(12, type=POSITIVE_INT, help="expert episodes to collect")
+    pretrain_steps: int = option(200, type=POSITIVE_INT)
+    rl_steps: int = option(15_000, type=POSITIVE_INT, help="env steps of the main run (SAC, frozen)")
+    eval_episodes: int = option(5, type=POSITIVE_INT, help="episodes per evaluation")
+    joint_steps: int = option(1600, type=POSITIVE_INT, help="env steps of the short M2CURL-SAC run")
+    seed: int = option(0, type=SEED)
+    rl_config: str | None = option(None, help="preset of both RL runs (default: the task's shipped <task>_sac)")
+    pretrain_config: str = option("default", help="preset of the pretraining stage")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", type=str, default="m2r/EdgeFollow-v0")
-    parser.add_argument("--out", type=Path, default=Path("data/quickstart"))
-    parser.add_argument("--episodes", type=POSITIVE_INT, default=12, help="expert episodes to collect")
-    parser.add_argument("--pretrain-steps", type=POSITIVE_INT, default=200)
-    parser.add_argument("--rl-steps", type=POSITIVE_INT, default=15_000, help="env steps of the main run (SAC, frozen)")
-    parser.add_argument("--eval-episodes", type=POSITIVE_INT, default=5, help="episodes per evaluation")
-    parser.add_argument("--joint-steps", type=POSITIVE_INT, default=1600, help="env steps of the short M2CURL-SAC run")
-    parser.add_argument("--seed", type=SEED, default=0)
-    parser.add_argument("--rl-config", help="preset of both RL runs (default: the task's shipped <task>_sac)")
-    parser.add_argument("--pretrain-config", default="default", help="preset of the pretraining stage")
+    """One flag per field of :class:`QuickstartSettings`."""
+    add_settings_flags(parser, QuickstartSettings)
 
 
 def run(args: argparse.Namespace) -> int:
     from m2r.config import resolve_preset
 
+    args = QuickstartSettings.from_args(args)  # the command's settings, by the names of its flags
     out: Path = args.out
     data, pretrain, runs, report = out / "dataset", out / "pretrain", out / "runs", out / "report"
     rl_cfg, pretrain_cfg = args.rl_config or rl_preset(args.env), args.pretrain_config
@@ -65,8 +82,9 @@ def run(args: argparse.Namespace) -> int:
                       str(args.pretrain_steps), "--seed", str(args.seed)]),
         # the two RL runs side by side, one core each: the joint run in a second process, logged to a file
         (("finetune: SAC, frozen pretrained encoder",
-          ["finetune", "--algo", "sac", "--mode", "frozen", "--encoder", str(pretrain / "encoder.pt"), *main_run]),
-         ("finetune: M2CURL-SAC, joint", ["finetune", "--algo", "m2curl_sac", *joint_run])),
+          ["finetune", "--algo", MAIN_RUN[0], "--mode", MAIN_RUN[1], "--encoder", str(pretrain / "encoder.pt"),
+           *main_run]),
+         ("finetune: M2CURL-SAC, joint", ["finetune", "--algo", JOINT_RUN[0], *joint_run])),
         ("report", ["report", str(runs), "--out", str(report), "--milestones",
                     *sorted({str(args.joint_steps), str(args.rl_steps)}, key=int)]),
     ]  # fmt: skip
@@ -142,7 +160,7 @@ def _main_run_summary(out: Path, args: argparse.Namespace) -> str:
     from m2r.run_folder import EVAL_FILE, read_eval_csv
     from m2r.scores import format_score
 
-    rows = read_eval_csv(_run_dir(out, args, "sac", "frozen") / EVAL_FILE)
+    rows = read_eval_csv(_run_dir(out, args, *MAIN_RUN) / EVAL_FILE)
     if not rows:
         return "main run: no evaluation"
     last = rows[-1]
@@ -165,7 +183,7 @@ def _state(stage: str, out: Path, args: argparse.Namespace) -> str:
             return "interrupted"
         return "restart" if run.is_dir() and any(run.iterdir()) else "todo"
     if stage.startswith("finetune"):
-        run = _run_dir(out, args, *(("sac", "frozen") if "frozen" in stage else ("m2curl_sac", "joint")))
+        run = _run_dir(out, args, *(MAIN_RUN if "frozen" in stage else JOINT_RUN))
         if run_state(run) == DONE:
             return "done"
         return "interrupted" if (run / MODEL_FILE).exists() else "todo"

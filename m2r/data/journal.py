@@ -23,21 +23,27 @@ crash-safety tests use it.
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import os
-import signal
-import struct
 import zlib
 from pathlib import Path
 
-PAGE = 4096
-_sync = getattr(os, "fdatasync", os.fsync)  # data and size, without the mtime: cheaper than fsync
+from m2r.data.journal_format import (  # noqa: F401 (PAGE and the helpers: the journal's names too)
+    _HEADER,
+    _MAGIC,
+    _RECORD,
+    _SEAL,
+    _SEAL_MAGIC,
+    PAGE,
+    _crash_point,
+    _pread,
+    _pwrite_all,
+    _sync,
+)
+from m2r.data.journaled_file import JournaledFile
+
 JOURNAL_SUFFIX = ".journal"
-_MAGIC = b"M2RJRNL1"
-_HEADER = struct.Struct("<8sQI")  # magic, committed size, writer pid
-_RECORD = struct.Struct("<QI")  # offset, length (then the original bytes)
-_SEAL = struct.Struct("<8sII")  # magic, record count, crc32 of the records
-_SEAL_MAGIC = b"SEALED!!"
 
 
 class JournalError(OSError):
@@ -47,47 +53,6 @@ class JournalError(OSError):
 def journal_path(path: str | os.PathLike) -> Path:
     path = Path(path)
     return path.with_name(path.name + JOURNAL_SUFFIX)
-
-
-# --- fault injection for the crash tests -----------------------------------------------------
-
-_crash_phase, _crash_at = None, 0
-if os.environ.get("M2R_JOURNAL_CRASH"):
-    _p, _n = os.environ["M2R_JOURNAL_CRASH"].split(":")
-    _crash_phase, _crash_at = _p, int(_n)
-_crash_count: dict[str, int] = {}
-
-
-def _crash_point(phase: str, last_words=None) -> None:
-    if _crash_phase != phase:
-        return
-    _crash_count[phase] = _crash_count.get(phase, 0) + 1
-    if _crash_count[phase] == _crash_at:
-        if last_words is not None:
-            last_words()
-        os.kill(os.getpid(), signal.SIGKILL)
-
-
-# --- low-level helpers -----------------------------------------------------------------------
-
-
-def _pwrite_all(fd: int, data: bytes | memoryview, offset: int) -> None:
-    view = memoryview(data)
-    while view.nbytes:
-        n = os.pwrite(fd, view, offset)
-        view, offset = view[n:], offset + n
-
-
-def _pread(fd: int, n: int, offset: int) -> bytes:
-    chunks, want = [], n
-    while want > 0:
-        b = os.pread(fd, want, offset)
-        if not b:
-            break
-        chunks.append(b)
-        want -= len(b)
-        offset += len(b)
-    return b"".join(chunks)
 
 
 def _rollback(jfd: int, path: Path) -> bool:
@@ -190,3 +155,43 @@ def writer_pid(path: str | os.PathLike) -> int | None:
 
 
 # --- the writer's side -----------------------------------------------------------------------
+
+
+class Journal:
+    """Exclusive ownership of a file for writing: ``<file>.journal``, locked while this lives."""
+
+    def __init__(self, path: str | os.PathLike, fsync: bool = True):
+        self.path = Path(path)
+        self.fsync = fsync
+        self.jpath = journal_path(self.path)
+        while True:
+            fd = os.open(self.jpath, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise JournalError(f"{self.path} is being written by another process (lock on {self.jpath})") from None
+            if _same_file(fd, self.jpath):
+                break
+            os.close(fd)  # a reader repaired and removed it between our open and lock: retry
+        self._fd = fd
+        self.recovered = _rollback(fd, self.path)
+
+    def begin(self) -> JournaledFile:
+        """Start a transaction: the returned file-like object is what h5py should open."""
+        return JournaledFile(self)
+
+    def close(self) -> None:
+        """Release the file (no transaction may be open)."""
+        if self._fd is None:
+            return
+        with contextlib.suppress(FileNotFoundError):
+            self.jpath.unlink()
+        os.close(self._fd)
+        self._fd = None
+
+    def __enter__(self) -> Journal:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

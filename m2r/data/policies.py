@@ -98,7 +98,7 @@ class SB3Policy:
 
 def _m2r_model(path: Path) -> Any:
     """The model of an ``m2r finetune`` run (``config.yaml`` beside ``path``), without unpickling."""
-    from m2r.rl.train import load_run_model
+    from m2r.rl.loading import load_run_model
 
     model, env = load_run_model(path)
     env.close()

@@ -5,14 +5,43 @@ from __future__ import annotations
 
 import json
 from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import h5py
 import numpy as np
 
 from m2r.data.format import DatasetError, fail
 from m2r.data.writer import DatasetMeta
+
+
+@dataclass(frozen=True, order=True)
+class EpisodeRef:
+    """One complete episode: where it is and how long (``length`` steps, ``length + 1`` frames)."""
+
+    path: Path
+    index: int
+    length: int
+    seed: int = -1
+    episode_return: float = 0.0
+
+    @property
+    def name(self) -> str:
+        return f"episode_{self.index}"
+
+    @property
+    def num_frames(self) -> int:
+        return self.length + 1
+
+
+@dataclass
+class ShardInfo:
+    path: Path
+    meta: DatasetMeta
+    episodes: list[EpisodeRef]
+    incomplete: list[str]
+    repaired: bool = False  # a killed writer's transaction was rolled back on open
+    live_writer: int | None = None  # pid of a collector still writing it
 
 
 def check_episode(path: Path, name: str, g: h5py.Group, meta: DatasetMeta) -> int:
@@ -66,12 +95,12 @@ def collection_of(meta: DatasetMeta) -> str:
     return json.dumps([meta.collector.get(k) for k in EPISODE_DEFINING_KEYS])
 
 
-def check_unique_episodes(shards: Iterable[Any]) -> None:
+def check_unique_episodes(shards: Iterable[ShardInfo]) -> None:
     """Raise when two shards (or one shard twice) of the same collection hold the same episode index:
     one collection never reuses an index, so it is the same episode twice (a shard copied or given
     twice), which could land in both the training and the validation split. Shards of different
     collections (another policy, seed, expert noise, ...) may hold the same indices."""
-    seen: dict[tuple[str, int], tuple[Path, Any]] = {}
+    seen: dict[tuple[str, int], tuple[Path, EpisodeRef]] = {}
     for shard in shards:
         collection = collection_of(shard.meta)
         for e in shard.episodes:

@@ -18,6 +18,7 @@ import tempfile
 import numpy as np
 import pybullet as p
 
+from m2r.atomic import atomic_write_text
 from m2r.envs.geometry import rot_from_quat, rotation_vector
 
 D1, A2, A3, D4, D5, D6 = 0.089159, 0.425, 0.39225, 0.10915, 0.09465, 0.0823
@@ -125,10 +126,7 @@ def _urdf_file(mount: str, tip_collision: bool) -> str:
     os.makedirs(folder, exist_ok=True)
     path = os.path.join(folder, f"ur5_{mount}_{int(tip_collision)}.urdf")
     if not os.path.exists(path):
-        tmp = path + ".tmp"
-        with open(tmp, "w") as fh:
-            fh.write(arm_urdf(mount, tip_collision))
-        os.replace(tmp, path)
+        atomic_write_text(path, arm_urdf(mount, tip_collision))
     return path
 
 

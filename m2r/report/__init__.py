@@ -55,7 +55,7 @@ def default_out_dir(runs: Sequence[Run]) -> Path:
 
 def write_report(report: Report, out_dir: str | os.PathLike, precision: int = 1, plots: bool = True) -> list[Path]:
     """Write ``curves_<task>.png`` (one per task), ``report.md`` and ``report.csv`` atomically; return their paths."""
-    from m2r.config import atomic_write_text
+    from m2r.atomic import atomic_write_text
 
     out = Path(out_dir)
     written: list[Path] = []

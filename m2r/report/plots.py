@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from m2r.atomic import atomic_file
 from m2r.report.render import fmt_steps
 from m2r.report.table import TaskResult
+from m2r.rl.algorithms import FAMILIES
 from m2r.scores import normalized_score
 
 
@@ -36,7 +37,7 @@ def plot_task(task: TaskResult, path: str | os.PathLike, milestones: Sequence[in
         if not len(curve.timesteps):
             continue
         color = cmap(i % cmap.N)
-        style = "-" if result.method.family == "sac" else "--"
+        style = FAMILIES[result.method.family].line_style
         n, k = len(result.runs), result.n_in_progress
         label = f"{result.label}  ({n} seed{'s' if n != 1 else ''}{f', {k} running' if k else ''})"
         marker = "o" if len(curve.timesteps) < 2 else None
@@ -65,13 +66,6 @@ def plot_task(task: TaskResult, path: str | os.PathLike, milestones: Sequence[in
     ax.legend(fontsize="small", loc="best")
     fig.tight_layout()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format="png")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path) as fh:
+        fig.savefig(fh, format="png")
     return path

@@ -15,12 +15,13 @@ of improvement of one method over another, as rliable computes them.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import math
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -245,6 +246,19 @@ def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
     return path
 
 
+@contextlib.contextmanager
+def _global_numpy_seed(seed: int) -> Iterator[None]:
+    """NumPy's global generator seeded within the block, as it was afterwards: rliable's stratified bootstrap
+    draws its resamples from it (``np.random.choice``) whatever ``random_state`` it is given, so without this
+    the same runs gave other confidence intervals on every call."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
+
+
 def comparisons(
     rows: Sequence[SummaryRow], pairs: Sequence[tuple[str, str]], budget: int | None = None
 ) -> list[dict[str, object]]:
@@ -275,19 +289,12 @@ def comparisons(
         xa, xb = matrix([scores(a, e) for e in envs]), matrix([scores(b, e) for e in envs])
         state = np.random.RandomState(SEED)
         agg = lambda x: np.array([metrics.aggregate_mean(x), metrics.aggregate_iqm(x)])  # noqa: E731
-        # rliable's stratified bootstraps draw their resamples from NumPy's global generator, not random_state:
-        # seed it for each pair (and put it back) so that the same runs give the same table
-        saved = np.random.get_state()
-        np.random.seed(SEED)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", FutureWarning)
-                point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
-                p_point, p_ci = rly.get_interval_estimates(
-                    {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
-                )
-        finally:
-            np.random.set_state(saved)
+        with warnings.catch_warnings(), _global_numpy_seed(SEED):
+            warnings.simplefilter("ignore", FutureWarning)
+            point, ci = rly.get_interval_estimates({a: xa, b: xb}, agg, reps=COMPARE_REPS, random_state=state)
+            p_point, p_ci = rly.get_interval_estimates(
+                {"p": (xa, xb)}, metrics.probability_of_improvement, reps=COMPARE_REPS, random_state=state
+            )
         out.append({"method": a, "other": b, "budget": budget, "tasks": [e.split("/")[-1] for e in envs],
                     "mean": (point[a][0], *ci[a][:, 0]), "other_mean": (point[b][0], *ci[b][:, 0]),
                     "iqm": (point[a][1], *ci[a][:, 1]), "other_iqm": (point[b][1], *ci[b][:, 1]),

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from m2r.atomic import atomic_file
 from m2r.checkpoint import CheckpointError
 from m2r.errors import M2RWarning
 
@@ -46,14 +47,8 @@ def save_replay_buffer(buffer: Any, path: str | os.PathLike, num_timesteps: int 
     meta = {"format": np.array(FORMAT), "format_version": np.array(FORMAT_VERSION),
             "pos": np.array(int(buffer.pos)), "full": np.array(bool(buffer.full)),
             "num_timesteps": np.array(int(num_timesteps))}  # fmt: skip
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        with open(tmp, "wb") as fh:  # a file object: numpy adds no suffix
-            np.savez(fh, **meta, **{f"array.{k}": v for k, v in arrays.items()})
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_file(path) as fh:  # a file object: numpy adds no suffix
+        np.savez(fh, **meta, **{f"array.{k}": v for k, v in arrays.items()})
     return path
 
 

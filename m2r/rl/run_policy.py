@@ -80,7 +80,7 @@ class RunPolicy:
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
-        from m2r.rl.train import run_env_kwargs
+        from m2r.rl.build import run_env_kwargs
 
         return run_env_kwargs(self.config)
 
@@ -128,9 +128,10 @@ def load_policy(run_dir: str | os.PathLike, device: str = "cpu", trust_env_modul
     ``trust_env_module``: the run's env is ``module:EnvId`` and you trust the folder to import ``module`` (which
     runs its code); otherwise such a run is refused.
     """
+    from m2r.rl.build import run_env_kwargs, wrap_run_env
+    from m2r.rl.loading import check_model_config, load_model
     from m2r.rl.sb3_zip import read_model_zip
     from m2r.rl.settings import complete_config
-    from m2r.rl.train import check_model_config, load_model, run_env_kwargs, wrap_run_env
     from m2r.tasks import check_env_module, make_env, trusting
 
     run_dir = Path(run_dir)

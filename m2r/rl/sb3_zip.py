@@ -14,12 +14,12 @@ its author put in it, so m2r never calls them on a file it reads. Instead:
 - ``m2r.json`` is m2r's own entry (plain JSON, added by :meth:`AuxiliaryLosses.save
   <m2r.rl.auxiliary.AuxiliaryLosses.save>`): the policy's encoder config and the episode statistics
   of the logs -- what the pickles would otherwise have given;
-- the model itself is rebuilt from the run's ``config.yaml`` (:func:`m2r.rl.train.load_model`) and
+- the model itself is rebuilt from the run's ``config.yaml`` (:func:`m2r.rl.loading.load_model`) and
   the tensors are loaded into it strictly (:func:`restore`): every entry the model has, of its
   shapes, and no other.
 
 This module reads and writes the file; it builds nothing, so it imports no other part of ``m2r.rl``
-(the model of a zip is :func:`m2r.rl.train.load_model`'s, its encoder :mod:`m2r.rl.zip_encoder`'s).
+(the model of a zip is :func:`m2r.rl.loading.load_model`'s, its encoder :mod:`m2r.rl.zip_encoder`'s).
 
 A zip that cannot be read that way is refused with a :class:`~m2r.checkpoint.CheckpointError` naming
 it. Loading a foreign SB3 zip the SB3 way takes an explicit opt-in (``allow_pickle=True`` of

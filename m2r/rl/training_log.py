@@ -14,7 +14,7 @@ from pathlib import Path
 
 from stable_baselines3.common.logger import CSVOutputFormat, Logger, make_output_format
 
-from m2r.config import atomic_write_text
+from m2r.atomic import atomic_write_text
 
 PROGRESS_FILE = "progress.csv"
 STEP_COLUMN = "time/total_timesteps"  # SB3's env-step count of a row

@@ -3,7 +3,7 @@
 :mod:`m2r.checkpoint` names :func:`load_encoder_from_sb3_zip` as its loader for SB3 zips and imports
 this module only when it meets one, so the checkpoint layer does not depend on ``m2r.rl``. The zip is
 read as tensors (:mod:`m2r.rl.sb3_zip`); a zip m2r wrote before its ``m2r.json`` entry has its model
-rebuilt from the run's ``config.yaml`` (:func:`m2r.rl.train.load_model`).
+rebuilt from the run's ``config.yaml`` (:func:`m2r.rl.loading.load_model`).
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import torch
 from m2r.checkpoint import CheckpointError, encoder_from_state, load_encoder
 from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl.extractor import encoder_spec_from_space
+from m2r.rl.loading import load_run_model
 from m2r.rl.sb3_zip import M2R_ENTRY, policy_extractor, read_model_zip, run_config
-from m2r.rl.train import load_run_model
 from m2r.run_folder import CONFIG_FILE, ENCODER_FILE
 
 # Where the (first) extractor's encoder sits in the policy's state dict: SAC's actor, or PPO's shared one.

@@ -1,4 +1,5 @@
-"""The error of a study file, and the rule for the names it gives (each names a folder)."""
+"""A study file's errors, and the names it gives (datasets, encoders, grids, reports name folders): what the
+file's reading (:mod:`m2r.study.spec`) and its report sections (:mod:`m2r.study.report_spec`) share."""
 
 from __future__ import annotations
 
@@ -14,6 +15,6 @@ class StudyError(InputError):
 
 
 def check_name(name: str, where: str) -> None:
-    """Refuse a name that cannot be a folder's."""
+    """A name of the study file that names a folder: letters, digits, '.', '_', '-'."""
     if not _NAME.match(name):
         raise StudyError(f"{where}: {name!r} is not a usable name (letters, digits, '.', '_', '-'; it names a folder)")

@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from m2r.config import atomic_write_text
+from m2r.atomic import atomic_write_text
 from m2r.study.jobs import CONFLICT, DONE, Job, job_state
 
 # Runs ``m2r`` in the job's process, set to be killed when its parent (the worker) dies; argv[1] is the pid

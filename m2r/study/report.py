@@ -73,7 +73,7 @@ def _summary_runs(study: Study, spec: ReportSpec) -> list:
 
     folders = [study.out / f for f in run_folders(study, spec)]
     for file in spec.studies:
-        other = load_study(file, study.parsers)
+        other = load_study(file, study.parsers)  # the parsers of the CLI, which this layer does not import
         folders += [other.out / j.folder for j in other.jobs if j.stage == "finetune" and
                     (other.out / j.folder / CONFIG_FILE).is_file()]  # fmt: skip
     return load_runs(folders).runs if folders else []
@@ -81,7 +81,7 @@ def _summary_runs(study: Study, spec: ReportSpec) -> list:
 
 def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
     """summary.md, summary.csv, summary.png (and comparisons.md) of a ``kind: summary`` report."""
-    from m2r.config import atomic_write_text
+    from m2r.atomic import atomic_write_text
     from m2r.report.summary import (
         comparisons,
         comparisons_markdown,

@@ -14,8 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from m2r.study.errors import StudyError
-from m2r.study.errors import check_name as _check_name
+from m2r.study.errors import StudyError, check_name
 
 REPORT_KEYS = ("name", "kind", "grids", "milestones", "reference", "precision", "plots", "studies", "methods",
                "compare")  # fmt: skip
@@ -72,7 +71,7 @@ def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -
         if several:
             if name is None:
                 raise StudyError(f"{where}: several reports need a name each (their folder under report/)")
-            _check_name(str(name), where)
+            check_name(str(name), where)
             if name in names:
                 raise StudyError(f"{where}: two reports are named {name!r}")
             names.add(name)

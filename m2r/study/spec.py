@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from m2r.study.errors import StudyError
-from m2r.study.errors import check_name as _check_name
+from m2r.study.errors import StudyError, check_name
 from m2r.study.jobs import STAGES, Job, digest
+from m2r.study.options import find_preset, stage_options, typed_value
 from m2r.study.report_spec import ReportSpec, parse_reports
 
 SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune"}
@@ -34,7 +34,6 @@ OWNED = {
     "pretrain": ("out", "resume", "overwrite", "data"),
     "finetune": ("out", "runs_dir", "resume", "overwrite"),
 }
-_SKIP = ("help", "config", "debug")
 DEFAULT_OUT = Path("data") / "studies"
 
 
@@ -48,7 +47,7 @@ class Study:
     threads: int
     jobs: list[Job]
     reports: list[ReportSpec] = field(default_factory=list)
-    # the stage parsers the file was read with: a summary reads the study files it names with them
+    # the stage parsers it was resolved with (those of m2r.cli): a summary resolves the studies it names with them
     parsers: Mapping[str, argparse.ArgumentParser] = field(default_factory=dict, repr=False, compare=False)
 
     def job(self, folder: str) -> Job:
@@ -80,7 +79,7 @@ def load_study(
     if missing:
         raise ValueError(f"load_study needs the parsers of {', '.join(missing)}")
     name = str(data.get("name") or file.stem)
-    _check_name(name, f"{file}: name")
+    check_name(name, f"{file}: name")
     threads = data.get("threads", 1)
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise StudyError(f"{file}: threads={threads!r}: expected a whole number of torch threads per job >= 1")
@@ -111,69 +110,10 @@ def _section(data: Mapping[str, Any], key: str, file: Path) -> dict[str, dict[st
     if not isinstance(section, dict):
         raise StudyError(f"{file}: {key} must be a mapping of name: settings, got {type(section).__name__}")
     for name, value in section.items():
-        _check_name(str(name), f"{file}: {key}")
+        check_name(str(name), f"{file}: {key}")
         if not isinstance(value, dict):
             raise StudyError(f"{file}: {key} '{name}' must be a mapping of option: value, got {type(value).__name__}")
     return {str(k): dict(v) for k, v in section.items()}
-
-
-def find_preset(value: str, file: Path, stage: str | None = None) -> Path:
-    """The preset file ``config: value`` names: a path from the current folder or the study file's folder,
-    else a preset shipped with m2r by name (``edge_follow_sac``; :mod:`m2r.presets`)."""
-    from m2r.presets import PresetNotFound
-    from m2r.presets import find_preset as shipped
-
-    path = Path(str(value))
-    for candidate in (path, file.parent / path):
-        if candidate.is_file():
-            return candidate
-    try:
-        return shipped(value, stage)
-    except PresetNotFound as err:
-        raise StudyError(str(err)) from None
-
-
-def _actions(parser: argparse.ArgumentParser) -> dict[str, argparse.Action]:
-    """A stage parser's options by name (old, hidden flag names left out)."""
-    out: dict[str, argparse.Action] = {}
-    for action in parser._actions:
-        if not action.option_strings or action.dest in _SKIP or action.dest.startswith("_"):
-            continue
-        if action.default is argparse.SUPPRESS:
-            continue
-        out.setdefault(action.dest, action)
-    return out
-
-
-def _typed(action: argparse.Action, value: Any, where: str) -> Any:
-    """``value`` converted and checked by its flag's type and choices, as the command line and presets do."""
-    from m2r.checks import Number
-
-    if value is None:
-        return None
-    key = action.dest
-    if action.nargs == 0 and isinstance(action.default, bool):  # --flag / --no-flag
-        if not isinstance(value, bool):
-            raise StudyError(f"{where}: {key}={value!r}: expected true or false")
-        return value
-    several = action.nargs in ("+", "*") or isinstance(action.nargs, int)
-    items = value if several and isinstance(value, list) else [value]
-    if isinstance(action.type, Number) or action.type in (int, float):
-        converted = []
-        for item in items:
-            if isinstance(item, (bool, list, dict)):
-                raise StudyError(f"{where}: {key}={value!r}: {item!r} is not a number")
-            try:
-                converted.append(action.type(str(item)))
-            except (argparse.ArgumentTypeError, ValueError) as err:
-                raise StudyError(f"{where}: {key}={value!r}: {err}") from None
-        items = converted
-        value = converted if several and isinstance(value, list) else converted[0]
-    if action.choices is not None:
-        bad = [v for v in items if v not in action.choices]
-        if bad:
-            raise StudyError(f"{where}: {key}={bad[0]!r} is not one of {', '.join(map(str, action.choices))}")
-    return value
 
 
 class _Resolver:
@@ -181,7 +121,7 @@ class _Resolver:
 
     def __init__(self, file: Path, parsers: Mapping[str, argparse.ArgumentParser], threads: int) -> None:
         self.file, self.threads = file, threads
-        self.actions = {stage: _actions(parsers[stage]) for stage in STAGES}
+        self.actions = {stage: stage_options(parsers[stage]) for stage in STAGES}
         self.dataset_jobs: dict[str, Job] = {}
         self.encoder_jobs: dict[str, Job] = {}
         self.grid_steps: dict[str, list[int]] = {}
@@ -222,7 +162,7 @@ class _Resolver:
         actions = self.actions[stage]
         options = {dest: action.default for dest, action in actions.items() if dest not in OWNED[stage]}
         for key, value in values.items():
-            options[key] = _typed(actions[key], value, where) if key in actions else value
+            options[key] = typed_value(actions[key], value, where) if key in actions else value
         return options
 
     def _defaults(self, stage: str) -> dict[str, Any]:

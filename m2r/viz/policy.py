@@ -3,7 +3,7 @@
     rollout = rollout_run("data/quickstart/runs/m2r-EdgeFollow-v0__sac__frozen__visuotactile__s0")
     plot_frame_strip(rollout.frames)
 
-The run's envs are built as for its evaluations (:func:`m2r.rl.train.make_run_env`: frame stack, frozen
+The run's envs are built as for its evaluations (:func:`m2r.rl.build.make_run_env`: frame stack, frozen
 features, saved observation normalisation; raw rewards), so the policy sees what it was trained on; the
 frames are the task's own visual camera and tactile images, whatever the run observed (``m2r eval --gif``
 shows the same streams).
@@ -56,7 +56,7 @@ class Rollout:
 def load_policy(run_dir: str | os.PathLike, seed: int = 12_345, device: str = "cpu") -> tuple[Any, Any]:
     """``(model, env)``: the run's SB3 model (``model.zip``) on a one-env VecEnv built like its eval env
     (the run's saved observation normalisation, frozen; raw rewards)."""
-    from m2r.rl.train import load_run_model
+    from m2r.rl.loading import load_run_model
 
     run_dir = Path(run_dir)
     cfg = read_config(run_dir)
