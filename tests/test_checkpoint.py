@@ -68,7 +68,7 @@ def test_wrong_files_give_clear_errors(tmp_path):
         load_encoder(tmp_path / "missing.pt")
     text = tmp_path / "notes.txt"
     text.write_text("hello")
-    with pytest.raises(CheckpointError, match=r"notes\.txt.*expected an encoder folder from .m2r export"):
+    with pytest.raises(CheckpointError, match=r"notes\.txt.*expected an m2r encoder export"):
         load_encoder(text)
     other = tmp_path / "other.pt"
     torch.save({"weights": torch.zeros(2)}, other)
