@@ -208,6 +208,7 @@ def _with_new_field(monkeypatch, cls: type, **kwargs) -> type:
 
     from m2r.settings import option
 
+    kwargs.setdefault("frozen", cls.__dataclass_params__.frozen)  # a frozen dataclass's subclass is frozen too
     extended = dataclasses.make_dataclass(
         cls.__name__, [("extra_knob", int, option(3, help="a setting added as one field"))], bases=(cls,), **kwargs
     )

@@ -29,26 +29,26 @@ def _where(path: Path, given: str) -> str:
     return f"{path.absolute()}{note}"
 
 
-def resume_path(args: PretrainSettings, out: Path) -> Path | None:
-    """The checkpoint ``--resume`` continues from; nothing to resume is an error, never a fresh run. A run
-    folder that saved no checkpoint yet is started again from step 0 with its config (``args`` say so)."""
+def resume_path(args: PretrainSettings, out: Path) -> tuple[Path | None, PretrainSettings]:
+    """The checkpoint ``--resume`` continues from, and the run's settings; nothing to resume is an error, never a
+    fresh run. A run folder that saved no checkpoint yet is started again from step 0 with its config (the
+    settings returned say so: no resume, overwrite)."""
     if args.resume is None:
-        return None
+        return None, args
     if args.overwrite:
         raise InputError("--resume and --overwrite exclude each other")
     if args.resume != "last":
         path = Path(args.resume)
         if not path.is_file():
             raise InputError(f"--resume {args.resume}: no such checkpoint file ({path.absolute()})")
-        return path
+        return path, args
     path = out / "checkpoints" / "last.ckpt"
     if path.is_file():
-        return path
+        return path, args
     if out.is_dir() and (out / "config.yaml").is_file() and is_run_folder(out):  # stopped before a checkpoint
         warnings.warn(f"--resume: {out} has saved no checkpoint yet (it stopped before its first one): starting it "
                       "again from step 0 with its config.yaml", M2RWarning, stacklevel=3)  # fmt: skip
-        args.resume, args.overwrite = None, True  # the run is replaced by itself, from the start
-        return None
+        return None, dataclasses.replace(args, resume=None, overwrite=True)  # replaced by itself, from step 0
     if not out.is_dir():
         why = "there is no run folder there"
     else:
@@ -161,8 +161,8 @@ def _checkpoint_options(ckpt: dict[str, Any]) -> dict[str, Any]:
 
 def adopt_checkpoint(
     args: PretrainSettings, ckpt: dict[str, Any], saved: Mapping[str, Any], given: set[str] | None
-) -> None:
-    """Set the run options of ``args`` to the checkpoint's (what the run is); warn about flags that differ.
+) -> PretrainSettings:
+    """``args`` with the run options of the checkpoint (what the run is); warns about flags that differ.
     ``saved``: the run's config.yaml (:func:`run_config`), where alone norm_frames is."""
     options = _checkpoint_options(ckpt)
     if "norm_frames" in saved:
@@ -172,10 +172,10 @@ def adopt_checkpoint(
     for key, value in options.items():
         if key in given and _differs(getattr(args, key, None), value):
             ignored.append(f"--{key.replace('_', '-')} {_show(getattr(args, key))} (the run has {_show(value)})")
-        setattr(args, key, list(value) if isinstance(value, tuple) else value)
     if ignored:
         warnings.warn(f"--resume keeps the checkpoint's model and data options; ignored: {'; '.join(ignored)}",
                       M2RWarning, stacklevel=2)  # fmt: skip
+    return dataclasses.replace(args, **{k: list(v) if isinstance(v, tuple) else v for k, v in options.items()})
 
 
 def _differs(a: Any, b: Any) -> bool:

@@ -28,7 +28,7 @@ def int_or_float(value: str) -> int | float:
     return float(value) if any(c in value for c in ".eE") else int(value)
 
 
-@dataclass
+@dataclass(frozen=True)
 class PretrainSettings(StageSettings):
     """Everything ``m2r pretrain`` takes (see its ``--help``); ``data`` and ``out`` are required."""
 
@@ -101,7 +101,7 @@ class PretrainSettings(StageSettings):
     def __post_init__(self) -> None:
         if isinstance(self.data, (list, tuple)):  # several datasets (m2r pretrain --data A B); one stays a path
             data = [os.fspath(d) for d in self.data]
-            self.data = data[0] if len(data) == 1 else data
+            object.__setattr__(self, "data", data[0] if len(data) == 1 else data)
         as_text(self, "data", "out", "resume")
 
     def m2curl(self) -> M2CURLSettings:

@@ -9,6 +9,7 @@ and with the run's own ``config.yaml`` values (``--data``, ``--max-steps``, ...)
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import signal
 import warnings
@@ -137,7 +138,7 @@ def pretrain(
         raise InputError(f"--modalities needs one or more of {MODALITIES}")
     _limit_val_batches(args.limit_val_batches)
     out = Path(args.out)
-    resume = resume_path(args, out)
+    resume, args = resume_path(args, out)
     replace = check_out(args, out, resume)
     lock = None if is_launched_rank() else RunLock(out)  # rank 0 holds it for the run
     if lock is not None and out.is_dir():
@@ -173,7 +174,7 @@ def _run(
 
     ckpt = read_checkpoint(resume) if resume is not None else None
     if ckpt is not None:  # the model and data are the checkpoint's; only trainer options may change
-        adopt_checkpoint(args, ckpt, saved, given)
+        args = adopt_checkpoint(args, ckpt, saved, given)
     configure_torch(args.threads)
     L.seed_everything(args.seed, workers=True)
     datamodule = RolloutDataModule(
@@ -188,7 +189,8 @@ def _run(
         cache=args.cache,
     )
     datamodule.setup()
-    args.val_batch_size = datamodule.hparams.val_batch_size  # shrunk to the held-out frames, if it had to be
+    # shrunk to the held-out frames, if it had to be
+    args = dataclasses.replace(args, val_batch_size=datamodule.hparams.val_batch_size)
     if ckpt is not None:
         module = _module(ckpt["hyper_parameters"], f"--resume {resume}")
         print(f"m2r pretrain: resuming {resume} (model and data options come from the checkpoint)")
@@ -197,7 +199,8 @@ def _run(
         sizes = {m: spec["image_size"] for m, spec in encoder_config["modalities"].items()}
         shifts = modality_shifts(sizes, visual=args.shift_padding, tactile=args.tactile_shift_padding)
         _check_shifts(shifts, sizes)
-        args.shift_padding, args.tactile_shift_padding = shifts.get("visual"), shifts.get("tactile")
+        visual, tactile = shifts.get("visual"), shifts.get("tactile")
+        args = dataclasses.replace(args, shift_padding=visual, tactile_shift_padding=tactile)
         module = _module(module_kwargs(args, encoder_config), "the model options")
     checkpoint = LastCheckpoint(dirpath=out / "checkpoints", every_n_train_steps=args.ckpt_every)
     trainer = _trainer(args, out, [checkpoint, LearningRateMonitor(logging_interval="step")])

@@ -51,7 +51,7 @@ def _per_family(name: str) -> str:
 SB3 = "algorithm (SB3 names; unset = SB3 default)"
 
 
-@dataclass
+@dataclass(frozen=True)
 class FinetuneSettings(StageSettings):
     """Everything ``m2r finetune`` takes (see its ``--help``); ``env`` and ``algo`` are required."""
 
