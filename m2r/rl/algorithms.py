@@ -35,6 +35,8 @@ class Family:
     # "module:Class" of its policy on cached frozen features, which also acts on the env's own observations
     features_policy_path: str = ""
     zip_marker: str = ""  # an SB3 value only this family's model.zip holds (tells the family of a zip without m2r.json)
+    # env steps/s a study assumes for a run of the family before it has measured one (CPU, 64 px, one thread)
+    typical_steps_per_second: float = 10.0
 
     @property
     def cls(self) -> type:
@@ -71,12 +73,14 @@ FAMILIES: dict[str, Family] = {
                   ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
                    "gradient_steps", "ent_coef", "target_update_interval"), off_policy=True,
                   contrastive_options=("critic_encoder_copy_interval",),
-                  features_policy_path="m2r.rl.features:FeaturesSACPolicy", zip_marker="buffer_size"),
+                  features_policy_path="m2r.rl.features:FeaturesSACPolicy", zip_marker="buffer_size",
+                  typical_steps_per_second=10.0),
     "ppo": Family("ppo", "PPO", "m2r.rl.ppo:M2RPPO",
                   ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
                    "ent_coef", "vf_coef", "max_grad_norm", "target_kl"), off_policy=False,
                   m2curl={"beta": 1.0, "temperature": 0.05}, line_style="--",
-                  features_policy_path="m2r.rl.features:FeaturesPPOPolicy", zip_marker="n_steps"),
+                  features_policy_path="m2r.rl.features:FeaturesPPOPolicy", zip_marker="n_steps",
+                  typical_steps_per_second=50.0),
 }  # fmt: skip
 
 

@@ -3,7 +3,7 @@ finished job prints (its rate, and the study's estimated time left).
 
 Costs are estimated from rates measured in the study itself (each finished job records its seconds and
 work in ``jobs/<job>.timing.json``): per algorithm, mode and observations for runs, falling back to the
-algorithm family's, then to :data:`DEFAULT_RATES`.
+algorithm family's, then to :data:`DEFAULT_RATES` (a run: its family's ``typical_steps_per_second``).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from pathlib import Path
 from m2r.study.jobs import CONFLICT, DONE, Job, State
 
 # Work per second when the study has measured none (rough CPU figures at 64 px, one thread per job):
-# collect in episodes/s, pretrain in steps/s, finetune in env steps/s per algorithm family.
-DEFAULT_RATES = {"collect": 0.5, "pretrain": 5.0, "sac": 10.0, "ppo": 50.0}
+# collect in episodes/s, pretrain in steps/s (a run's is its algorithm family's, in the registry).
+DEFAULT_RATES = {"collect": 0.5, "pretrain": 5.0}
 
 
 def rate_keys(job: Job) -> list[str]:
@@ -54,7 +54,11 @@ def rate_of(job: Job, rates: Mapping[str, float]) -> tuple[float, bool]:
     for key in keys:
         if key in rates:
             return rates[key], True
-    return DEFAULT_RATES[keys[-1]], False
+    if job.stage != "finetune":
+        return DEFAULT_RATES[job.stage], False
+    from m2r.rl.algorithms import FAMILIES
+
+    return FAMILIES[keys[-1]].typical_steps_per_second, False
 
 
 def seconds_left(job: Job, state: State, rates: Mapping[str, float]) -> float:
