@@ -33,6 +33,14 @@ from m2r.settings import LAMBDA_KEYS, M2CURLSettings
 
 EVAL_FILE = "eval.csv"
 EPISODES_FILE = "eval_episodes.csv"
+FRESH_SEED = 12_345  # `m2r eval`'s seed: episodes neither training (seed) nor its evaluations (seed + 10,000) saw
+
+
+def fresh_episodes_file(episodes: int) -> str:
+    """The file of a run's evaluation on ``episodes`` fresh episodes (``--final-episodes``; m2r report's final)."""
+    return f"eval_{int(episodes)}_episodes.csv"
+
+
 STATUS_FILE = "status.json"
 MODEL_FILE = "model.zip"
 BUFFER_FILE = "replay_buffer.npz"

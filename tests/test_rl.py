@@ -515,3 +515,18 @@ def test_report_on_test_runs(runs, tmp_path) -> None:
     assert (out / "report.md").exists() and (out / "report.csv").exists()
     pngs = list(out.glob("*.png"))
     assert pngs and all(p.stat().st_size > 1000 for p in pngs)
+
+
+def test_final_episodes_are_the_fresh_episodes_m2r_eval_plays(tmp_path) -> None:
+    """``--final-episodes N``: after its last step the run plays N fresh episodes as ``m2r eval --episodes N
+    --csv`` does (the saved model, seed 12345), into eval_N_episodes.csv, before it is marked done."""
+    run = tmp_path / "run"
+    args = ["finetune", "--env", ENV, "--algo", "ppo", "--obs-mode", "state", "--steps", "64", "--eval-freq", "64",
+            "--final-episodes", "3", "--out", str(run), *TINY, *PPO_TINY]  # fmt: skip
+    assert main(args) == 0
+    rows = read_eval_csv(run / "eval_3_episodes.csv")
+    assert [r["episode"] for r in rows] == [0, 1, 2] and {r["timesteps"] for r in rows} == {64.0}
+    assert json.loads((run / "status.json").read_text())["state"] == "done"
+    assert yaml.safe_load((run / "config.yaml").read_text())["final_episodes"] == 3
+    assert main(["eval", str(run / "model.zip"), "--episodes", "3", "--csv", str(tmp_path / "again.csv")]) == 0
+    assert (tmp_path / "again.csv").read_text() == (run / "eval_3_episodes.csv").read_text()

@@ -12,6 +12,7 @@ import numpy as np
 from m2r.checks import POSITIVE_INT, SEED
 from m2r.cli.flags import add_settings_flags
 from m2r.errors import InputError
+from m2r.run_folder import FRESH_SEED
 from m2r.settings import StageSettings, option
 
 
@@ -23,7 +24,7 @@ class EvalSettings(StageSettings):
 
     model: Path = option(positional=True, help="model.zip of an `m2r finetune` run (its config.yaml beside it)")
     episodes: int = option(10, type=POSITIVE_INT)
-    seed: int = option(12_345, type=SEED)
+    seed: int = option(FRESH_SEED, type=SEED)
     gif: Path | None = option(None, help="write the first episode's visual | tactile streams as a GIF")
     csv: Path | None = option(None, help="write one row per episode (the columns of eval_episodes.csv)")
     overwrite: bool = option(False, action="store_true", help="replace an existing --csv file")

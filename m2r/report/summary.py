@@ -30,11 +30,11 @@ import numpy as np
 
 from m2r.report.methods import Method
 from m2r.report.runs import Run, group_runs
-from m2r.run_folder import EVAL_FILE, read_eval_csv
+from m2r.run_folder import EVAL_FILE, fresh_episodes_file, read_eval_csv
 from m2r.scores import expert_score
 
 PAPER_FILE = Path(__file__).with_name("paper_table.json")
-FINAL_FILE = "eval_50_episodes.csv"
+FINAL_FILE = fresh_episodes_file(50)  # what m2r finetune --final-episodes 50 and m2r eval --csv write
 CONFIDENCE = 0.95
 REPS = 2000  # bootstrap resamples of a cell
 COMPARE_REPS = 1000  # of a comparison (rliable resamples in Python: about 1 s per 100 here)

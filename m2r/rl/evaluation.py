@@ -22,10 +22,12 @@ from m2r.run_folder import (
     EPISODE_COLUMNS,
     EPISODES_FILE,
     EVAL_FILE,
+    FRESH_SEED,
     MODEL_FILE,
     NORMALIZE_FILE,
     RESULT_COLUMNS,
     RUNNING,
+    fresh_episodes_file,
     read_eval_csv,
     write_eval_csv,
     write_status,
@@ -68,6 +70,22 @@ def episode_rows(result: dict[str, Any], timesteps: float) -> list[dict[str, flo
     ]
 
 
+def evaluate_fresh(run_dir: Path, episodes: int, env_id: str | None = None, device: str = "cpu") -> Path:
+    """The run's saved model on ``episodes`` fresh episodes, as ``m2r eval MODEL --episodes N --csv`` plays them
+    (the model rebuilt from its folder, seed :data:`~m2r.run_folder.FRESH_SEED`), into
+    :func:`~m2r.run_folder.fresh_episodes_file`."""
+    from m2r.rl.loading import load_run_model
+
+    model, env = load_run_model(run_dir / MODEL_FILE, FRESH_SEED, device)
+    try:
+        result = evaluate(model, env, episodes, FRESH_SEED, env_id)
+    finally:
+        env.close()
+    path = run_dir / fresh_episodes_file(episodes)
+    write_eval_csv(path, episode_rows(result, model.num_timesteps), EPISODE_COLUMNS)
+    return path
+
+
 def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) -> None:
     """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint.
 
@@ -95,9 +113,11 @@ class RunLogger(BaseCallback):
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, total_steps: int, eval_freq: int, episodes: int,
                  eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None,
-                 env_id: str | None = None, stop_at_score: float | None = None) -> None:  # fmt: skip
+                 env_id: str | None = None, stop_at_score: float | None = None,
+                 final_episodes: int = 0) -> None:  # fmt: skip
         super().__init__()
         self.env_id, self.stop_at_score, self.reached = env_id, stop_at_score, False
+        self.final_episodes = int(final_episodes)
         self.eval_env, self.run_dir, self.total_steps = eval_env, Path(run_dir), int(total_steps)
         self.eval_freq, self.episodes, self.eval_seed = int(eval_freq), int(episodes), int(eval_seed)
         self.save_freq, self.save_replay_buffer, self.progress = int(save_freq), bool(save_replay_buffer), progress
@@ -154,8 +174,12 @@ class RunLogger(BaseCallback):
             self._save_due = False
 
     def finish(self) -> None:
-        """Final evaluation (unless one was just made) and checkpoint; marks the run done."""
+        """Final evaluation (unless one was just made), checkpoint and the evaluation on fresh episodes (with
+        ``final_episodes``); marks the run done. Killed before that, a resume does what is left."""
         self.num_timesteps = self.model.num_timesteps  # also when nothing was left to learn (no step ran)
         if not self.rows or self.rows[-1]["timesteps"] < self.num_timesteps:
             self._evaluate()
-        self._checkpoint(DONE)
+        save_checkpoint(self.model, self.run_dir, self.save_replay_buffer)
+        if self.final_episodes:
+            evaluate_fresh(self.run_dir, self.final_episodes, self.env_id, str(self.model.device))
+        write_status(self.run_dir, DONE, self.num_timesteps, self.total_steps)

@@ -81,6 +81,8 @@ class FinetuneSettings(StageSettings):
         None, help="end training at the first evaluation whose expert-normalised score reaches this"
     )
     eval_episodes: int = option(10, check=POSITIVE_INT)
+    final_episodes: int = option(0, check=COUNT, help="after the last step, evaluate the final model on N "
+                                 "fresh episodes as `m2r eval` does (seed 12345) into eval_N_episodes.csv")  # fmt: skip
     save_freq: int | None = option(None, check=POSITIVE_INT, help="checkpoint every N env steps (default: eval freq)")
     save_replay_buffer: bool = option(True)
     runs_dir: str = option("data/runs", help="parent of the run folder")

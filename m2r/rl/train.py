@@ -128,7 +128,7 @@ def _train(s: FinetuneSettings, run_dir: Path, resuming: bool) -> Path:
     progress = tqdm(total=s.steps, initial=done, unit="step", desc=run_dir.name, dynamic_ncols=True)
     logger = RunLogger(
         eval_env, run_dir, s.steps, s.eval_freq, s.eval_episodes, s.seed + 10_000, s.save_freq or s.eval_freq,
-        s.save_replay_buffer, progress, env_id=s.env, stop_at_score=s.stop_at_score,
+        s.save_replay_buffer, progress, env_id=s.env, stop_at_score=s.stop_at_score, final_episodes=s.final_episodes,
     )  # fmt: skip
     try:
         if s.steps > done:
