@@ -283,3 +283,24 @@ def test_an_encoder_on_several_datasets_needs_each_and_reads_them_all(tmp_path) 
     file.write_text(text.replace("    dataset: edge\n", "    dataset: [edge, other]\n"))
     with pytest.raises(StudyError, match=r"encoder 'edge': dataset 'other' is not one of"):
         _load(tmp_path / "out", file)
+
+
+def test_a_study_imports_an_env_module_only_when_trusted(tmp_path) -> None:
+    """A study file naming a ``module:EnvId`` env is a file naming code: its jobs refuse to import the module
+    unless ``m2r study run --trust-env-module`` says to, as a preset's env is refused without it."""
+    file = tmp_path / "toy.yaml"
+    file.write_text("name: toy\nout: toy\ndatasets:\n  toy: {env: 'data_toy_env:ToyDict-v0', policy: random, "
+                    "episodes: 2, workers: 1, seed: 0}\n")  # fmt: skip
+    env = _env()
+    env["PYTHONPATH"] = os.pathsep.join([str(REPO / "tests"), env["PYTHONPATH"]])
+    run = lambda *flags: subprocess.run(_command("run", str(file), *flags), cwd=tmp_path, env=env,  # noqa: E731
+                                        capture_output=True, text=True, timeout=300)  # fmt: skip
+    refused = run()
+    assert refused.returncode != 0
+    log = next((tmp_path / "toy" / "logs").rglob("*.log")).read_text()
+    assert "data_toy_env" in log and "--trust-env-module" in log
+    trusted = run("--trust-env-module")
+    assert trusted.returncode == 0, trusted.stdout + trusted.stderr
+    from m2r.data.reader import read_info
+
+    assert len(read_info(next((tmp_path / "toy" / "datasets").iterdir())).episodes) == 2

@@ -29,6 +29,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         description="run every job of "
         "the study that is not done, in dependency order; rerun to continue an interrupted study",
     )
+    run.add_argument("--trust-env-module", dest="_trust_env_module", action="store_true",
+                     help="import the modules of module:EnvId envs that the study file names: this RUNS THEIR CODE, "
+                     "so only for a study file you trust as much as a program")  # fmt: skip
     status = sub.add_parser(
         "status",
         help="each job's state and progress",
