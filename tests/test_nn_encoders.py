@@ -89,3 +89,16 @@ def test_input_errors_are_clear():
         ImageEncoder(3, 64, architecture="resnet")
     with pytest.raises(ValueError, match="too small"):
         ImageEncoder(3, 32, architecture="nature")
+
+
+@pytest.mark.parametrize("architecture", ["nature", "curl"])
+def test_checking_an_image_size_draws_no_random_number(architecture) -> None:
+    """The size check before an encoder is built leaves torch's generator alone: the weights a seed gives
+    do not depend on whether (or how often) a size was checked."""
+    from m2r.nn.encoders import check_image_size
+
+    torch.manual_seed(0)
+    expected = torch.rand(4)
+    torch.manual_seed(0)
+    check_image_size(64, architecture)
+    assert torch.equal(torch.rand(4), expected)

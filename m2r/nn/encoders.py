@@ -47,28 +47,31 @@ def to_float_chw(x: torch.Tensor | np.ndarray, in_channels: int) -> torch.Tensor
     return x
 
 
+# (out channels, kernel, stride) of each convolution of an architecture's trunk (each followed by a ReLU)
+CONVOLUTIONS: dict[str, tuple[tuple[int, int, int], ...]] = {
+    "nature": ((32, 8, 4), (64, 4, 2), (64, 3, 1)),  # Mnih et al. 2015, SB3 NatureCNN (Tactile Gym 2 / M2CURL setup)
+    "curl": ((32, 3, 2), (32, 3, 1), (32, 3, 1), (32, 3, 1)),  # CURL / SAC-AE / DrQ
+}
+
+
 def _conv_trunk(architecture: str, in_channels: int) -> nn.Sequential:
-    if architecture == "nature":  # Mnih et al. 2015, SB3 NatureCNN (Tactile Gym 2 / M2CURL setup)
-        return nn.Sequential(
-            nn.Conv2d(in_channels, 32, 8, stride=4), nn.ReLU(),
-            nn.Conv2d(32, 64, 4, stride=2), nn.ReLU(),
-            nn.Conv2d(64, 64, 3, stride=1), nn.ReLU(),
-            nn.Flatten(),
-        )  # fmt: skip
-    if architecture == "curl":  # CURL / SAC-AE / DrQ: 4 convs of 32 filters, the first with stride 2
-        layers: list[nn.Module] = [nn.Conv2d(in_channels, 32, 3, stride=2), nn.ReLU()]
-        for _ in range(3):
-            layers += [nn.Conv2d(32, 32, 3, stride=1), nn.ReLU()]
-        return nn.Sequential(*layers, nn.Flatten())
-    raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
+    if architecture not in CONVOLUTIONS:
+        raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
+    layers: list[nn.Module] = []
+    for out_channels, kernel, stride in CONVOLUTIONS[architecture]:
+        layers += [nn.Conv2d(in_channels, out_channels, kernel, stride=stride), nn.ReLU()]
+        in_channels = out_channels
+    return nn.Sequential(*layers, nn.Flatten())
 
 
 def min_image_size(architecture: str) -> int:
-    """The smallest square image the ``architecture``'s convolutions leave at least one pixel of (nature: 36)."""
-    convs = [m for m in _conv_trunk(architecture, 1) if isinstance(m, nn.Conv2d)]
+    """The smallest square image the ``architecture``'s convolutions leave at least one pixel of (nature: 36).
+    Read from :data:`CONVOLUTIONS`, so that checking a size builds no layer and draws no random number."""
+    if architecture not in CONVOLUTIONS:
+        raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
     size = 1
-    for conv in reversed(convs):  # the input that gives ``size`` out of each layer, last to first
-        size = (size - 1) * conv.stride[0] + conv.kernel_size[0]
+    for _, kernel, stride in reversed(CONVOLUTIONS[architecture]):  # the input that gives ``size`` out of each layer
+        size = (size - 1) * stride + kernel
     return size
 
 
