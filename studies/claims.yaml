@@ -257,3 +257,14 @@ report:
         other: "M2CURL-PPO (joint, 100k-target-kl-0.02-rollout-kl) [+feature]"
       - method: "PPO (100k-target-kl-0.02) [tactile+feature]"
         other: "PPO (100k-target-kl-0.02)"
+  - name: object_push_pixels     # ObjectPush from the images alone: SAC on the frozen encoder, one frame or a 3-step feature stack
+    kind: summary
+    studies: [object_push.yaml]
+    milestones: [10000, 20000, 50000, 100000]
+    precision: 2
+    methods:
+      - SAC (frozen)
+      - SAC (frozen, 3-feature stack)
+      - SAC (frozen, 3-feature stack, 100k buffer)
+      - SAC (frozen) [+feature]
+      - SAC-state

@@ -134,13 +134,24 @@ runs:
     eval_freq: 5000
     threads: null
     variant: 60-episode 2k-step encoder
+  sac_frozen_feature_stack3_buffer100k:   # the same, the replay buffer holding every step of the run
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: default
+    feature_stack: 3
+    buffer_size: 100000
+    seed: 0
+    steps: 100000
+    eval_freq: 10000
+    variant: 3-feature stack, 100k buffer
   sac_frozen_feature_stack3:     # the images alone, the policy seeing the frozen features of the last 3 steps
     config: object_push_sac
     algo: sac
     mode: frozen
     encoder: default
     feature_stack: 3
-    seed: 0                      # seeds 1 and 2: seed: [0, 1, 2], then m2r study run studies/object_push.yaml
+    seed: [0, 1]                 # seed 2: seed: [0, 1, 2], then m2r study run studies/object_push.yaml
     steps: 100000
     eval_freq: 10000
     variant: 3-feature stack
