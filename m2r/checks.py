@@ -151,8 +151,9 @@ def parse_env_kwargs(value: Any) -> dict[str, Any]:
     return out
 
 
-def env_kwargs_of(args: argparse.Namespace) -> dict[str, Any]:
-    """The env kwargs of ``--env-kwargs``, ``--obs-mode`` and ``--image-size`` (the last two win)."""
+def env_kwargs_of(args: Any) -> dict[str, Any]:
+    """The env kwargs of ``--env-kwargs``, ``--obs-mode`` and ``--image-size`` (the last two win), of parsed flags
+    or of settings with those fields."""
     kwargs = parse_env_kwargs(args.env_kwargs)
     if args.obs_mode is not None:
         kwargs["obs_mode"] = args.obs_mode

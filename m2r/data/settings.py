@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE_INT, SEED, Number, parse_env_kwargs
+from m2r.checks import COUNT, NON_NEGATIVE, POSITIVE_INT, SEED, Number, env_kwargs_of
 from m2r.choices import COMPRESSIONS, DEFAULT_COMPRESSION, OBS_MODES
 from m2r.settings import StageSettings, as_text, option
 
@@ -60,12 +60,7 @@ class CollectSettings(StageSettings):
 
     def env_options(self) -> dict[str, Any]:
         """The env kwargs of ``env_kwargs``, ``obs_mode`` and ``image_size`` (the last two win)."""
-        kwargs = parse_env_kwargs(self.env_kwargs)
-        if self.obs_mode is not None:
-            kwargs["obs_mode"] = self.obs_mode
-        if self.image_size is not None:
-            kwargs["image_size"] = self.image_size
-        return kwargs
+        return env_kwargs_of(self)
 
     def dataset_config(self) -> dict[str, Any]:
         """What the ``config.yaml`` beside the dataset holds: the set options (``None`` is the default, and a
