@@ -60,13 +60,16 @@ def test_summary_rows_read_budgets_final_episodes_and_the_paper(tmp_path) -> Non
     assert plot_summary(rows, tmp_path / "again.png").read_bytes() == png.read_bytes()
 
 
+def _rad_sac_and_sac(tmp_path, rad_sac: list[float], sac: list[float]) -> list:
+    """The summary rows at 10k of RAD-SAC and SAC runs, one per seed, scoring these at 10k."""
+    for seed, (a, b) in enumerate(zip(rad_sac, sac)):
+        make_run(tmp_path, f"a{seed}", [0, 10_000], [_ret(0), _ret(a)], algo="rad_sac", seed=seed, steps=10_000)
+        make_run(tmp_path, f"b{seed}", [0, 10_000], [_ret(0), _ret(b)], algo="sac", seed=seed, steps=10_000)
+    return summarise(load_runs([tmp_path]).runs, [10_000])
+
+
 def test_comparisons_give_mean_iqm_and_probability_of_improvement(tmp_path) -> None:
-    for seed in range(3):
-        make_run(tmp_path, f"a{seed}", [0, 10_000], [_ret(0), _ret(0.9 + 0.01 * seed)], algo="rad_sac", seed=seed,
-                 steps=10_000)  # fmt: skip
-        make_run(tmp_path, f"b{seed}", [0, 10_000], [_ret(0), _ret(0.1 + 0.01 * seed)], algo="sac", seed=seed,
-                 steps=10_000)  # fmt: skip
-    rows = summarise(load_runs([tmp_path]).runs, [10_000])
+    rows = _rad_sac_and_sac(tmp_path, [0.9, 0.91, 0.92], [0.1, 0.11, 0.12])
     [result] = comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000)
     assert result["mean"][0] == pytest.approx(0.91) and result["other_mean"][0] == pytest.approx(0.11)
     assert result["p_improvement"][0] == pytest.approx(1.0)  # every RAD-SAC seed beats every SAC seed
@@ -81,12 +84,7 @@ def test_the_paper_table_covers_three_tasks_and_eight_methods() -> None:
 
 def test_comparisons_repeat_whatever_numpy_s_global_generator_holds(tmp_path) -> None:
     """rliable's bootstraps draw from NumPy's global generator: the summary seeds it per pair and puts it back."""
-    for seed in range(3):
-        make_run(tmp_path, f"a{seed}", [0, 10_000], [_ret(0), _ret(0.5 + 0.2 * seed)], algo="rad_sac", seed=seed,
-                 steps=10_000)  # fmt: skip
-        make_run(tmp_path, f"b{seed}", [0, 10_000], [_ret(0), _ret(0.4 + 0.25 * seed)], algo="sac", seed=seed,
-                 steps=10_000)  # fmt: skip
-    rows = summarise(load_runs([tmp_path]).runs, [10_000])
+    rows = _rad_sac_and_sac(tmp_path, [0.5, 0.7, 0.9], [0.4, 0.65, 0.9])
     np.random.seed(1)
     first = comparisons_markdown(comparisons(rows, [("RAD-SAC", "SAC")], budget=10_000))
     after = np.random.random()

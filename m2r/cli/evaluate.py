@@ -51,9 +51,8 @@ def _check_csv(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from m2r.rl.evaluation import episode_rows, evaluate
-    from m2r.rl.loading import load_run_model
-    from m2r.run_folder import CONFIG_FILE, EPISODE_COLUMNS, read_config, write_eval_csv
+    from m2r.rl.evaluation import evaluate_saved
+    from m2r.run_folder import CONFIG_FILE, read_config
     from m2r.scores import format_score
 
     args = EvalSettings.from_args(args)  # the command's settings, by the names of its flags
@@ -62,8 +61,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"{args.model}: expected the model.zip of an m2r finetune run, with {CONFIG_FILE} beside it")
     _check_csv(args)
     cfg = read_config(args.model.parent)
-    model, env = load_run_model(args.model, args.seed, args.device, cfg)  # rebuilt from cfg, tensors only: no pickle
-    result = evaluate(model, env, args.episodes, args.seed, cfg["env"])
+    # rebuilt from its config.yaml, tensors only: no pickle
+    result, model = evaluate_saved(args.model, args.episodes, args.seed, args.device, args.csv)
     r = np.asarray(result["returns"])
     print(
         f"{cfg['env']} {cfg['algo']} ({cfg['mode']}), {args.episodes} episodes: "
@@ -72,13 +71,10 @@ def run(args: argparse.Namespace) -> int:
         f"success {100 * result['success_rate']:.0f}%"
     )
     if args.csv:
-        args.csv.parent.mkdir(parents=True, exist_ok=True)
-        write_eval_csv(args.csv, episode_rows(result, model.num_timesteps), EPISODE_COLUMNS)
         print(f"episodes -> {args.csv}")
     if args.gif:
         _write_gif(model, cfg, args)
         print(f"GIF -> {args.gif}")
-    env.close()
     return 0
 
 

@@ -54,11 +54,15 @@ CONVOLUTIONS: dict[str, tuple[tuple[int, int, int], ...]] = {
 }
 
 
-def _conv_trunk(architecture: str, in_channels: int) -> nn.Sequential:
+def _convolutions(architecture: str) -> tuple[tuple[int, int, int], ...]:
     if architecture not in CONVOLUTIONS:
         raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
+    return CONVOLUTIONS[architecture]
+
+
+def _conv_trunk(architecture: str, in_channels: int) -> nn.Sequential:
     layers: list[nn.Module] = []
-    for out_channels, kernel, stride in CONVOLUTIONS[architecture]:
+    for out_channels, kernel, stride in _convolutions(architecture):
         layers += [nn.Conv2d(in_channels, out_channels, kernel, stride=stride), nn.ReLU()]
         in_channels = out_channels
     return nn.Sequential(*layers, nn.Flatten())
@@ -67,10 +71,8 @@ def _conv_trunk(architecture: str, in_channels: int) -> nn.Sequential:
 def min_image_size(architecture: str) -> int:
     """The smallest square image the ``architecture``'s convolutions leave at least one pixel of (nature: 36).
     Read from :data:`CONVOLUTIONS`, so that checking a size builds no layer and draws no random number."""
-    if architecture not in CONVOLUTIONS:
-        raise ValueError(f"unknown architecture {architecture!r}; expected one of {ARCHITECTURES}")
     size = 1
-    for _, kernel, stride in reversed(CONVOLUTIONS[architecture]):  # the input that gives ``size`` out of each layer
+    for _, kernel, stride in reversed(_convolutions(architecture)):  # the input that gives ``size`` out of each layer
         size = (size - 1) * stride + kernel
     return size
 

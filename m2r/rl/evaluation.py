@@ -70,20 +70,22 @@ def episode_rows(result: dict[str, Any], timesteps: float) -> list[dict[str, flo
     ]
 
 
-def evaluate_fresh(run_dir: Path, episodes: int, env_id: str | None = None, device: str = "cpu") -> Path:
-    """The run's saved model on ``episodes`` fresh episodes, as ``m2r eval MODEL --episodes N --csv`` plays them
-    (the model rebuilt from its folder, seed :data:`~m2r.run_folder.FRESH_SEED`), into
-    :func:`~m2r.run_folder.fresh_episodes_file`."""
+def evaluate_saved(
+    path: Path, episodes: int, seed: int = FRESH_SEED, device: str = "cpu", csv: Path | None = None
+) -> tuple[dict[str, Any], BaseAlgorithm]:
+    """``(result, model)``: a run's saved ``model.zip`` (rebuilt from its folder, on an env built like its
+    evaluation env) played on ``episodes`` episodes from ``seed``, one row per episode into ``csv`` when given:
+    what ``m2r eval`` and ``m2r finetune --final-episodes`` do."""
     from m2r.rl.loading import load_run_model
 
-    model, env = load_run_model(run_dir / MODEL_FILE, FRESH_SEED, device)
+    model, env = load_run_model(path, seed, device)
     try:
-        result = evaluate(model, env, episodes, FRESH_SEED, env_id)
+        result = evaluate(model, env, episodes, seed, model.m2r_run["env"])
     finally:
         env.close()
-    path = run_dir / fresh_episodes_file(episodes)
-    write_eval_csv(path, episode_rows(result, model.num_timesteps), EPISODE_COLUMNS)
-    return path
+    if csv is not None:
+        write_eval_csv(csv, episode_rows(result, model.num_timesteps), EPISODE_COLUMNS)
+    return result, model
 
 
 def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) -> None:
@@ -181,5 +183,6 @@ class RunLogger(BaseCallback):
             self._evaluate()
         save_checkpoint(self.model, self.run_dir, self.save_replay_buffer)
         if self.final_episodes:
-            evaluate_fresh(self.run_dir, self.final_episodes, self.env_id, str(self.model.device))
+            path = self.run_dir / fresh_episodes_file(self.final_episodes)
+            evaluate_saved(self.run_dir / MODEL_FILE, self.final_episodes, device=str(self.model.device), csv=path)
         write_status(self.run_dir, DONE, self.num_timesteps, self.total_steps)
