@@ -46,6 +46,7 @@ MODEL_FILE = "model.zip"
 BUFFER_FILE = "replay_buffer.npz"
 OLD_BUFFER_FILE = "replay_buffer.pkl"  # SB3's pickle, written by m2r before replay_buffer.npz; never loaded
 NORMALIZE_FILE = "vecnormalize.json"
+RESUME_FILE = "resume_state.npz"  # generators, current observation, env episodes: m2r.rl.resume_state
 ENCODER_FILE = "encoder.pt"
 TB_DIR = "tb"
 # Any of these marks a folder as a run (a resume or --overwrite may touch it; other folders are refused).

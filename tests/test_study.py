@@ -175,8 +175,8 @@ def test_the_report_is_regenerated_byte_identical(smoke, capsys) -> None:
 
 def test_kill_9_mid_study_then_the_same_command_finishes_it(smoke, tmp_path, capsys) -> None:
     """SIGKILL of the study process at its first run checkpoint: its jobs die with it; the plan then lists
-    done, partial and missing jobs; rerunning finishes the study with the uninterrupted run's evaluations
-    (a resumed run's up to its checkpoint: after it, the run continues on new episodes, as a resume does)."""
+    done, partial and missing jobs; rerunning finishes the study with the uninterrupted run's evaluations,
+    a resumed run's too (its checkpoint carries the generators, observation and env episodes)."""
     from m2r.study.jobs import is_running
 
     reference, _ = smoke
@@ -217,20 +217,13 @@ def test_kill_9_mid_study_then_the_same_command_finishes_it(smoke, tmp_path, cap
     from m2r.study.runner import study_states
 
     assert {s.state for s in study_states(study, out).values()} == {"done"}
-    resumed = 0
     for job in study.jobs[2:]:
         run, ref = out / job.folder, reference / job.folder
         assert _check_eval_files(run) == _check_eval_files(ref)
-        steps = kept[run.name]
-        if steps is None:  # started again from nothing (or first started now): the same run as uninterrupted
-            assert _rows(run) == _rows(ref), job.folder
-        else:
-            resumed += 1
-            assert "--resume" in (out / job.log_file).read_text()
-            assert [r for r in _rows(run) if r["timesteps"] <= steps] == [
-                r for r in _rows(ref) if r["timesteps"] <= steps
-            ]
-    assert resumed >= 1
+        assert _rows(run) == _rows(ref), job.folder
+        assert read_eval_csv(run / EPISODES_FILE) == read_eval_csv(ref / EPISODES_FILE), job.folder
+    resumed = [job for job in study.jobs[2:] if kept[(out / job.folder).name] is not None]
+    assert resumed and all("--resume" in (out / job.log_file).read_text() for job in resumed)
     from m2r.data.reader import read_info
 
     assert sorted(e.index for e in read_info(out / study.jobs[0].folder).episodes) == [0, 1, 2]

@@ -26,6 +26,7 @@ from m2r.run_folder import (
     MODEL_FILE,
     NORMALIZE_FILE,
     RESULT_COLUMNS,
+    RESUME_FILE,
     RUNNING,
     fresh_episodes_file,
     read_eval_csv,
@@ -92,15 +93,19 @@ def save_checkpoint(model: BaseAlgorithm, run_dir: Path, replay_buffer: bool) ->
     """Model (and replay buffer) through temporary files and renames: never a half-written checkpoint.
 
     ``model.zip`` is SB3's zip plus m2r's ``m2r.json``; the replay buffer is ``replay_buffer.npz``
-    (arrays only); both are loaded without unpickling (:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`).
+    (arrays only); ``resume_state.npz`` the generators, observation and env episodes that a resume needs to
+    continue step for step; all are loaded without unpickling (:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`,
+    :mod:`m2r.rl.resume_state`). ``model.zip`` is renamed into place last.
     """
     from m2r.rl.replay import save_replay_buffer
+    from m2r.rl.resume_state import save_resume_state
 
     tmp = run_dir / ".model.tmp.zip"
     model.save(tmp)
     save_normalization(model.get_env(), run_dir / NORMALIZE_FILE)
     if replay_buffer and getattr(model, "replay_buffer", None) is not None:
         save_replay_buffer(model.replay_buffer, run_dir / BUFFER_FILE, model.num_timesteps)
+    save_resume_state(model, run_dir / RESUME_FILE)
     os.replace(tmp, run_dir / MODEL_FILE)
 
 
@@ -110,14 +115,16 @@ class RunLogger(BaseCallback):
 
     A checkpoint due at a step is written when the next rollout starts: after SB3 has stored that
     step's transition and taken its updates (SAC), or finished the rollout's update (PPO), so that
-    the step count, the replay buffer and the update count of a checkpoint agree, and a resume
-    continues exactly from it (only the envs restart their episodes)."""
+    the step count, the replay buffer and the update count of a checkpoint agree. ``resume``: the
+    checkpoint's :mod:`~m2r.rl.resume_state`, put back at the training start (after SB3 has reset the
+    envs), so that the resumed run continues as the uninterrupted one would have."""
 
     def __init__(self, eval_env: VecEnv, run_dir: Path, total_steps: int, eval_freq: int, episodes: int,
                  eval_seed: int, save_freq: int, save_replay_buffer: bool, progress: Any = None,
                  env_id: str | None = None, stop_at_score: float | None = None,
-                 final_episodes: int = 0) -> None:  # fmt: skip
+                 final_episodes: int = 0, resume: Any = None) -> None:  # fmt: skip
         super().__init__()
+        self.resume = resume
         self.env_id, self.stop_at_score, self.reached = env_id, stop_at_score, False
         self.final_episodes = int(final_episodes)
         self.eval_env, self.run_dir, self.total_steps = eval_env, Path(run_dir), int(total_steps)
@@ -151,6 +158,11 @@ class RunLogger(BaseCallback):
         write_status(self.run_dir, state, self.num_timesteps, self.total_steps)
 
     def _on_training_start(self) -> None:
+        if self.resume is not None:
+            from m2r.rl.resume_state import restore_resume_state
+
+            restore_resume_state(self.model, self.resume, str(self.run_dir / RESUME_FILE))
+            self.resume = None
         self._next_eval = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
         self._next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
         self._save_due = False

@@ -1,9 +1,9 @@
 """``finetune``: one straight-line RL run (envs → model → learn with evaluation → run folder).
 
 The run folder's layout is :mod:`m2r.run_folder`'s (``config.yaml``, ``eval.csv``, ``status.json``,
-``model.zip``, ...). A resume rebuilds
-the model from ``config.yaml`` and loads only tensors and plain values into it: nothing is unpickled
-(:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`).
+``model.zip``, ...). A resume rebuilds the model from ``config.yaml`` and loads only tensors, arrays and plain
+values into it: nothing is unpickled (:mod:`m2r.rl.sb3_zip`, :mod:`m2r.rl.replay`). With the checkpoint's
+:mod:`~m2r.rl.resume_state` it then continues as the uninterrupted run would have, step for step.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from m2r.rl.build import FinetuneError, build_model, caches_features, make_run_e
 from m2r.rl.checks import check_config
 from m2r.rl.evaluation import RunLogger
 from m2r.rl.loading import check_model_config, load_run_checkpoint
+from m2r.rl.resume_state import load_resume_state
 from m2r.rl.run_dir import prepare_run_dir, with_saved_options
 from m2r.rl.sb3_zip import read_model_zip, run_identity
 from m2r.rl.settings import FinetuneSettings
@@ -28,6 +29,7 @@ from m2r.run_folder import (
     CONFIG_FILE,
     ENCODER_FILE,
     MODEL_FILE,
+    RESUME_FILE,
     TB_DIR,
     clear_folder,
     default_run_dir,
@@ -110,9 +112,11 @@ def _train(s: FinetuneSettings, run_dir: Path, resuming: bool) -> Path:
             save_encoder(run_dir / ENCODER_FILE, load_encoder(s.encoder), {"source": str(s.encoder)})
         venv = make_run_env(s, run_dir, s.n_envs, s.seed, s.subproc)
         eval_env = make_run_env(s, run_dir, 1, s.seed + 10_000, subproc=False, training=False)
+        resume = None
         if resuming:
             model = load_run_checkpoint(run_dir, s, venv)
             drop_evaluations_after(run_dir, model.num_timesteps)
+            resume = load_resume_state(run_dir / RESUME_FILE, model.num_timesteps)
         else:
             model = build_model(s, venv)
     except BaseException:
@@ -129,6 +133,7 @@ def _train(s: FinetuneSettings, run_dir: Path, resuming: bool) -> Path:
     logger = RunLogger(
         eval_env, run_dir, s.steps, s.eval_freq, s.eval_episodes, s.seed + 10_000, s.save_freq or s.eval_freq,
         s.save_replay_buffer, progress, env_id=s.env, stop_at_score=s.stop_at_score, final_episodes=s.final_episodes,
+        resume=resume,
     )  # fmt: skip
     try:
         if s.steps > done:
