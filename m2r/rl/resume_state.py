@@ -147,8 +147,12 @@ def _python_state(state: tuple) -> list[Any]:
     return [version, list(internal), gauss]
 
 
-def save_resume_state(model: Any, path: str | Path) -> Path:
-    """Write :func:`capture`'s state of ``model`` to ``path`` (temporary file + rename)."""
+def save_resume_state(model: Any, path: str | Path) -> Path | None:
+    """Write :func:`capture`'s state of ``model`` to ``path`` (temporary file + rename). A model that has not
+    stepped in this process (a finished run resumed with nothing left to learn) has no current observation:
+    the file is left as it is, still the state at the model's step; returns None."""
+    if model._last_obs is None:
+        return None
     meta, arrays = capture(model)
     with atomic_file(path) as fh:
         np.savez(fh, meta=np.array(json.dumps(meta)), **{f"array/{k}": v for k, v in arrays.items()})
