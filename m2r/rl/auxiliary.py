@@ -67,7 +67,8 @@ class AuxiliaryLosses:
     ``contrastive`` (:class:`~m2r.settings.M2CURLSettings`, or their flat keys) adds L_MM over the
     policy's online encoder with heads and momentum copies of its own, saved in the model zip next to
     the policy (``m2curl.pth``: online and momentum encoders and heads). The augmentation's generator
-    is not saved: it restarts from the seed when a model is rebuilt (as SB3's own load did). ``save``
+    is not in the zip: a rebuilt model's restarts from the seed, and ``m2r finetune --resume`` puts back the
+    state a checkpoint's ``resume_state.npz`` holds (:mod:`m2r.rl.resume_state`). ``save``
     adds m2r's ``m2r.json`` to the zip (:mod:`m2r.rl.sb3_zip`), with which m2r loads the zip without
     unpickling it.
     """
