@@ -15,13 +15,13 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from model_helpers import assert_same_weights
 
 from m2r.checkpoint import CheckpointError
 from m2r.cli import main
 from m2r.errors import M2RWarning
 from m2r.rl.envs import EpisodeRecorder
 from m2r.rl.resume_state import load_resume_state
-from m2r.rl.sb3_zip import read_model_zip
 from m2r.run_folder import MODEL_FILE, RESUME_FILE, read_eval_csv
 
 ENV = "m2r/EdgeFollow-v0"
@@ -55,29 +55,6 @@ def _evaluations(run: Path) -> list[dict[str, float]]:
     return [{k: v for k, v in row.items() if k != "wall_clock"} for row in read_eval_csv(run / "eval.csv")]
 
 
-def _same_weights(a: Path, b: Path) -> None:
-    first, second = read_model_zip(a / MODEL_FILE), read_model_zip(b / MODEL_FILE)
-    assert first.data["num_timesteps"] == second.data["num_timesteps"]
-    assert first.params.keys() == second.params.keys()
-    for name, state in first.params.items():
-        other = dict(_flat(second.params[name]))
-        assert [key for key, _ in _flat(state)] == list(other)
-        for key, value in _flat(state):
-            assert np.array_equal(value, other[key]), f"{name}: {key} differs"
-
-
-def _flat(state, prefix: str = ""):
-    """(name, array) of every tensor in a (nested) state dict."""
-    if isinstance(state, dict):
-        for key, value in state.items():
-            yield from _flat(value, f"{prefix}{key}.")
-    elif isinstance(state, (list, tuple)):
-        for i, value in enumerate(state):
-            yield from _flat(value, f"{prefix}{i}.")
-    elif hasattr(state, "numpy"):
-        yield prefix, state.numpy()
-
-
 @pytest.mark.parametrize(
     "name, args, kill_at",
     [
@@ -100,7 +77,7 @@ def test_a_killed_run_resumed_is_the_uninterrupted_run(
     assert step % 50 != 0 and step < int(args[args.index("--steps") + 1])  # mid-episode, mid-run
     assert _evaluations(resumed) == _evaluations(reference)
     assert len(_evaluations(reference)) >= 5
-    _same_weights(resumed, reference)
+    assert_same_weights(resumed, reference)
 
 
 def _steps(env: gym.Env, actions: np.ndarray) -> list[dict[str, np.ndarray]]:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from model_helpers import assert_same_weights
 
 from m2r.cli import main
 from m2r.run_folder import EPISODES_FILE, EVAL_FILE, MODEL_FILE, read_eval_csv, run_state
@@ -222,6 +223,7 @@ def test_kill_9_mid_study_then_the_same_command_finishes_it(smoke, tmp_path, cap
         assert _check_eval_files(run) == _check_eval_files(ref)
         assert _rows(run) == _rows(ref), job.folder
         assert read_eval_csv(run / EPISODES_FILE) == read_eval_csv(ref / EPISODES_FILE), job.folder
+        assert_same_weights(run, ref)
     resumed = [job for job in study.jobs[2:] if kept[(out / job.folder).name] is not None]
     assert resumed and all("--resume" in (out / job.log_file).read_text() for job in resumed)
     from m2r.data.reader import read_info
