@@ -124,6 +124,32 @@ def test_a_finished_study_reruns_as_a_no_op(smoke, capsys) -> None:
     assert _files(out) == before
 
 
+def test_only_runs_the_named_jobs_and_what_they_still_need(smoke, tmp_path, capsys) -> None:
+    """``--only NAME``: a dataset alone; a grid with the encoder and dataset it needs, and without them once its
+    runs are done; a name the file lacks is one line naming the names it has."""
+    study = _load(tmp_path / "only")
+    assert main(["study", "run", str(SMOKE), "--only", "datasets/edge", "--out", str(tmp_path / "only")]) == 0
+    capsys.readouterr()
+    dataset, encoder, *runs = study.jobs
+    assert (tmp_path / "only" / dataset.folder).is_dir() and not (tmp_path / "only" / encoder.folder).exists()
+    assert main(["study", "status", str(SMOKE), "--only", "runs/edge", "--out", str(tmp_path / "only")]) == 0
+    plan = _table(capsys.readouterr().out)
+    assert list(plan) == [job.folder for job in study.jobs]  # the runs, and the encoder of the frozen ones
+    assert plan[dataset.folder][0] == "done" and {plan[j.folder][0] for j in runs} == {"missing"}
+    done, _ = smoke
+    assert main(["study", "run", str(SMOKE), "--only", "edge", "--dry-run", "--out", str(done)]) == 0
+    assert set(_table(capsys.readouterr().out)) == {job.folder for job in study.jobs}  # the name of all three kinds
+    (done / dataset.folder).rename(tmp_path / "moved")  # the dataset gone: the done runs do not need it again
+    try:
+        assert main(["study", "status", str(SMOKE), "--only", "runs/edge", "--out", str(done)]) == 0
+        assert list(_table(capsys.readouterr().out)) == [job.folder for job in runs]
+    finally:
+        (tmp_path / "moved").rename(done / dataset.folder)
+    assert main(["study", "run", str(SMOKE), "--only", "nope", "--out", str(done)]) == 2
+    assert "--only nope: no dataset, encoder or run grid of that name; the file has datasets/edge, encoders/edge, " \
+           "runs/edge" in capsys.readouterr().err  # fmt: skip
+
+
 def test_a_changed_setting_is_refused_for_an_existing_folder(smoke, tmp_path, capsys) -> None:
     out, _ = smoke
     changed = tmp_path / "smoke.yaml"

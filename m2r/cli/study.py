@@ -50,6 +50,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             default=None,
             help="study folder (default: the study file's out, relative to the file, else data/studies/<study name>)",
         )
+    for p in (run, status):
+        p.add_argument(
+            "--only",
+            nargs="+",
+            metavar="NAME",
+            default=None,
+            help="only these datasets, encoders or run grids of the file (datasets/NAME, encoders/NAME, runs/GRID "
+            "where a name is used twice), and the jobs they need",
+        )
     run.add_argument(
         "--workers",
         type=POSITIVE_INT,
@@ -97,8 +106,10 @@ def run(args: argparse.Namespace) -> int:
         for path in paths:
             print(f"  {path}")
         return 0
-    from m2r.study.runner import default_workers, run_study, show_plan
+    from m2r.study.runner import default_workers, run_study, select_jobs, show_plan
 
+    if args.only:
+        study = select_jobs(study, args.only)
     if args.action == "status":
         show_plan(study, default_workers(study))
         return 0

@@ -8,8 +8,9 @@ a line with its rate and the study's estimated time left.
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
 
@@ -32,6 +33,31 @@ def study_states(study: Study, root: Path) -> dict[str, State]:
         state.running = state.state != DONE and is_running(job, root)
         states[job.folder] = state
     return states
+
+
+def select_jobs(study: Study, names: Sequence[str]) -> Study:
+    """``study`` with only the jobs of ``names`` and those they still need: the encoders and datasets of the jobs
+    that are not done. A name is a dataset, encoder or run grid of the file, or ``datasets/NAME``,
+    ``encoders/NAME``, ``runs/GRID`` where one name is used for two kinds."""
+    root = study.out.absolute()
+    by_folder = {job.folder: job for job in study.jobs}
+    kinds = {job.slot.split("/")[0] for job in study.jobs}
+    chosen: set[str] = set()
+    for name in names:
+        kind, _, group = name.rpartition("/") if name.split("/")[0] in kinds else ("", "", name)
+        matched = [j for j in study.jobs if j.group == group and (not kind or j.slot.split("/")[0] == kind)]
+        if not matched:
+            known = sorted({f"{j.slot.split('/')[0]}/{j.group}" for j in study.jobs})
+            raise StudyError(f"{study.file}: --only {name}: no dataset, encoder or run grid of that name; the file "
+                             f"has {', '.join(known)}")  # fmt: skip
+        todo = [j.folder for j in matched]
+        while todo:
+            folder = todo.pop()
+            if folder not in chosen:
+                chosen.add(folder)
+                if job_state(by_folder[folder], root).state != DONE:
+                    todo += by_folder[folder].deps
+    return dataclasses.replace(study, jobs=[job for job in study.jobs if job.folder in chosen])
 
 
 def default_workers(study: Study) -> int:
