@@ -266,5 +266,6 @@ report:
       - SAC (frozen)
       - SAC (frozen, 3-feature stack)
       - SAC (frozen, 3-feature stack, 100k buffer)
+      - SAC (frozen, 3-feature stack, linear lr)
       - SAC (frozen) [+feature]
       - SAC-state

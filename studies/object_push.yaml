@@ -4,7 +4,8 @@
 # images, the images and the extended feature, and touch and the feature; PPO-state. docs/study.md and
 # docs/rl-tuning.md read their tables from the report.
 # Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
-# RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), a step m2r study does not run.
+# RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), which a grid with
+# final_episodes: 50 does itself.
 #   m2r study status studies/object_push.yaml      # each job's state (the runs are committed, the data and
 #                                                  # encoders they were made with are not)
 #   m2r study report studies/object_push.yaml      # -> studies/object_push/report/
@@ -151,10 +152,23 @@ runs:
     mode: frozen
     encoder: default
     feature_stack: 3
-    seed: [0, 1]                 # seed 2: seed: [0, 1, 2], then m2r study run studies/object_push.yaml
+    seed: [0, 1]                 # seed 2: seed: [0, 1, 2], then m2r study run studies/object_push.yaml --only
+                                 #   sac_frozen_feature_stack3
     steps: 100000
     eval_freq: 10000
     variant: 3-feature stack
+  sac_frozen_feature_stack3_lr_linear:   # the same, the learning rate falling linearly to 0 at 100k; the job plays
+    config: object_push_sac              # its last policy on 50 fresh episodes itself (final_episodes)
+    mode: frozen
+    algo: sac
+    encoder: default
+    feature_stack: 3
+    lr_schedule: linear
+    seed: 0                              # seed 1: seed: [0, 1], then m2r study run studies/object_push.yaml
+    steps: 100000                        #   --only sac_frozen_feature_stack3_lr_linear
+    eval_freq: 10000
+    final_episodes: 50
+    variant: 3-feature stack, linear lr
   sac_frozen_feature:            # the images and the extended feature (TCP and goal pose)
     config: object_push_sac
     algo: sac
