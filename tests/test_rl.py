@@ -143,6 +143,15 @@ def test_scratch_baselines_train_save_load_evaluate(runs, algo) -> None:
         assert _load(run)[0].augmentation.padding == {"visual": 4, "tactile": 1}
 
 
+def test_target_entropy_reaches_sac_and_its_saved_model(tmp_path) -> None:
+    """--target-entropy sets what SAC tunes its temperature toward; unset, SB3's minus the action dimension."""
+    run = finetune(tmp_path, "sac", "--obs-mode", "state", "--target-entropy", "-4", steps=80)
+    model, cfg = _load(run)
+    assert cfg["target_entropy"] == -4.0 and model.target_entropy == -4.0
+    model, cfg = _load(finetune(tmp_path, "sac", "--obs-mode", "state", seed=1, steps=80))
+    assert cfg["target_entropy"] is None and model.target_entropy == -2.0  # EdgeFollow: 2 actions
+
+
 def test_tactile_shift_is_its_own_option(runs) -> None:
     run = finetune(runs, "m2curl_ppo", "--shift-padding", "3", "--tactile-shift-padding", "2", seed=3, steps=64)
     model, cfg = _load(run)

@@ -57,8 +57,8 @@ RUN_IDENTITY = ("env", "env_kwargs", "obs_mode", "image_size", "frame_stack", "f
                 "cache_features", "normalize_obs", "architecture", "features_dim", "net_arch")  # fmt: skip
 # Plain values of ``data`` that must equal the rebuilt model's: a config.yaml that is not the zip's is refused.
 COMPARED = ("seed", "learning_rate", "gamma", "batch_size", "tau", "learning_starts", "gradient_steps",
-            "target_update_interval", "ent_coef", "n_steps", "n_epochs", "gae_lambda", "vf_coef", "max_grad_norm",
-            "target_kl", "augment", "aug_padding", "tactile_aug_padding", "contrastive",
+            "target_update_interval", "ent_coef", "target_entropy", "n_steps", "n_epochs", "gae_lambda", "vf_coef",
+            "max_grad_norm", "target_kl", "augment", "aug_padding", "tactile_aug_padding", "contrastive",
             "critic_encoder_copy_interval")  # fmt: skip
 
 

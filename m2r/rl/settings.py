@@ -111,6 +111,11 @@ class FinetuneSettings(StageSettings):
     batch_size: int | None = option(None, check=POSITIVE_INT)
     gamma: float | None = option(None, check=UNIT)
     ent_coef: float | str | None = option(None, type=ent_coef_value, check=ENT_COEF)
+    target_entropy: float | None = option(
+        None,
+        help="SAC with ent_coef auto: the policy entropy the temperature is tuned toward (SB3's default: "
+        "minus the action dimension); lower: a more nearly deterministic policy",
+    )
     buffer_size: int = option(100_000, check=POSITIVE_INT)
     learning_starts: int | None = option(None, check=COUNT)
     tau: float | None = option(None, check=UNIT)  # SB3's target-network (Polyak) rate
