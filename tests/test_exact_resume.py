@@ -106,7 +106,7 @@ def test_an_episode_replays_to_the_same_state_in_a_new_env() -> None:
     fresh.close()
 
 
-def test_a_missing_stale_or_bad_resume_state_is_said(tmp_path: Path) -> None:
+def test_a_missing_stale_or_bad_resume_state_is_said(tmp_path: Path, capsys) -> None:
     run = tmp_path / "run"
     args = [*SMALL, "--algo", "sac", "--steps", "40", "--eval-freq", "20", "--learning-starts", "20",
             "--buffer-size", "100", "--batch-size", "8"]  # fmt: skip
@@ -117,6 +117,13 @@ def test_a_missing_stale_or_bad_resume_state_is_said(tmp_path: Path) -> None:
         assert load_resume_state(run / RESUME_FILE, 60) is None
     with pytest.warns(M2RWarning, match=r"nothing.npz: no such file"):
         assert load_resume_state(tmp_path / "nothing.npz", 40) is None
+    with np.load(run / RESUME_FILE) as npz:  # a state that lacks a generator: refused before any step, run kept
+        kept = {k: npz[k] for k in npz.files if k != "array/rng/torch"}
+    np.savez(run / RESUME_FILE, **kept)
+    before = (run / MODEL_FILE).read_bytes()
+    assert main(["finetune", "--out", str(run), "--resume", "--steps", "60"]) == 2
+    assert "resume_state.npz: does not fit this run's model and envs (KeyError: 'rng/torch')" in capsys.readouterr().err
+    assert (run / MODEL_FILE).read_bytes() == before
     (run / RESUME_FILE).write_bytes(b"not a zip")
     with pytest.raises(CheckpointError, match=r"resume_state.npz: not a readable m2r resume state"):
         load_resume_state(run / RESUME_FILE, 40)

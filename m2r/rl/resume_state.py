@@ -74,8 +74,7 @@ def _generator_state(space: Any) -> Any:
 
 
 class _Arrays:
-    """Arrays under slash-separated names, and JSON for the rest: a value that is a dict of arrays is kept as
-    ``name/key`` arrays."""
+    """Arrays under slash-separated names; a value that is a dict of arrays is kept as ``name/key`` arrays."""
 
     def __init__(self, arrays: dict[str, np.ndarray] | None = None) -> None:
         self.arrays = {} if arrays is None else arrays
@@ -97,6 +96,7 @@ class _Arrays:
 
 
 def _as_laid_out(saved: np.ndarray, live: Any) -> np.ndarray:
+    """A copy of ``saved`` with the strides of ``live`` where the two agree in shape and dtype."""
     if isinstance(live, np.ndarray) and live.shape == saved.shape and live.dtype == saved.dtype:
         out = np.empty_like(live)  # the same order of strides as live
         out[...] = saved
@@ -147,6 +147,15 @@ def _python_state(state: tuple) -> list[Any]:
     return [version, list(internal), gauss]
 
 
+def _plain(value: Any) -> Any:
+    """JSON for the NumPy values a generator's state may hold (MT19937's key, NumPy integers)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
 def save_resume_state(model: Any, path: str | Path) -> Path | None:
     """Write :func:`capture`'s state of ``model`` to ``path`` (temporary file + rename). A model that has not
     stepped in this process (a finished run resumed with nothing left to learn) has no current observation:
@@ -155,7 +164,7 @@ def save_resume_state(model: Any, path: str | Path) -> Path | None:
         return None
     meta, arrays = capture(model)
     with atomic_file(path) as fh:
-        np.savez(fh, meta=np.array(json.dumps(meta)), **{f"array/{k}": v for k, v in arrays.items()})
+        np.savez(fh, meta=np.array(json.dumps(meta, default=_plain)), **{f"array/{k}": v for k, v in arrays.items()})
     return Path(path)
 
 
@@ -165,8 +174,8 @@ def load_resume_state(path: str | Path, num_timesteps: int) -> tuple[dict[str, A
     m2r): the run then resumes with its envs starting new episodes."""
     path = Path(path)
     if not path.exists():
-        warnings.warn(f"{path}: no such file (a run made by an m2r before it); the run resumes from its checkpoint "
-                      "with its envs starting new episodes", M2RWarning, stacklevel=2)  # fmt: skip
+        warnings.warn(f"{path}: no such file (a run made by an older m2r, or the file deleted); the run resumes from "
+                      "its checkpoint with its envs starting new episodes", M2RWarning, stacklevel=2)  # fmt: skip
         return None
     try:
         with np.load(path, allow_pickle=False) as npz:
@@ -186,7 +195,20 @@ def load_resume_state(path: str | Path, num_timesteps: int) -> tuple[dict[str, A
 
 def restore_resume_state(model: Any, state: tuple[dict[str, Any], dict[str, np.ndarray]], where: str = "") -> None:
     """Put :func:`capture`'s state back into ``model`` and its envs, replaying each env's episode; call it after
-    SB3 has reset the envs (at the training start). ``where`` names the file in errors."""
+    SB3 has reset the envs (at the training start). ``where`` names the file in errors: a state that does not fit
+    the run is a :class:`CheckpointError`."""
+    try:
+        _restore(model, state, where)
+    except (KeyError, IndexError, TypeError, ValueError, RuntimeError) as err:
+        if isinstance(err, CheckpointError):
+            raise
+        raise CheckpointError(
+            f"{where}: does not fit this run's model and envs ({err.__class__.__name__}: "
+            f"{err}); delete it to resume with the envs starting new episodes"
+        ) from None
+
+
+def _restore(model: Any, state: tuple[dict[str, Any], dict[str, np.ndarray]], where: str) -> None:
     meta, arrays = state
     saved = _Arrays(arrays)
     venv = model.get_env()
