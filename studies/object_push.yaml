@@ -164,8 +164,8 @@ runs:
     encoder: default
     feature_stack: 3
     lr_schedule: linear
-    seed: 0                              # seed 1: seed: [0, 1], then m2r study run studies/object_push.yaml
-    steps: 100000                        #   --only sac_frozen_feature_stack3_lr_linear
+    seed: [0, 1]
+    steps: 100000
     eval_freq: 10000
     final_episodes: 50
     variant: 3-feature stack, linear lr
