@@ -46,9 +46,13 @@ def _killed_then_resumed(run: Path, args: list[str], kill_at: int) -> int:
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     killed_at = json.loads((run / "status.json").read_text())
+    step = int(killed_at["timesteps"])
     assert killed_at["state"] == "running"
+    before = [row for row in read_eval_csv(run / "eval.csv") if row["timesteps"] <= step]
     assert main(["finetune", "--out", str(run), "--resume"]) == 0
-    return int(killed_at["timesteps"])
+    # it continued from the checkpoint: the evaluations made before it are kept as they were, wall clocks and all
+    assert read_eval_csv(run / "eval.csv")[: len(before)] == before
+    return step
 
 
 def _evaluations(run: Path) -> list[dict[str, float]]:

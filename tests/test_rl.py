@@ -4,11 +4,6 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 import warnings
 from pathlib import Path
 
@@ -26,7 +21,7 @@ from m2r.nn.encoders import MultimodalEncoder
 from m2r.rl import M2RPPO, M2RSAC, M2RExtractor
 from m2r.rl.auxiliary import ImageShift, contrastive_loss
 from m2r.rl.build import extractors, make_run_env
-from m2r.rl.loading import load_model, load_run_checkpoint
+from m2r.rl.loading import load_model
 from m2r.run_folder import TB_DIR, read_eval_csv
 from m2r.scores import expert_score
 
@@ -480,39 +475,6 @@ def test_existing_run_is_never_overwritten_silently(runs, capsys) -> None:
     assert main(["finetune", "--env", ENV, "--algo", "sac", "--runs-dir", str(runs)]) == 2
     assert "already holds a run" in capsys.readouterr().err
     assert (run / "eval.csv").read_text() == before
-
-
-def test_resume_after_interruption(tmp_path) -> None:
-    args = [sys.executable, "-m", "m2r", "finetune", "--env", ENV, "--algo", "sac", "--steps", "400",
-            "--eval-freq", "60", "--save-freq", "60", "--runs-dir", str(tmp_path), *TINY, *SAC_TINY,
-            "--eval-episodes", "2"]  # fmt: skip
-    run = tmp_path / "m2r-EdgeFollow-v0__sac__scratch__visuotactile__s0"
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.time() + 300
-    while time.time() < deadline:  # kill it once a checkpoint past the first evaluation exists
-        status = run / "status.json"
-        if (run / "model.zip").exists() and status.exists() and json.loads(status.read_text())["timesteps"] >= 120:
-            break
-        time.sleep(0.2)
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    killed_at = json.loads((run / "status.json").read_text())
-    assert killed_at["state"] == "running" and killed_at["timesteps"] < 400
-    assert main(["finetune", "--env", ENV, "--algo", "sac", "--steps", "400", "--runs-dir", str(tmp_path),
-                 "--resume"]) == 0  # fmt: skip
-    model, _ = _load(run)
-    assert model.num_timesteps == 400
-    # it continued: the update count and the replay buffer carried on from the checkpoint, not from zero
-    cfg = yaml.safe_load((run / "config.yaml").read_text())
-    env = make_run_env(cfg, run, 1, 0, subproc=False)
-    model = load_run_checkpoint(run, cfg, env)
-    assert model._n_updates == 400 - 60 and model.replay_buffer.pos == 400  # learning starts 60, buffer 500
-    env.close()
-    ts = [float(r.split(",")[0]) for r in (run / "eval.csv").read_text().strip().splitlines()[1:]]
-    assert ts == sorted(set(ts)) and ts[0] == 0 and ts[-1] == 400
-    _check_episodes(run)  # the evaluations redone after the checkpoint replaced their episodes, not added to them
-    assert len(read_eval_csv(run / "eval_episodes.csv")) == 2 * len(ts)
-    assert json.loads((run / "status.json").read_text())["state"] == "done"
 
 
 def test_report_on_test_runs(runs, tmp_path) -> None:
