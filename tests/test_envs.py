@@ -306,3 +306,23 @@ def test_import_m2r_registers_the_tasks_without_loading_pybullet() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "(14,)"
+
+
+def test_the_arm_urdf_names_each_colour_alike_in_every_process() -> None:
+    """One material name per colour, the same in every process: names drawn from Python's salted hash once gave two
+    colours one name in some processes, and a camera image of the arm then differed from process to process."""
+    import os
+    import re
+    import subprocess
+    import sys
+
+    from m2r.envs.arm import arm_urdf
+
+    code = "from m2r.envs.arm import arm_urdf; print(arm_urdf('down', False) + arm_urdf('side', True))"
+    texts = set()
+    for seed in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": seed}
+        texts.add(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True).stdout)
+    assert len(texts) == 1
+    pairs = set(re.findall(r'<material name="([^"]+)"><color rgba="([^"]+)"/>', arm_urdf("down", False)))
+    assert len({name for name, _ in pairs}) == len({rgba for _, rgba in pairs}) == len(pairs) > 1

@@ -47,17 +47,23 @@ def _link(name: str, visuals: str = "", collision: str = "", mass: float = 0.5) 
     )
 
 
+def _material(rgba: str) -> str:
+    """A URDF material named by its colour alone: one name per colour in every process (a name shared by two
+    colours would give both the first one's)."""
+    return f'<material name="rgba_{rgba.replace(" ", "_")}"><color rgba="{rgba}"/></material>'
+
+
 def _cyl(radius: float, length: float, xyz: str, rpy: str, rgba: str) -> str:
     return (
         f'<visual><origin xyz="{xyz}" rpy="{rpy}"/><geometry><cylinder radius="{radius}" length="{length}"/>'
-        f'</geometry><material name="m{abs(hash(rgba)) % 997}"><color rgba="{rgba}"/></material></visual>'
+        f"</geometry>{_material(rgba)}</visual>"
     )
 
 
 def _box(half, xyz: str, rgba: str, rpy: str = "0 0 0", collision: bool = False) -> str:
     size = " ".join(f"{2 * h:.5f}" for h in half)
     geom = f'<origin xyz="{xyz}" rpy="{rpy}"/><geometry><box size="{size}"/></geometry>'
-    visual = f'<visual>{geom}<material name="m{abs(hash(rgba)) % 997}"><color rgba="{rgba}"/></material></visual>'
+    visual = f"<visual>{geom}{_material(rgba)}</visual>"
     return visual + (f"<collision>{geom}</collision>" if collision else "")
 
 
