@@ -209,21 +209,32 @@ def _load_torch_file(path: Path, map_location: str | torch.device) -> Multimodal
     raise CheckpointError(f"{path}: not an encoder checkpoint (found {found}); expected {EXPECTED}")
 
 
+def _torch_dict(path: Path) -> dict[str, Any]:
+    """A torch file's top-level dict (empty for an SB3 zip, a folder, or a file torch cannot read)."""
+    if is_sb3_zip(path) or path.is_dir():
+        return {}
+    try:
+        obj = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception:  # not a torch file: load_encoder reports that properly
+        return {}
+    return obj if isinstance(obj, dict) else {}
+
+
+def pretraining_metadata(path: str | os.PathLike) -> dict[str, Any]:
+    """What ``m2r pretrain`` recorded in the export ``path`` (its ``summary.json``: ``global_step``, ``data``,
+    ``split``, the ``initial`` and ``final`` validation metrics); empty for other files."""
+    obj = _torch_dict(Path(path))
+    metadata = obj.get("metadata") if obj.get("format") == FORMAT else None
+    return dict(metadata) if isinstance(metadata, Mapping) else {}
+
+
 def pretraining_split(path: str | os.PathLike) -> dict[str, Any] | None:
     """``{"val_fraction", "seed"}`` of the episode split ``m2r pretrain`` trained ``path`` with, if it says.
 
     Read from an export's metadata or a Lightning checkpoint's datamodule hyperparameters; None for
     other files (an SB3 zip, an export made elsewhere), which carry no pretraining split.
     """
-    path = Path(path)
-    if is_sb3_zip(path):
-        return None
-    try:
-        obj = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception:  # not a torch file: load_encoder reports that properly
-        return None
-    if not isinstance(obj, dict):
-        return None
+    obj = _torch_dict(Path(path))
     if obj.get("format") == FORMAT:
         split = obj.get("metadata", {}).get("split")
     else:

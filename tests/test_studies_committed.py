@@ -15,6 +15,8 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 STUDIES = sorted(p for p in (REPO / "studies").glob("*.yaml") if p.stem != "smoke")
+# the small files a committed run or probe keeps (studies/README.md)
+COMMITTED_FILES = ("config.yaml", "eval.csv", "status.json", "eval_episodes.csv", "eval_50_episodes.csv", "probe.json")
 
 
 def _load(file: Path, out: Path | None = None):
@@ -49,14 +51,18 @@ def test_the_committed_report_is_regenerated_byte_identical(file: Path, tmp_path
     if not study.reports:
         pytest.skip(f"{file.name} makes no report")
     assert study.out == file.parent / study.name  # its folder beside the file (its out)
-    if (study.out / "runs").is_dir():
-        shutil.copytree(study.out / "runs", tmp_path / "runs")
+    for kind in ("runs", "probes"):
+        if (study.out / kind).is_dir():
+            shutil.copytree(study.out / kind, tmp_path / kind)
     again = _load(file, out=tmp_path)
     write_study_report(again, note=lambda _: None)
     for spec in study.reports:
         committed = _files(study.out / spec.folder)
-        assert committed, f"{study.out / spec.folder}: no committed report"
         regenerated = _files(tmp_path / spec.folder)
+        if spec.kind == "probes" and not committed:  # none of its encoders probed in the committed study
+            assert not regenerated, spec.folder
+            continue
+        assert committed, f"{study.out / spec.folder}: no committed report"
         assert sorted(regenerated) == sorted(committed), spec.folder
         for name, content in committed.items():
             if name.endswith(".png") and not _same_matplotlib(study.out / spec.folder / name):
@@ -70,19 +76,23 @@ def test_every_committed_run_is_a_done_job_of_its_study(file: Path) -> None:
 
     study = _load(file)
     jobs = {j.folder: j for j in study.jobs}
-    committed = sorted(str(p.relative_to(study.out)) for p in study.out.glob("runs/*/*") if p.is_dir())
-    assert not [f for f in committed if f not in jobs], "run folders that are no job of the study file"
+    committed = sorted(str(p.relative_to(study.out)) for p in [*study.out.glob("runs/*/*"),
+                       *study.out.glob("probes/*/*")] if p.is_dir())  # fmt: skip
+    assert not [f for f in committed if f not in jobs], "run or probe folders that are no job of the study file"
     states = study_states(study, study.out.absolute())
     for folder in committed:
         assert states[folder].state == "done", (folder, states[folder].state, states[folder].detail)
         saved = yaml.safe_load((study.out / folder / "config.yaml").read_text())
         assert saved["out"] == folder and saved.get("encoder") == jobs[folder].options.get("encoder"), folder
+        assert {p.name for p in (study.out / folder).iterdir()} <= set(COMMITTED_FILES), folder
     assert not [f for f, s in states.items() if s.state == "conflict"]
     printed: list[str] = []
     assert run_study(study, workers=1, dry_run=True, out=printed.append) == 0
     missing = [line.split()[0] for line in "\n".join(printed).splitlines() if "  missing  " in line]
     assert not [f for f in missing if f in committed], "--dry-run lists a committed run as missing"
-    assert all(not f.startswith("runs/") for f in missing), missing  # only the uncommitted data and encoders
+    assert all(not f.startswith("runs/") for f in missing), (
+        missing
+    )  # only the uncommitted data and encoders (and probes)
 
 
 def test_a_finished_run_is_not_run_again_without_its_encoder(tmp_path: Path, monkeypatch) -> None:

@@ -146,8 +146,8 @@ def test_only_runs_the_named_jobs_and_what_they_still_need(smoke, tmp_path, caps
     finally:
         (tmp_path / "moved").rename(done / dataset.folder)
     assert main(["study", "run", str(SMOKE), "--only", "nope", "--out", str(done)]) == 2
-    assert "--only nope: no dataset, encoder or run grid of that name; the file has datasets/edge, encoders/edge, " \
-           "runs/edge" in capsys.readouterr().err  # fmt: skip
+    assert "--only nope: no dataset, encoder, run or probe grid of that name; the file has datasets/edge, " \
+           "encoders/edge, runs/edge" in capsys.readouterr().err  # fmt: skip
 
 
 def test_a_changed_setting_is_refused_for_an_existing_folder(smoke, tmp_path, capsys) -> None:

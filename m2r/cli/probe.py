@@ -5,7 +5,8 @@
 
 Prints R² per state field on held-out episodes and their mean, which leaves out the fields the
 env marks as held fixed by the task or wrapped angles (``--all-fields`` keeps them);
-``--out FILE.json`` also writes them.
+``--out FILE.json`` also writes them, ``--out FOLDER`` writes ``FOLDER/probe.json`` and the options,
+``FOLDER/config.yaml`` (what a study's probe job holds).
 """
 
 from __future__ import annotations
@@ -14,10 +15,13 @@ import argparse
 import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 from m2r.checks import OPEN_FRACTION, POSITIVE, POSITIVE_INT, SEED, THREADS
 from m2r.cli.flags import add_settings_flags
 from m2r.settings import StageSettings, option
+
+PROBE_FILE = "probe.json"  # what --out FOLDER holds, beside config.yaml
 
 
 @dataclass(kw_only=True)
@@ -53,7 +57,9 @@ class ProbeSettings(StageSettings):
     batch_size: int = option(256, type=POSITIVE_INT)
     device: str = option("cpu")
     threads: int | None = option(None, type=THREADS, help="torch CPU threads")
-    out: str | None = option(None, help="write the result as JSON here")
+    out: str | None = option(
+        None, help="write the result as JSON here: FILE.json, or a folder (its probe.json and config.yaml)"
+    )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -65,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from m2r.atomic import atomic_write_text
-    from m2r.checkpoint import load_encoder, pretraining_split
+    from m2r.checkpoint import load_encoder, pretraining_metadata, pretraining_split
+    from m2r.config import save_effective_config
+    from m2r.data import read_info
     from m2r.nn import MultimodalEncoder
     from m2r.probe import DEFAULT_ALPHAS, DEFAULT_SPLIT, probe_encoder
     from m2r.runtime import configure_torch
@@ -106,13 +114,30 @@ def run(args: argparse.Namespace) -> int:
     if result.unscored:
         print(f"  {'all fields':<{width}}  R² {result.mean_r2_all:.3f}")
     if args.out:
+        meta = pretraining_metadata(args.encoder)
         payload = {
             "encoder": args.encoder,
             "data": args.data,
+            "env_id": read_info(args.data).env_id,
             "random_init": args.random_init,
             "init_seed": args.init_seed if args.random_init else None,
             "split": {"val_fraction": args.val_fraction, "seed": args.seed},
+            # what the random-init baseline shares with the encoder: each modality's network
+            "architecture": {
+                name: {k: c[k] for k in ("architecture", "in_channels", "image_size", "features_dim")}
+                for name, c in encoder.config()["modalities"].items()
+            },
+            # the encoder's own pretraining (its steps and validation metrics), when it is an m2r export
+            "pretraining": {
+                k: meta[k] for k in ("global_step", "initial", "final") if k in meta and not args.random_init
+            },
             **result.as_dict(),
         }
-        atomic_write_text(args.out, json.dumps(payload, indent=2, allow_nan=True) + "\n")
+        text = json.dumps(payload, indent=2, allow_nan=True) + "\n"
+        if args.out.endswith(".json"):
+            atomic_write_text(args.out, text)
+        else:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+            save_effective_config(args.saved(), args.out)
+            atomic_write_text(Path(args.out) / PROBE_FILE, text)
     return 0

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from m2r.checks import POSITIVE_INT
 
-STAGE_COMMANDS = ("collect", "pretrain", "finetune")
+STAGE_COMMANDS = ("collect", "pretrain", "finetune", "probe")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -56,8 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             nargs="+",
             metavar="NAME",
             default=None,
-            help="only these datasets, encoders or run grids of the file (datasets/NAME, encoders/NAME, runs/GRID "
-            "where a name is used twice), and the jobs they need",
+            help="only these datasets, encoders, run grids or probe grids of the file (datasets/NAME, encoders/NAME, "
+            "runs/GRID, probes/GRID where a name is used twice), and the jobs they need",
         )
     run.add_argument(
         "--workers",
@@ -86,7 +86,7 @@ def outputs(args: argparse.Namespace) -> list:
 
 
 def stage_parsers() -> dict[str, argparse.ArgumentParser]:
-    """The parsers of ``m2r collect``, ``pretrain`` and ``finetune``: what a study file may set."""
+    """The parsers of ``m2r collect``, ``pretrain``, ``finetune`` and ``probe``: what a study file may set."""
     from m2r.cli import build_parser
     from m2r.config import _subparser
 

@@ -1,6 +1,6 @@
 """A study's jobs: what each one runs, its identity and folder, and what its folder holds (its state).
 
-A job is one stage command (``m2r collect``, ``m2r pretrain`` or ``m2r finetune``) with every option
+A job is one stage command (``m2r collect``, ``m2r pretrain``, ``m2r finetune`` or ``m2r probe``) with every option
 resolved. Its identity is those options less the ones that only say how it runs (threads, progress
 bars, its own folder); its folder, under the study's output folder, is ``<slot>-<digest>``: the slot is a
 readable name from the study file (``datasets/edge``, ``runs/edge/EdgeFollow-v0__sac__frozen__...``) and
@@ -26,17 +26,20 @@ import yaml
 
 from m2r.config import CONFIG_FILE
 
-STAGES = ("collect", "pretrain", "finetune")
-BUDGET = {"collect": "episodes", "pretrain": "max_steps", "finetune": "steps"}  # the option that sizes a job
-UNITS = {"collect": "episodes", "pretrain": "steps", "finetune": "env steps"}
+STAGES = ("collect", "pretrain", "finetune", "probe")
+# the option that sizes a job (a probe is one piece of work)
+BUDGET = {"collect": "episodes", "pretrain": "max_steps", "finetune": "steps", "probe": None}
+UNITS = {"collect": "episodes", "pretrain": "steps", "finetune": "env steps", "probe": "probes"}
 # Options that say how a job runs, not what it computes: left out of its identity (and of its digest).
 EXECUTION = {
     "collect": frozenset({"out", "resume", "overwrite", "no_progress", "workers"}),
     "pretrain": frozenset({"out", "resume", "overwrite", "threads", "progress_bar"}),
     "finetune": frozenset({"out", "runs_dir", "resume", "overwrite", "threads", "device", "subproc"}),
+    "probe": frozenset({"out", "threads", "device", "trust_pickle"}),
 }
 # Options a stage may save changed (pretrain shrinks val_batch_size to the held-out frames): not compared.
-ADJUSTED = {"collect": frozenset(), "pretrain": frozenset({"val_batch_size"}), "finetune": frozenset()}
+ADJUSTED = {"collect": frozenset(), "pretrain": frozenset({"val_batch_size"}), "finetune": frozenset(),
+            "probe": frozenset()}  # fmt: skip
 DIGEST_CHARS = 8
 _FOLDER = re.compile(rf"^(?P<slot>.+)-(?P<digest>[0-9a-f]{{{DIGEST_CHARS}}})$")
 
@@ -64,6 +67,11 @@ class Job:
     group: str = ""  # the dataset's, encoder's or run grid's name in the study file
     where: str = ""  # where the study file declares it, for messages
     cpus: int = 1  # CPUs it keeps busy (Ray reserves them)
+    also: tuple[str, ...] = ()  # other probe grids that name the same probe (it runs once, in its first grid)
+
+    @property
+    def groups(self) -> tuple[str, ...]:
+        return (self.group, *self.also)
 
     @property
     def folder(self) -> str:
@@ -71,7 +79,8 @@ class Job:
 
     @property
     def total(self) -> int:
-        return int(self.options[BUDGET[self.stage]])
+        key = BUDGET[self.stage]
+        return 1 if key is None else int(self.options[key])
 
     @property
     def unit(self) -> str:
@@ -210,6 +219,10 @@ def _saved_config(stage: str, folder: Path) -> dict[str, Any] | None:
             from m2r.pretrain.settings import PretrainSettings
 
             return PretrainSettings.from_config(saved).config()
+        if stage == "probe":
+            from m2r.cli.probe import ProbeSettings
+
+            return ProbeSettings.from_config(saved).config()
     except (ValueError, TypeError):  # not this stage's config: every option then differs
         return {}
     return saved  # m2r collect saves the options it was given, less the unset ones
@@ -279,4 +292,12 @@ def _finetune_state(job: Job, folder: Path, configured: bool) -> State:
     return State(PARTIAL, 0, job.total, ("--overwrite",) if held else ())
 
 
-_STAGE_STATE = {"collect": _collect_state, "pretrain": _pretrain_state, "finetune": _finetune_state}
+def _probe_state(job: Job, folder: Path, configured: bool) -> State:
+    from m2r.cli.probe import PROBE_FILE
+
+    done = configured and (folder / PROBE_FILE).is_file()  # m2r probe writes its result last
+    return State(DONE, 1, 1) if done else State(PARTIAL, 0, 1)  # a probe redone writes over what it left
+
+
+_STAGE_STATE = {"collect": _collect_state, "pretrain": _pretrain_state, "finetune": _finetune_state,
+                "probe": _probe_state}  # fmt: skip

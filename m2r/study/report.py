@@ -1,5 +1,6 @@
 """``m2r study report``: the study's tables (Markdown, CSV) and learning curves (PNG) from its run folders,
-made by :mod:`m2r.report` (the same as ``m2r report``) for each report the study file declares.
+made by :mod:`m2r.report` (the same as ``m2r report``) for each report the study file declares, and the
+tables of its linear probes (:mod:`m2r.report.probes`) from its probe folders.
 
 The report is read from the study folder, with paths relative to it, so that what it writes does not depend
 on where the study lives: the same run folders give byte-identical files.
@@ -46,8 +47,9 @@ def write_study_report(study: Study, note: Callable[[str], None] = print) -> lis
         raise StudyError(f"{study.file}: no study folder {root} yet: run `m2r study run {study.file}` first")
     written: list[Path] = []
     for spec in study.reports:
-        if spec.kind == "summary":
-            written += [root / p for p in _write_summary(study, spec)]
+        if spec.kind in ("summary", "probes"):
+            found = _write_summary(study, spec) if spec.kind == "summary" else _write_probes(study, spec, note)
+            written += [root / p for p in found]
             continue
         folders = run_folders(study, spec)
         what = f"{study.file}: report" + (f" {spec.name!r}" if spec.name else "")
@@ -127,4 +129,52 @@ def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
     if results:
         atomic_write_text(folder / "comparisons.md", comparisons_markdown(results, spec.precision))
         paths.append(Path(spec.folder) / "comparisons.md")
+    return paths
+
+
+def study_probes(study: Study, spec: ReportSpec) -> list:
+    """The probes of the report's grids that are done, in the study file's order."""
+    import json
+
+    from m2r.cli.probe import PROBE_FILE
+    from m2r.report.probes import Probe
+
+    probes = []
+    for job in study.jobs:
+        path = study.out / job.folder / PROBE_FILE
+        grid = next((g for g in spec.grids if g in job.groups), None)
+        if job.stage == "probe" and grid is not None and path.is_file():
+            try:
+                result = json.loads(path.read_text())
+            except (OSError, ValueError) as err:
+                raise StudyError(
+                    f"{path}: not readable as a probe result ({err}); rerun the study to redo it"
+                ) from None
+            encoder = Path(job.options["encoder"]).parent.name.rsplit("-", 1)[0]  # encoders/<name>-<digest>
+            probes.append(Probe(grid, encoder, result))
+    return probes
+
+
+def _write_probes(study: Study, spec: ReportSpec, note: Callable[[str], None]) -> list[Path]:
+    """probes.md, probes.csv and probes.png of a ``kind: probes`` report; nothing (and a note) before any of its
+    encoders is probed, so that a study run in parts reports the parts it has."""
+    from m2r.atomic import atomic_write_text
+    from m2r.report.probes import plot_probes, probe_rows, probes_csv, probes_markdown
+
+    where = f"{study.file}: report" + (f" {spec.name!r}" if spec.name else "")
+    rows = probe_rows(study_probes(study, spec))
+    if not rows:
+        note(
+            f"m2r study: note: {where}: left out: none of its encoders is probed yet (m2r study run {study.file} "
+            f"--only {' '.join(spec.grids)})"
+        )
+        return []
+    folder = study.out / spec.folder
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(folder / "probes.md", probes_markdown(rows, spec.precision))
+    atomic_write_text(folder / "probes.csv", probes_csv(rows))
+    paths = [Path(spec.folder) / "probes.md", Path(spec.folder) / "probes.csv"]
+    if spec.plots:
+        plot_probes(rows, folder / "probes.png")
+        paths.append(Path(spec.folder) / "probes.png")
     return paths

@@ -4,12 +4,14 @@ A report is either the per-method tables of :mod:`m2r.report` (``kind: table``, 
 the study's run grids, or a summary (``kind: summary``, :mod:`m2r.report.summary`): scores at budgets with
 bootstrap confidence intervals, the fixed 50-episode evaluation, wall clock, the paper's numbers and one
 figure, over the study's grids and the run grids of other study files it names (``studies:``), for the
-methods it lists (``methods:``, by their report label), with ``compare:`` pairs aggregated over tasks.
+methods it lists (``methods:``, by their report label), with ``compare:`` pairs aggregated over tasks, or the
+linear probes of some of the study's probe grids (``kind: probes``, :mod:`m2r.report.probes`): each encoder's
+probe R² against the random-init encoders probed on its held-out split.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -18,7 +20,7 @@ from m2r.study.errors import StudyError, check_name
 
 REPORT_KEYS = ("name", "kind", "grids", "milestones", "reference", "precision", "plots", "studies", "methods",
                "compare")  # fmt: skip
-KINDS = ("table", "summary")
+KINDS = ("table", "summary", "probes")
 
 
 @dataclass(frozen=True)
@@ -51,8 +53,11 @@ class ReportSpec:
         return "report" if self.name is None else f"report/{self.name}"
 
 
-def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -> list[ReportSpec]:
-    """The report section: one mapping (one report of every grid by default), or a list of them with names."""
+def parse_reports(
+    value: Any, grid_steps: Mapping[str, list[int]], file: Path, probe_grids: Sequence[str] = ()
+) -> list[ReportSpec]:
+    """The report section: one mapping (one report of every grid by default), or a list of them with names.
+    A ``kind: probes`` report's ``grids`` are probe grids (``probe_grids``), the others' run grids."""
     if value is None:
         if not grid_steps:
             return []
@@ -75,30 +80,31 @@ def parse_reports(value: Any, grid_steps: Mapping[str, list[int]], file: Path) -
             if name in names:
                 raise StudyError(f"{where}: two reports are named {name!r}")
             names.add(name)
-        grids = entry.get("grids", list(grid_steps))
+        kind = entry.get("kind", "table")
+        if kind not in KINDS:
+            raise StudyError(f"{where}: kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        known, what = (list(probe_grids), "probe grids") if kind == "probes" else (list(grid_steps), "run grids")
+        grids = entry.get("grids", known)
         grids = [grids] if isinstance(grids, str) else grids
-        bad = [g for g in grids if g not in grid_steps]
+        bad = [g for g in grids if g not in known] if isinstance(grids, list) else grids
         if bad or not isinstance(grids, list):
-            raise StudyError(
-                f"{where}: grids: {bad or grids} not among the study's run grids ({', '.join(grid_steps)})"
-            )
-        default = sorted({s for g in grids for s in grid_steps[g]})
+            raise StudyError(f"{where}: grids: {bad} not among the study's {what} ({', '.join(known) or 'none'})")
+        if kind == "probes" and not grids:
+            raise StudyError(f"{where}: a report of kind: probes needs the study's probes (it has none)")
+        default = sorted({s for g in grids for s in grid_steps.get(g, [])})
         milestones = entry.get("milestones", default)
         milestones = [milestones] if isinstance(milestones, int) else milestones
         if not isinstance(milestones, list) or not all(
             isinstance(m, int) and not isinstance(m, bool) and m > 0 for m in milestones
         ):
             raise StudyError(f"{where}: milestones must be positive whole numbers of env steps, got {milestones!r}")
-        precision = entry.get("precision", 1)
+        precision = entry.get("precision", 3 if kind == "probes" else 1)
         if isinstance(precision, bool) or not isinstance(precision, int) or not 0 <= precision <= 12:
             raise StudyError(f"{where}: precision must be a whole number of decimals 0-12, got {precision!r}")
         plots = entry.get("plots", True)
         if not isinstance(plots, bool):
             raise StudyError(f"{where}: plots must be true or false, got {plots!r}")
         reference = entry.get("reference")
-        kind = entry.get("kind", "table")
-        if kind not in KINDS:
-            raise StudyError(f"{where}: kind must be one of {', '.join(KINDS)}, got {kind!r}")
         studies, methods, compare = _summary_options(entry, kind, where, file)
         reports.append(
             ReportSpec(

@@ -37,19 +37,19 @@ def study_states(study: Study, root: Path) -> dict[str, State]:
 
 def select_jobs(study: Study, names: Sequence[str]) -> Study:
     """``study`` with only the jobs of ``names`` and those they still need: the encoders and datasets of the jobs
-    that are not done. A name is a dataset, encoder or run grid of the file, or ``datasets/NAME``,
-    ``encoders/NAME``, ``runs/GRID`` where one name is used for two kinds."""
+    that are not done. A name is a dataset, encoder, run grid or probe grid of the file, or ``datasets/NAME``,
+    ``encoders/NAME``, ``runs/GRID``, ``probes/GRID`` where one name is used for two kinds."""
     root = study.out.absolute()
     by_folder = {job.folder: job for job in study.jobs}
     kinds = {job.slot.split("/")[0] for job in study.jobs}
     chosen: set[str] = set()
     for name in names:
         kind, _, group = name.rpartition("/") if name.split("/")[0] in kinds else ("", "", name)
-        matched = [j for j in study.jobs if j.group == group and (not kind or j.slot.split("/")[0] == kind)]
+        matched = [j for j in study.jobs if group in j.groups and (not kind or j.slot.split("/")[0] == kind)]
         if not matched:
-            known = sorted({f"{j.slot.split('/')[0]}/{j.group}" for j in study.jobs})
-            raise StudyError(f"{study.file}: --only {name}: no dataset, encoder or run grid of that name; the file "
-                             f"has {', '.join(known)}")  # fmt: skip
+            known = sorted({f"{j.slot.split('/')[0]}/{g}" for j in study.jobs for g in j.groups})
+            raise StudyError(f"{study.file}: --only {name}: no dataset, encoder, run or probe grid of that name; "
+                             f"the file has {', '.join(known)}")  # fmt: skip
         todo = [j.folder for j in matched]
         while todo:
             folder = todo.pop()

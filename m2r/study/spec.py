@@ -1,10 +1,12 @@
 """The study file: reading it, checking it against the stages' options, and resolving it into jobs.
 
 A study file (YAML) names ``datasets`` (``m2r collect`` options), ``encoders`` (``m2r pretrain`` options and
-``dataset: <name>``, or a list of names) and ``runs`` grids (``m2r finetune`` options; the axes ``env``,
+``dataset: <name>``, or a list of names), ``runs`` grids (``m2r finetune`` options; the axes ``env``,
 ``algo``, ``mode``, ``obs_mode``, ``encoder``, ``seed`` and ``steps`` may be lists, one value per cell;
-``overrides`` set options of the cells they ``match``; ``encoder: <name>`` names an encoder), the ``report``
-it makes, and the folder it writes to (``out``, relative to the file; docs/studies.md).
+``overrides`` set options of the cells they ``match``; ``encoder: <name>`` names an encoder) and ``probes``
+grids (``m2r probe`` options; ``encoder: <name>``, ``dataset: <name>`` (default: the encoder's) and
+``init_seed`` may be lists), the ``report`` it makes, and the folder it writes to (``out``, relative to the
+file; docs/studies.md).
 Each entry may start from a preset (``config: rl/edge_follow_sac.yaml``). Options are checked with the
 stage's own parser (the command line's types and choices), so anything a flag sets can be set here.
 """
@@ -12,6 +14,7 @@ stage's own parser (the command line's types and choices), so anything a flag se
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import difflib
 import itertools
 import os
@@ -25,21 +28,23 @@ from m2r.study.jobs import STAGES, Job, digest
 from m2r.study.options import find_preset, stage_options, typed_value
 from m2r.study.report_spec import ReportSpec, parse_reports
 
-SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune"}
+SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune", "probes": "probe"}
 TOP_KEYS = ("name", "description", "out", "threads", *SECTIONS, "report")
 AXES = ("env", "algo", "mode", "obs_mode", "encoder", "seed", "steps")  # run grid keys that may be lists
+PROBE_AXES = ("encoder", "dataset", "init_seed")  # probe grid keys that may be lists
 # Options the study sets itself: a preset's are dropped, the study file's are refused.
 OWNED = {
     "collect": ("out", "resume", "overwrite"),
     "pretrain": ("out", "resume", "overwrite", "data"),
     "finetune": ("out", "runs_dir", "resume", "overwrite"),
+    "probe": ("out", "data"),
 }
 DEFAULT_OUT = Path("data") / "studies"
 
 
 @dataclass
 class Study:
-    """A study file resolved: its jobs in dependency order (datasets, encoders, runs) and its reports."""
+    """A study file resolved: its jobs in dependency order (datasets, encoders, runs, probes) and its reports."""
 
     name: str
     file: Path
@@ -87,7 +92,8 @@ def load_study(
     jobs = resolver.datasets(_section(data, "datasets", file))
     jobs += resolver.encoders(_section(data, "encoders", file))
     jobs += resolver.runs(_section(data, "runs", file))
-    reports = parse_reports(data.get("report"), resolver.grid_steps, file)
+    jobs += resolver.probes(_section(data, "probes", file))
+    reports = parse_reports(data.get("report"), resolver.grid_steps, file, resolver.probe_grids)
     if not jobs and not any(r.studies for r in reports):
         raise StudyError(f"{file}: no jobs: give datasets, encoders or runs (or a summary of other studies)")
     return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports, parsers)
@@ -126,6 +132,7 @@ class _Resolver:
         self.encoder_jobs: dict[str, Job] = {}
         self.grid_steps: dict[str, list[int]] = {}
         self.grid_jobs: dict[str, list[Job]] = {}
+        self.probe_grids: list[str] = []
 
     # -- options ---------------------------------------------------------------------------------
     def _check_keys(self, stage: str, keys: Any, where: str, extra: tuple[str, ...] = ()) -> None:
@@ -256,6 +263,56 @@ class _Resolver:
         self.grid_steps[grid] = sorted({j.total for j in jobs})
         self.grid_jobs[grid] = jobs
         return jobs
+
+    def probes(self, section: dict[str, dict[str, Any]]) -> list[Job]:
+        jobs: list[Job] = []
+        first: dict[str, int] = {}  # each probe's index in jobs, by its digest
+        for grid, spec in section.items():
+            where = f"{self.file}: probes '{grid}'"
+            spec = {k.replace("-", "_"): v for k, v in spec.items()}
+            values = {**self._preset("probe", spec.pop("config", None), where), **spec}
+            self._check_keys("probe", values, where, extra=("dataset",))
+            if not values.get("encoder"):
+                raise StudyError(f"{where}: needs encoder (one of the study's encoders, or a list of them)")
+            axes = {k: v if isinstance(v, list) else [v] for k, v in values.items() if k in PROBE_AXES}
+            for key, options in axes.items():
+                if not options:
+                    raise StudyError(f"{where}: {key}: an empty list makes no probes")
+            shared = {k: v for k, v in values.items() if k not in axes}
+            several = {k for k, v in axes.items() if len(v) > 1}
+            for combo in itertools.product(*axes.values()):
+                cell = dict(zip(axes, combo))
+                label = ", ".join(f"{k}={v}" for k, v in cell.items() if k in several)
+                job = self._probe_job(grid, {**shared, **cell}, f"{where} ({label})" if label else where)
+                if job.digest in first:  # the same probe in another grid (a shared baseline): run once
+                    i = first[job.digest]
+                    jobs[i] = dataclasses.replace(jobs[i], also=tuple(dict.fromkeys((*jobs[i].also, grid))))
+                else:
+                    first[job.digest] = len(jobs)
+                    jobs.append(job)
+            self.probe_grids.append(grid)
+        return jobs
+
+    def _probe_job(self, grid: str, values: dict[str, Any], where: str) -> Job:
+        encoder, dataset = values.pop("encoder"), values.pop("dataset", None)
+        if encoder not in self.encoder_jobs:
+            known = ", ".join(self.encoder_jobs) or "none"
+            raise StudyError(f"{where}: encoder {encoder!r} is not one of the study's encoders ({known})")
+        job = self.encoder_jobs[encoder]
+        if dataset is None:  # the encoder's own (first) dataset
+            data = job.deps[0]
+        elif dataset in self.dataset_jobs:
+            data = self.dataset_jobs[dataset].folder
+        else:
+            known = ", ".join(self.dataset_jobs) or "none"
+            raise StudyError(f"{where}: dataset {dataset!r} is not one of the study's datasets ({known})")
+        values.setdefault("threads", self.threads)
+        values.update(encoder=f"{job.folder}/encoder.pt", data=data)
+        options = self._options("probe", values, where)
+        name = encoder + (f"__{dataset}" if dataset is not None else "")
+        name += f".random{options['init_seed']}" if options["random_init"] else ""
+        deps = tuple(dict.fromkeys((job.folder, data)))
+        return self._job("probe", f"probes/{grid}/{name}", options, deps, grid, where, int(options["threads"] or 1))
 
     def _run_job(self, grid: str, values: dict[str, Any], where: str, name_encoder: bool) -> Job:
         from m2r.report import fmt_steps

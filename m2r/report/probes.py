@@ -1,0 +1,262 @@
+"""Linear-probe tables of pretrained encoders (a study's ``kind: probes`` report).
+
+Each encoder's probe (``m2r probe``: a ridge regression from its frozen features to the privileged state,
+scored by R² on held-out episodes) is set against the random-init encoders probed on the same data, the same
+held-out split and with the same architecture (``m2r probe --random-init --init-seed S``): their mean, spread
+and best, the difference to their mean, and whether the encoder beats every one of them. Encoders of one probe
+grid and task are then summarised together (e.g. the pretraining seeds of one recipe).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from m2r.settings import TERMS
+
+
+@dataclass(frozen=True)
+class Probe:
+    """One probe result (``probe.json``) of a study: its grid, the encoder's name and what the probe wrote."""
+
+    grid: str
+    encoder: str
+    result: Mapping[str, Any]
+
+    @property
+    def random_init(self) -> bool:
+        return bool(self.result.get("random_init"))
+
+    @property
+    def env(self) -> str:
+        return str(self.result.get("env_id", ""))
+
+    @property
+    def baseline_key(self) -> str:
+        """What a random-init baseline shares with the encoder: data, held-out split and architecture."""
+        r = self.result
+        return json.dumps([r.get("data"), r.get("split"), r.get("architecture")], sort_keys=True)
+
+    @property
+    def mean_r2(self) -> float:
+        return float(self.result["mean_r2"])
+
+    @property
+    def mean_r2_all(self) -> float:
+        return float(self.result.get("mean_r2_all", self.result["mean_r2"]))
+
+
+@dataclass(frozen=True)
+class ProbeRow:
+    """An encoder's probe beside the random-init encoders of its split."""
+
+    probe: Probe
+    randoms: tuple[Probe, ...]
+
+    @property
+    def random_means(self) -> np.ndarray:
+        return np.array([r.mean_r2 for r in self.randoms], dtype=float)
+
+    @property
+    def above_random(self) -> float | None:
+        """The encoder's mean R² minus the random encoders' mean (None without random encoders)."""
+        return self.probe.mean_r2 - float(self.random_means.mean()) if self.randoms else None
+
+    @property
+    def above_random_all(self) -> float | None:
+        """The same over every state field."""
+        if not self.randoms:
+            return None
+        return self.probe.mean_r2_all - float(np.mean([r.mean_r2_all for r in self.randoms]))
+
+    @property
+    def beats_every_random(self) -> bool:
+        return bool(self.randoms) and self.probe.mean_r2 > float(self.random_means.max())
+
+    def field_best_random(self) -> dict[str, float]:
+        """Each state field's best R² over the random encoders (NaN where every one is NaN)."""
+        best: dict[str, float] = {}
+        for r in self.randoms:
+            for name, value in r.result.get("r2", {}).items():
+                value = math.nan if value is None else float(value)
+                if not math.isnan(value):
+                    best[name] = max(best.get(name, -math.inf), value)
+        return best
+
+    def scored_fields_above(self) -> tuple[int, int] | None:
+        """(scored fields where the encoder beats the best random encoder, scored fields)."""
+        if not self.randoms:
+            return None
+        best, unscored = self.field_best_random(), self.probe.result.get("unscored", {})
+        r2 = self.probe.result.get("r2", {})
+        scored = [f for f in r2 if f not in unscored and f in best and r2[f] is not None]
+        return sum(float(r2[f]) > best[f] for f in scored), len(scored)
+
+
+def probe_rows(probes: Sequence[Probe]) -> list[ProbeRow]:
+    """One row per encoder probe (in the given order), each with the random-init probes of its baseline key."""
+    randoms: dict[str, list[Probe]] = {}
+    for p in probes:
+        if p.random_init:
+            randoms.setdefault(p.baseline_key, []).append(p)
+    return [ProbeRow(p, tuple(randoms.get(p.baseline_key, ()))) for p in probes if not p.random_init]
+
+
+def task_name(env: str) -> str:
+    """``m2r/EdgeFollow-v0`` -> ``EdgeFollow``."""
+    return env.split("/")[-1].rsplit("-v", 1)[0]
+
+
+def _f(value: float | None, digits: int, signed: bool = False) -> str:
+    if value is None or math.isnan(value):
+        return "–"
+    return f"{value:+.{digits}f}" if signed else f"{value:.{digits}f}"
+
+
+def _final(row: ProbeRow) -> Mapping[str, float]:
+    return row.probe.result.get("pretraining", {}).get("final", {})
+
+
+def _randoms_text(row: ProbeRow, digits: int) -> str:
+    means = row.random_means
+    if not len(means):
+        return "–"
+    spread = f" ± {means.std(ddof=1):.{digits}f}" if len(means) > 1 else ""
+    return f"{means.mean():.{digits}f}{spread} ({means.min():.{digits}f}–{means.max():.{digits}f}), {len(means)}"
+
+
+def _spread(values: Sequence[float], digits: int) -> str:
+    if not values:
+        return "–"
+    spread = f" ± {np.std(values, ddof=1):.{digits}f}" if len(values) > 1 else ""
+    return f"{np.mean(values):+.{digits}f}{spread}"
+
+
+@dataclass(frozen=True)
+class ProbeGroup:
+    """The encoders of one probe grid on one task."""
+
+    grid: str
+    env: str
+    rows: tuple[ProbeRow, ...]
+
+    @property
+    def compared(self) -> list[ProbeRow]:
+        return [r for r in self.rows if r.randoms]
+
+
+def probe_groups(rows: Sequence[ProbeRow]) -> list[ProbeGroup]:
+    """The rows by (probe grid, task), in their order."""
+    keys = list(dict.fromkeys((r.probe.grid, r.probe.env) for r in rows))
+    return [ProbeGroup(g, e, tuple(r for r in rows if (r.probe.grid, r.probe.env) == (g, e))) for g, e in keys]
+
+
+def probes_markdown(rows: Sequence[ProbeRow], digits: int = 3) -> str:
+    """Two tables: each encoder against the random encoders of its split, and each grid's encoders on a task."""
+    lines = [
+        "| grid | task | encoder | steps | val L_VV, L_TT, L_VT, L_TV | retrieval v→t / t→v | probe mean R² | "
+        "random init: mean ± std (min–max), encoders | − random mean | scored fields above the best random | "
+        "all fields: encoder / random mean |",
+        "|---|---|---|---:|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for row in rows:
+        p, final = row.probe, _final(row)
+        losses = ", ".join(_f(final.get(f"val/loss_{t}"), 2) for t in TERMS) if final else "–"
+        retrieval = f"{_f(final.get('val/retrieval_v2t'), 3)} / {_f(final.get('val/retrieval_t2v'), 3)}"
+        steps = p.result.get("pretraining", {}).get("global_step")
+        fields = row.scored_fields_above()
+        rand_all = np.mean([r.mean_r2_all for r in row.randoms]) if row.randoms else None
+        cells = [p.grid, task_name(p.env), p.encoder, "–" if steps is None else str(steps), losses,
+                 retrieval if final else "–", _f(p.mean_r2, digits), _randoms_text(row, digits),
+                 _f(row.above_random, digits, signed=True), "–" if fields is None else f"{fields[0]} / {fields[1]}",
+                 f"{_f(p.mean_r2_all, digits)} / {_f(rand_all, digits)}"]  # fmt: skip
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "| grid | task | − random mean, per encoder | over encoders (mean ± std) | above every random encoder of "
+        "its split | all fields: − random mean |",
+        "|---|---|---|---:|---:|---:|",
+    ]
+    for group in probe_groups(rows):
+        compared = group.compared
+        if not compared:
+            continue
+        diffs = [float(r.above_random) for r in compared]  # type: ignore[arg-type]
+        diffs_all = [float(r.above_random_all) for r in compared]  # type: ignore[arg-type]
+        wins = sum(r.beats_every_random for r in compared)
+        per = ", ".join(_f(d, digits, signed=True) for d in diffs)
+        cells = [group.grid, task_name(group.env), per, _spread(diffs, digits), f"{wins} / {len(compared)}",
+                 _spread(diffs_all, digits)]  # fmt: skip
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def probes_csv(rows: Sequence[ProbeRow]) -> str:
+    """Per encoder and state field: its R², the random encoders' mean and best, and whether it is scored."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["grid", "task", "encoder", "field", "scored", "held_out_std", "r2", "random_mean_r2",
+                     "random_best_r2", "random_encoders"])  # fmt: skip
+    for row in rows:
+        p = row.probe
+        unscored, std = p.result.get("unscored", {}), p.result.get("std", {})
+        best = row.field_best_random()
+        for name, value in [*p.result.get("r2", {}).items(), ("mean", p.mean_r2), ("mean_all_fields", p.mean_r2_all)]:
+            per_field = name not in ("mean", "mean_all_fields")
+            randoms = [r.result.get("r2", {}).get(name) if per_field else
+                       (r.mean_r2 if name == "mean" else r.mean_r2_all) for r in row.randoms]  # fmt: skip
+            randoms = [float(v) for v in randoms if v is not None and not math.isnan(float(v))]
+            writer.writerow([
+                p.grid, p.env, p.encoder, name, int(name not in unscored) if per_field else "",
+                f"{std[name]:.6g}" if per_field and name in std else "", _num(value),
+                _num(np.mean(randoms)) if randoms else "", _num(best.get(name) if per_field else
+                                                                  (max(randoms) if randoms else None)),
+                len(row.randoms),
+            ])  # fmt: skip
+    return buf.getvalue()
+
+
+def _num(value: Any) -> str:
+    return "" if value is None or math.isnan(float(value)) else f"{float(value):.6f}"
+
+
+def plot_probes(rows: Sequence[ProbeRow], path: str | Path) -> Path:
+    """One panel per task: each encoder's probe mean R² (diamond) over its random-init encoders' (grey dots)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    envs = list(dict.fromkeys(r.probe.env for r in rows))
+    fig, axes = plt.subplots(1, len(envs), figsize=(max(3.6, 0.45 * max(
+        sum(r.probe.env == e for r in rows) for e in envs)) * len(envs), 3.4), squeeze=False)  # fmt: skip
+    grids = list(dict.fromkeys(r.probe.grid for r in rows))
+    colors = {g: matplotlib.colormaps["tab10"](i % 10) for i, g in enumerate(grids)}
+    for ax, env in zip(axes[0], envs):
+        here = [r for r in rows if r.probe.env == env]
+        for x, row in enumerate(here):
+            if row.randoms:
+                ax.scatter([x] * len(row.randoms), row.random_means, color="grey", s=12, zorder=2)
+            ax.scatter([x], [row.probe.mean_r2], color=colors[row.probe.grid], marker="D", s=28, zorder=3)
+        ax.set_xticks(range(len(here)))
+        ax.set_xticklabels([r.probe.encoder for r in here], rotation=60, ha="right", fontsize=6)
+        ax.set_title(task_name(env), fontsize=9)
+        ax.tick_params(axis="y", labelsize=7)
+    axes[0][0].set_ylabel("probe mean R² (held out)", fontsize=8)
+    handles = [plt.Line2D([], [], color=colors[g], marker="D", ls="", label=g) for g in grids]
+    handles.append(plt.Line2D([], [], color="grey", marker=".", ls="", label="random init"))
+    fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 5), fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1, 0.9))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    return path
