@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import shutil
 import subprocess
 import sys
 import warnings
@@ -237,54 +236,6 @@ def test_probe_defaults_to_the_encoders_pretraining_split(run, edge_rollouts, tm
     assert main([*argv, "--all-fields"]) == 0  # every field in the mean
     every = json.loads(result.read_text())
     assert every["unscored"] == {} and every["mean_r2"] == every["mean_r2_all"]
-
-
-def test_results_tables_and_curves(run, edge_rollouts, tmp_path):
-    from m2r.pretrain import results
-
-    out, summary = run
-    task = tmp_path / "results" / "edge"
-    task.mkdir(parents=True)
-    (task / "m2curl").symlink_to(out, target_is_directory=True)
-    assert main(["probe", "--encoder", str(out / "encoder.pt"), "--data", str(edge_rollouts),
-                 "--val-fraction", "0.25", "--out", str(tmp_path / "probe.json")]) == 0  # fmt: skip
-    probe = json.loads((tmp_path / "probe.json").read_text())
-    (task / "random.probe.json").write_text(json.dumps(probe))
-    # a second init seed: the random row becomes the mean over seeds, with their spread
-    other = probe | {"mean_r2": probe["mean_r2"] - 0.2, "mean_r2_clipped": probe["mean_r2_clipped"]}
-    (task / "random-s1.probe.json").write_text(json.dumps(other))
-    shutil.copytree(out, task / "probed")  # a further run, probed: its R² equal the best seed's, not above
-    (task / "probed" / "probe.json").write_text(json.dumps(probe))
-    assert results.main([str(tmp_path / "results"), str(tmp_path / "docs")]) == 0
-    table = (tmp_path / "docs" / "pretrain_results.md").read_text()
-    row = next(line for line in table.splitlines() if line.startswith("| M2CURL"))
-    assert f"{summary['final']['val/loss_vv']:.3f}" in row
-    random_row = next(line for line in table.splitlines() if line.startswith("| random init"))
-    assert f"{summary['initial']['val/loss_vv']:.3f}" in random_row  # step 0 = the random encoder
-    assert "mean of 2 init seeds" in random_row
-    assert f"{probe['mean_r2'] - 0.1:.3f} ± {math.sqrt(0.02):.3f}" in random_row  # mean, sample std
-    assert "- probed: above the best random init seed on 0 of" in table
-    assert "| state field | held-out std |" in table
-    assert f"| tcp_x | {probe['std']['tcp_x']:.3g} |" in table
-    probed = next(line for line in table.splitlines() if line.startswith("| probed"))
-    assert probed.endswith(f"| {probe['mean_r2']:.3f} | {probe['mean_r2_all']:.3f} |")  # scored, all fields
-    assert "| tcp_vz (not in the mean) |" in table and "- not in the mean: tcp_vz: held by" in table
-    assert "- not in the mean: edge_heading: wraps" in table
-    assert (tmp_path / "docs" / "pretrain_curves.png").stat().st_size > 10_000
-    # --seeds: each pretraining seed against the random encoders of its split
-    seeds = tmp_path / "seeds" / "edge"
-    seeds.mkdir(parents=True)
-    for seed, shift in ((0, 0.05), (3, -0.05)):
-        (seeds / f"seed{seed}.probe.json").write_text(json.dumps(probe | {"mean_r2": 0.9 + shift}))
-        for i, r in enumerate((0.88, 0.9)):
-            (seeds / f"seed{seed}.random{i}.probe.json").write_text(json.dumps(probe | {"mean_r2": r}))
-    assert results.main(["--seeds", str(tmp_path / "seeds"), str(tmp_path / "docs")]) == 0
-    table = (tmp_path / "docs" / "seed_results.md").read_text()
-    rows = [line for line in table.splitlines() if line.startswith(("| 0 ", "| 3 "))]
-    assert rows[0].startswith("| 0 | 0.950 | 0.890 ± 0.014 (0.880–0.900) | +0.060 | +0.050 |")
-    assert rows[1].startswith("| 3 | 0.850 | 0.890 ± 0.014 (0.880–0.900) | -0.040 | -0.050 |")
-    assert "over 2 pretraining seeds: +0.010 ± 0.071; above every random encoder of its split in 1 of 2" in table
-    assert (tmp_path / "docs" / "seed_results.png").stat().st_size > 10_000
 
 
 @pytest.mark.parametrize("preset", sorted((ROOT / "pretrain").glob("*.yaml")), ids=lambda p: p.name)

@@ -196,7 +196,42 @@ def probes_markdown(rows: Sequence[ProbeRow], digits: int = 3) -> str:
         cells = [group.grid, task_name(group.env), per, _spread(diffs, digits), f"{wins} / {len(compared)}",
                  _spread(diffs_all, digits)]  # fmt: skip
         lines.append("| " + " | ".join(cells) + " |")
+    lines += _field_tables(rows, digits)
     return "\n".join(lines) + "\n"
+
+
+def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
+    """Per task: each state field's R² for every encoder (bold: above the best random encoder of its split),
+    the random encoders' mean and best over the task's splits, and the field's held-out std."""
+    lines: list[str] = []
+    for env in dict.fromkeys(r.probe.env for r in rows):
+        here = [r for r in rows if r.probe.env == env]
+        fields = list(dict.fromkeys(f for r in here for f in r.probe.result.get("r2", {})))
+        if not fields:
+            continue
+        randoms = {id(p): p for r in here for p in r.randoms}.values()
+        unscored = here[0].probe.result.get("unscored", {})
+        std = here[0].probe.result.get("std", {})
+        lines += ["", f"{task_name(env)}, R² per state field:", ""]
+        lines.append("| state field | held-out std | " + " | ".join(r.probe.encoder for r in here) +
+                     " | random init: mean | best |")  # fmt: skip
+        lines.append("|---|---:|" + "---:|" * (len(here) + 2))
+        for f in fields:
+            cells = [f + (" (not in the mean)" if f in unscored else ""), f"{std[f]:.3g}" if f in std else "–"]
+            for r in here:
+                value = r.probe.result.get("r2", {}).get(f)
+                best = r.field_best_random().get(f)
+                text = _f(None if value is None else float(value), digits)
+                above = value is not None and best is not None and f not in unscored and float(value) > best
+                cells.append(f"**{text}**" if above else text)
+            values = [float(v) for p in randoms if (v := p.result.get("r2", {}).get(f)) is not None]
+            values = [v for v in values if not math.isnan(v)]
+            cells += [_f(float(np.mean(values)), digits) if values else "–", _f(max(values), digits) if values else "–"]
+            lines.append("| " + " | ".join(cells) + " |")
+        for reason in dict.fromkeys(unscored.values()):
+            names = ", ".join(f for f, why in unscored.items() if why == reason)
+            lines.append(f"\n- not in the mean: {names}: {reason}")
+    return lines
 
 
 def probes_csv(rows: Sequence[ProbeRow]) -> str:

@@ -1,11 +1,12 @@
 """One ``m2r pretrain`` run folder at a glance: its loss terms and retrieval accuracy against steps, and
 probe R² per state field of several encoders side by side.
 
-The metrics are read by :func:`m2r.pretrain.results.read_metrics` (every ``csv/version_*/metrics.csv``).
+The metrics are read by :func:`read_metrics` (every ``csv/version_*/metrics.csv``).
 """
 
 from __future__ import annotations
 
+import csv
 import math
 import os
 from collections.abc import Mapping
@@ -14,9 +15,18 @@ from typing import Any
 
 import numpy as np
 
-from m2r.pretrain.results import TERMS, read_metrics
+from m2r.settings import TERMS
 
 RETRIEVAL_KEYS = ("val/retrieval_v2t", "val/retrieval_t2v")
+
+
+def read_metrics(run: Path) -> list[dict[str, float]]:
+    """All rows of a pretrain run's CSV logs (every ``version_*``, in order), numbers only."""
+    rows = []
+    for path in sorted((run / "csv").glob("version_*/metrics.csv"), key=lambda p: int(p.parent.name[8:])):
+        for row in csv.DictReader(path.open()):
+            rows.append({k: float(v) for k, v in row.items() if v not in ("", None)})
+    return rows
 
 
 def metric_curves(run: str | os.PathLike) -> dict[str, tuple[np.ndarray, np.ndarray]]:
