@@ -267,5 +267,6 @@ report:
       - SAC (frozen, 3-feature stack)
       - SAC (frozen, 3-feature stack, 100k buffer)
       - SAC (frozen, 3-feature stack, linear lr)
+      - SAC (frozen, 3-feature stack, target entropy -4)
       - SAC (frozen) [+feature]
       - SAC-state

@@ -169,6 +169,18 @@ runs:
     eval_freq: 10000
     final_episodes: 50
     variant: 3-feature stack, linear lr
+  sac_frozen_feature_stack3_target_entropy:   # the same, SAC's target entropy -4 (its default: -2)
+    config: object_push_sac
+    mode: frozen
+    algo: sac
+    encoder: default
+    feature_stack: 3
+    target_entropy: -4.0
+    seed: 0
+    steps: 100000
+    eval_freq: 10000
+    final_episodes: 50
+    variant: 3-feature stack, target entropy -4
   sac_frozen_feature:            # the images and the extended feature (TCP and goal pose)
     config: object_push_sac
     algo: sac
