@@ -290,6 +290,18 @@ def test_a_study_files_out_is_its_folder_relative_to_the_file(tmp_path) -> None:
         _load(None, file)
 
 
+def test_a_text_the_command_line_reads_as_a_list_is_that_list(tmp_path) -> None:
+    """``net_arch: 64 64`` is the list ``m2r finetune --net-arch '64 64'`` saves, so the run's folder matches."""
+    file = tmp_path / "mine.yaml"
+    for given in ("64 64", "[64, 64]"):
+        file.write_text(SMOKE.read_text().replace("    net_arch: [32, 32]\n", f"    net_arch: {given}\n"))
+        runs = [j for j in _load(None, file).jobs if j.stage == "finetune"]
+        assert runs and all(j.options["net_arch"] == [64, 64] for j in runs)
+    file.write_text(SMOKE.read_text().replace("    net_arch: [32, 32]\n", "    net_arch: 64 x\n"))
+    with pytest.raises(StudyError, match=r"runs 'edge'.*net_arch='64 x'"):
+        _load(None, file)
+
+
 def test_an_encoder_on_several_datasets_needs_each_and_reads_them_all(tmp_path) -> None:
     text = SMOKE.read_text()
     second = "datasets:\n  random:\n    config: edge_follow_expert\n    policy: random\n    episodes: 3\n"

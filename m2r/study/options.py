@@ -64,6 +64,13 @@ def typed_value(action: argparse.Action, value: Any, where: str) -> Any:
                 raise StudyError(f"{where}: {key}={value!r}: {err}") from None
         items = converted
         value = converted if several and isinstance(value, list) else converted[0]
+    elif isinstance(value, str) and callable(action.type) and action.type is not str:
+        try:  # a text the command line reads as a list (--net-arch '256 256'): the list, as the stage saves it
+            parsed = action.type(value)
+        except (argparse.ArgumentTypeError, ValueError) as err:
+            raise StudyError(f"{where}: {key}={value!r}: {err}") from None
+        if isinstance(parsed, list):
+            return parsed
     if action.choices is not None:
         bad = [v for v in items if v not in action.choices]
         if bad:

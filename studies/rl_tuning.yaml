@@ -1,0 +1,64 @@
+# The search behind the SAC and PPO presets (docs/rl-tuning.md): plain SAC and PPO on EdgeFollow's state, seed 0,
+# from SB3's defaults (256-256 MLPs, learning rate 3e-4; PPO: 10 epochs, GAE 0.95, no entropy bonus; SAC: a 1M
+# buffer, one gradient step per env step, the temperature tuned), changing γ, normalisation, rollout size, reward
+# scale and shaping one at a time; 10-episode evaluations. A few minutes per run on a core.
+#   m2r study run studies/rl_tuning.yaml && m2r study report studies/rl_tuning.yaml   # -> rl_tuning/report/
+name: rl_tuning
+description: the SAC and PPO settings search on EdgeFollow's state (docs/rl-tuning.md)
+out: rl_tuning                   # the study folder, beside this file: runs/ and report/ are committed
+threads: 1
+
+runs:
+  P1: &ppo                       # PPO, γ 0.99, observations and rewards normalised, 8 envs × 64 steps, batch 128
+    env: m2r/EdgeFollow-v0
+    obs_mode: state
+    algo: ppo
+    seed: 0
+    net_arch: [256, 256]
+    gamma: 0.99
+    normalize_obs: true
+    normalize_reward: true
+    shape_reward: false
+    n_envs: 8
+    n_steps: 64
+    batch_size: 128
+    steps: 150000
+    eval_freq: 25000
+    eval_episodes: 10
+    variant: P1
+  P4: {<<: *ppo, gamma: 0.95, variant: P4}                                   # P1 with γ 0.95
+  P5: {<<: *ppo, gamma: 0.8, steps: 80000, eval_freq: 20000, variant: P5}    # P1 with γ 0.8
+  P7: &p7 {<<: *ppo, gamma: 0.95, shape_reward: true, steps: 100000, eval_freq: 20000, variant: P7}   # P4, shaped
+  P8: {<<: *p7, n_steps: 256, batch_size: 256, steps: 80000, variant: P8}    # P7 with 8 × 256-step rollouts
+  sac: &sac                      # SAC, γ 0.95, batch 256, 10k random steps first, the raw reward
+    env: m2r/EdgeFollow-v0
+    obs_mode: state
+    algo: sac
+    seed: 0
+    net_arch: [256, 256]
+    gamma: 0.95
+    normalize_obs: false
+    normalize_reward: false
+    shape_reward: false
+    reward_scale: 1.0
+    batch_size: 256
+    learning_starts: 10000
+    steps: 20000
+    eval_freq: 10000
+    eval_episodes: 10
+    variant: S0
+  S1: {<<: *sac, reward_scale: 100.0, learning_starts: 5000, eval_freq: 5000, variant: S1}   # rewards × 100
+  S3: {<<: *sac, reward_scale: 100.0, gamma: 0.8, learning_starts: 2000, steps: 10000, eval_freq: 5000,
+       variant: S3}                                                          # S1 with γ 0.8, 2k random steps
+  S5: {<<: *sac, reward_scale: 10.0, learning_starts: 2000, shape_reward: true, normalize_obs: true,
+       eval_freq: 5000, variant: S5}                                         # shaped × 10, observations normalised
+
+report:
+  - name: ppo
+    grids: [P1, P4, P5, P7, P8]
+    milestones: [20000, 25000, 40000, 50000, 60000, 75000, 80000, 100000, 125000, 150000]
+    precision: 2
+  - name: sac
+    grids: [sac, S1, S3, S5]
+    milestones: [5000, 10000, 15000, 20000]
+    precision: 2
