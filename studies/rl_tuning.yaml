@@ -53,12 +53,14 @@ runs:
   S5: {<<: *sac, reward_scale: 10.0, learning_starts: 2000, shape_reward: true, normalize_obs: true,
        eval_freq: 5000, variant: S5}                                         # shaped × 10, observations normalised
 
-report:
+report:                          # scores at each budget (one seed: no interval), and the learning curves
   - name: ppo
+    kind: summary
     grids: [P1, P4, P5, P7, P8]
-    milestones: [20000, 25000, 40000, 50000, 60000, 75000, 80000, 100000, 125000, 150000]
+    milestones: [20000, 25000, 50000, 75000, 80000, 100000, 150000]
     precision: 2
   - name: sac
+    kind: summary
     grids: [sac, S1, S3, S5]
     milestones: [5000, 10000, 15000, 20000]
     precision: 2

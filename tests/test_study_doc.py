@@ -1,19 +1,24 @@
-"""docs/study.md's tables are excerpts of generated reports: after each `<!-- rows: FILE -->` marker, the table's header
-is FILE's and each of its rows is a row of FILE, so a regenerated report that changes a number the page shows fails
-here until the page is updated. The page speaks of the software and the measurements, not of how they were made."""
+"""The results tables of docs/study.md, docs/pretrain.md and docs/rl-tuning.md are excerpts of generated reports:
+after each `<!-- rows: FILE -->` marker, the table's header is FILE's and each of its rows is a row of FILE, so a
+regenerated report that changes a number a page shows fails here until the page is updated. docs/study.md speaks
+of the software and the measurements, not of how they were made."""
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[1]
 PAGE = REPO / "docs" / "study.md"
+# each page with generated tables, and how many excerpts it has at least
+PAGES = {"study.md": 20, "pretrain.md": 2, "rl-tuning.md": 2}
 MARKER = re.compile(r"<!-- rows: (\S+) -->")
 
 
-def _excerpts() -> list[tuple[str, list[str]]]:
-    lines = PAGE.read_text().splitlines()
+def _excerpts(page: Path = PAGE) -> list[tuple[str, list[str]]]:
+    lines = page.read_text().splitlines()
     found = []
     for i, line in enumerate(lines):
         m = MARKER.fullmatch(line.strip())
@@ -21,7 +26,7 @@ def _excerpts() -> list[tuple[str, list[str]]]:
             continue
         j = i + 1
         while j < len(lines) and not lines[j].startswith("|"):
-            assert not MARKER.fullmatch(lines[j].strip()), f"docs/study.md line {i + 1}: a marker with no table"
+            assert not MARKER.fullmatch(lines[j].strip()), f"{page.name} line {i + 1}: a marker with no table"
             j += 1
         table = []
         while j < len(lines) and lines[j].startswith("|"):
@@ -31,9 +36,10 @@ def _excerpts() -> list[tuple[str, list[str]]]:
     return found
 
 
-def test_every_excerpt_is_rows_of_the_report_it_names() -> None:
-    excerpts = _excerpts()
-    assert len(excerpts) >= 20
+@pytest.mark.parametrize("name", PAGES)
+def test_every_excerpt_is_rows_of_the_report_it_names(name: str) -> None:
+    excerpts = _excerpts(REPO / "docs" / name)
+    assert len(excerpts) >= PAGES[name]
     for path, table in excerpts:
         source = (REPO / path).read_text().splitlines()
         assert table[:2] == source[:2], f"{path}: the excerpt's header is not the report's"
@@ -43,9 +49,10 @@ def test_every_excerpt_is_rows_of_the_report_it_names() -> None:
         )
 
 
-def test_each_excerpt_names_its_command() -> None:
-    text = PAGE.read_text()
-    for path, _ in _excerpts():
+@pytest.mark.parametrize("name", PAGES)
+def test_each_excerpt_names_its_command(name: str) -> None:
+    text = (REPO / "docs" / name).read_text()
+    for path, _ in _excerpts(REPO / "docs" / name):
         study = path.split("/")[1]
         assert f"From [`{path}`](../{path}) (`m2r study report studies/{study}.yaml`):" in text, path
         assert (REPO / "studies" / f"{study}.yaml").is_file()
