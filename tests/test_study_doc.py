@@ -42,8 +42,11 @@ def test_every_excerpt_is_rows_of_the_report_it_names(name: str) -> None:
     assert len(excerpts) >= PAGES[name]
     for path, table in excerpts:
         source = (REPO / path).read_text().splitlines()
-        assert table[:2] == source[:2], f"{path}: the excerpt's header is not the report's"
-        missing = [row for row in table[2:] if row not in source[2:]]
+        headers = [i for i in range(len(source) - 1) if source[i : i + 2] == table[:2]]
+        assert headers, f"{path}: the excerpt's header is not one of the report's tables"
+        rows = source[headers[0] + 2 :]
+        rows = rows[: next((i for i, r in enumerate(rows) if not r.startswith("|")), len(rows))]  # that table's
+        missing = [row for row in table[2:] if row not in rows]
         assert table[2:] and not missing, (
             f"{path}: rows not in the report (regenerate it or update the page): {missing}"
         )

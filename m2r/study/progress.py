@@ -118,5 +118,6 @@ def completion_line(
     rate = f" ({fmt_rate(work / seconds)} {job.unit}/s)" if seconds > 0 and work > 0 else ""
     jobs_left = count - index
     eta = f"ETA {fmt_duration(left / max(1, workers))}" if jobs_left else "study done"
-    what = f"{work} {job.unit} in {fmt_duration(seconds)}{rate}" if ran else "found done (another study finished it)"
+    unit = job.unit.removesuffix("s") if work == 1 else job.unit  # 1 probe, 2 probes
+    what = f"{work} {unit} in {fmt_duration(seconds)}{rate}" if ran else "found done (another study finished it)"
     return f"[{index}/{count}] done {job.folder}: {what}; {jobs_left} job{'s' * (jobs_left != 1)} left, {eta}"
