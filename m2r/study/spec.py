@@ -95,7 +95,7 @@ def load_study(
     jobs += resolver.probes(_section(data, "probes", file))
     reports = parse_reports(data.get("report"), resolver.grid_steps, file, resolver.probe_grids)
     if not jobs and not any(r.studies for r in reports):
-        raise StudyError(f"{file}: no jobs: give datasets, encoders or runs (or a summary of other studies)")
+        raise StudyError(f"{file}: no jobs: give datasets, encoders, runs or probes (or a summary of other studies)")
     return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports, parsers)
 
 
