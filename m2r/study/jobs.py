@@ -220,7 +220,7 @@ def _saved_config(stage: str, folder: Path) -> dict[str, Any] | None:
 
             return PretrainSettings.from_config(saved).config()
         if stage == "probe":
-            from m2r.cli.probe import ProbeSettings
+            from m2r.probe_settings import ProbeSettings
 
             return ProbeSettings.from_config(saved).config()
     except (ValueError, TypeError):  # not this stage's config: every option then differs
@@ -293,7 +293,7 @@ def _finetune_state(job: Job, folder: Path, configured: bool) -> State:
 
 
 def _probe_state(job: Job, folder: Path, configured: bool) -> State:
-    from m2r.cli.probe import PROBE_FILE
+    from m2r.probe_settings import PROBE_FILE
 
     done = configured and (folder / PROBE_FILE).is_file()  # m2r probe writes its result last
     return State(DONE, 1, 1) if done else State(PARTIAL, 0, 1)  # a probe redone writes over what it left

@@ -136,7 +136,7 @@ def study_probes(study: Study, spec: ReportSpec) -> list:
     """The probes of the report's grids that are done, in the study file's order."""
     import json
 
-    from m2r.cli.probe import PROBE_FILE
+    from m2r.probe_settings import PROBE_FILE
     from m2r.report.probes import Probe
 
     probes = []
