@@ -1,0 +1,13 @@
+all_fields: false
+alphas: null
+batch_size: 256
+data: datasets/object_push-f8476c98
+device: cpu
+encoder: encoders/object_push.seed2-10d45aaf/encoder.pt
+init_seed: 0
+out: probes/nature_seeds_random/object_push.seed2.random0-18666624
+random_init: true
+seed: 2
+threads: 1
+trust_pickle: false
+val_fraction: 0.1
