@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     if result.unscored:
         print(f"  {'all fields':<{width}}  R² {result.mean_r2_all:.3f}")
     if args.out:
-        meta = pretraining_metadata(args.encoder)
+        meta = {} if args.random_init else pretraining_metadata(args.encoder)  # a random encoder had none
         payload = {
             "encoder": args.encoder,
             "data": args.data,
@@ -86,9 +86,7 @@ def run(args: argparse.Namespace) -> int:
                 for name, c in encoder.config()["modalities"].items()
             },
             # the encoder's own pretraining (its steps and validation metrics), when it is an m2r export
-            "pretraining": {
-                k: meta[k] for k in ("global_step", "initial", "final") if k in meta and not args.random_init
-            },
+            "pretraining": {k: meta[k] for k in ("global_step", "initial", "final") if k in meta},
             **result.as_dict(),
         }
         text = json.dumps(payload, indent=2, allow_nan=True) + "\n"

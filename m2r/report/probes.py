@@ -212,15 +212,16 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
         randoms = {id(p): p for r in here for p in r.randoms}.values()
         unscored = here[0].probe.result.get("unscored", {})
         std = here[0].probe.result.get("std", {})
+        bests = [r.field_best_random() for r in here]
         lines += ["", f"{task_name(env)}, R² per state field:", ""]
         lines.append("| state field | held-out std | " + " | ".join(r.probe.encoder for r in here) +
                      " | random init: mean | best |")  # fmt: skip
         lines.append("|---|---:|" + "---:|" * (len(here) + 2))
         for f in fields:
             cells = [f + (" (not in the mean)" if f in unscored else ""), f"{std[f]:.3g}" if f in std else "–"]
-            for r in here:
+            for r, best_of in zip(here, bests):
                 value = r.probe.result.get("r2", {}).get(f)
-                best = r.field_best_random().get(f)
+                best = best_of.get(f)
                 text = _f(None if value is None else float(value), digits)
                 above = value is not None and best is not None and f not in unscored and float(value) > best
                 cells.append(f"**{text}**" if above else text)
