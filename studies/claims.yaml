@@ -8,7 +8,7 @@
 # PPO runs evaluate at 10k, 20k, ... 90k and then at 100,352 (500,224 for 500k runs): the last rollout ends past
 # the budget, so the budgets that read a PPO run's last evaluation are 30208, 100352 and 500224.
 #   m2r study report studies/claims.yaml           # -> studies/claims/report/<name>/ (summary.md, .csv, .png,
-#                                                  #    comparisons.md)
+#                                                  #    runs.md, .csv: each run by itself, comparisons.md)
 name: claims
 description: the paper's claims and m2r's own, each with the generated rows it rests on
 out: claims

@@ -252,6 +252,9 @@ report:
   - {name: ablations, kind: probes, grids: [ablations, ablations_longer, ablations_random]}
   - {name: nature_seeds, kind: probes, grids: [nature_seeds, nature_seeds_random]}
   - {name: tactile_crop1, kind: probes, grids: [tactile_crop1, nature_seeds_random]}
+  # both tactile shifts on both dataset sets, one summary row per grid and task (docs/pretrain.md's tactile crop)
+  - {name: tactile_crop, kind: probes, grids: [nature_seeds, tactile_crop1, fresh_tactile4, fresh, nature_seeds_random,
+                                                fresh_random]}
   - {name: ablations_50ep, kind: probes, grids: [ablations_50ep, ablations_50ep_random]}
   - {name: curl, kind: probes, grids: [curl, curl_random]}
   - {name: edge400, kind: probes, grids: [edge400, edge400_random]}

@@ -64,3 +64,45 @@ report:                          # scores at each budget (one seed: no interval)
     grids: [sac, S1, S3, S5]
     milestones: [5000, 10000, 15000, 20000]
     precision: 2
+  # the chosen settings on every task, 3 seeds (the runs of the task studies; docs/rl-tuning.md's confirmation)
+  - name: confirmed
+    kind: summary
+    grids: []
+    studies: [edge_follow.yaml, object_push.yaml, surface_follow_vert.yaml]
+    milestones: [5000, 10000, 20000, 30000, 35000, 40000, 60000, 100000, 240000]
+    precision: 2
+    methods:
+      - SAC-state
+      - SAC (frozen)
+      - SAC (frozen, 128px)
+      - SAC (frozen) [+feature]
+      - PPO-state
+  # every ObjectPush run from pixels and touch with the presets, seed by seed (runs.md)
+  - name: object_push_pixels
+    kind: summary
+    grids: []
+    studies: [object_push.yaml]
+    milestones: [5000, 10000, 20000, 30000, 35000, 40000, 50000, 60000, 100000]
+    precision: 2
+    methods:
+      - SAC (frozen) [+feature]
+      - SAC (frozen, untrained encoder) [+feature]
+      - SAC (frozen)
+      - SAC (frozen, 128px)
+      - SAC (frozen, 3-frame stack)
+      - SAC (frozen, 60-episode 2k-step encoder)
+      - RAD-PPO
+      - PPO
+      - M2CURL-PPO (joint)
+  # SAC on the frozen encoder with a 3-step feature stack on ObjectPush, and the levers tried on it (runs.md)
+  - name: feature_stack
+    kind: summary
+    grids: []
+    studies: [object_push.yaml]
+    milestones: [10000, 20000, 30000, 40000, 50000, 60000, 70000, 80000, 90000, 100000]
+    precision: 2
+    methods:
+      - SAC (frozen, 3-feature stack)
+      - SAC (frozen, 3-feature stack, 100k buffer)
+      - SAC (frozen, 3-feature stack, linear lr)
+      - SAC (frozen, 3-feature stack, target entropy -4)

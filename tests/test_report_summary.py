@@ -13,6 +13,8 @@ from m2r.report.summary import (
     comparisons_markdown,
     paper_table,
     plot_summary,
+    runs_csv,
+    runs_markdown,
     summarise,
     summary_csv,
     summary_markdown,
@@ -136,3 +138,23 @@ def test_a_summary_report_refuses_a_comparison_it_cannot_make(tmp_path, monkeypa
         study_report._write_summary(study, spec(Comparison("M2CURL-SAC", "SAC", 10_000)))
     with pytest.raises(StudyError, match="no task where both have a final 50-episode evaluation"):
         study_report._write_summary(study, spec(Comparison("RAD-SAC", "SAC")))
+
+
+def test_the_runs_table_lists_each_seed_with_its_final_score_and_share_at_the_goal(tmp_path) -> None:
+    for seed, (s10, s20) in enumerate([(0.6, 0.9), (0.7, 0.95)]):
+        run = make_run(tmp_path, f"sac_s{seed}", [0, 10_000, 20_000], [_ret(0.0), _ret(s10), _ret(s20)],
+                       algo="sac", seed=seed, steps=20_000)  # fmt: skip
+        (run / "eval_50_episodes.csv").write_text(
+            "timesteps,episode,return,length,success\n"
+            + "".join(f"20000,{i},{_ret(0.5)},200,{int(i < 10 * (seed + 1))}\n" for i in range(50))
+        )
+    make_run(tmp_path, "sac_s2", [0, 10_000], [_ret(0.0), _ret(0.4)], algo="sac", seed=2, steps=10_000)
+    rows = summarise(load_runs([tmp_path]).runs, [10_000, 20_000])
+    lines = runs_markdown(rows, [10_000, 20_000]).splitlines()
+    assert lines[0] == "| task | method | seed | 10k | 20k | final (50 episodes) | at the goal | wall clock |"
+    body = [line.split(" | ")[2:7] for line in lines[2:]]
+    assert body == [["0", "0.60", "0.90", "0.50", "20 %"], ["1", "0.70", "0.95", "0.50", "40 %"],
+                    ["2", "0.40", "—", "—", "—"]]  # fmt: skip
+    csv_rows = runs_csv(rows, [10_000, 20_000]).splitlines()
+    assert csv_rows[0] == "task,method,seed,run,10k,20k,final,final_success,wall_clock_min"
+    assert csv_rows[1].split(",")[2:8] == ["0", "sac_s0", "0.6000", "0.9000", "0.5000", "0.2000"]

@@ -154,8 +154,9 @@ class ProbeGroup:
 
 
 def probe_groups(rows: Sequence[ProbeRow]) -> list[ProbeGroup]:
-    """The rows by (probe grid, task), in their order."""
-    keys = list(dict.fromkeys((r.probe.grid, r.probe.env) for r in rows))
+    """The rows by (probe grid, task): task by task, each task's grids in the rows' order."""
+    envs = list(dict.fromkeys(r.probe.env for r in rows))
+    keys = sorted(dict.fromkeys((r.probe.grid, r.probe.env) for r in rows), key=lambda k: envs.index(k[1]))
     return [ProbeGroup(g, e, tuple(r for r in rows if (r.probe.grid, r.probe.env) == (g, e))) for g, e in keys]
 
 

@@ -8,6 +8,8 @@ seed: the same runs give the same table), and the number of seeds. The
 ``final`` column is each run's fixed evaluation of ``eval_50_episodes.csv`` (``m2r eval RUN/model.zip
 --episodes 50 --seed 12345``; the same fresh episodes for every run), where the run has one. The paper's
 Table I (its returns put on m2r's score scale, :data:`PAPER_FILE`) stands beside the budgets it reports.
+:func:`runs_markdown` lists the same runs one by one (seed, score at each budget, final score and the share of
+its episodes at the goal, wall clock).
 
 :func:`comparisons` aggregates over tasks: mean and IQM with stratified bootstrap CIs and the probability
 of improvement of one method over another, as rliable computes them.
@@ -93,14 +95,25 @@ def score_at(run: Run, budget: int) -> float | None:
     return None if value is None else expert_score(run.env, value)
 
 
-def final_score(run: Run) -> float | None:
-    """The run's score on its fixed 50-episode evaluation (``eval_50_episodes.csv``), if it has one."""
+def _final_rows(run: Run) -> list[dict[str, str]]:
     path = run.path / FINAL_FILE
     if not path.is_file():
-        return None
+        return []
     with path.open(newline="") as fh:
-        returns = [float(row["return"]) for row in csv.DictReader(fh)]
+        return list(csv.DictReader(fh))
+
+
+def final_score(run: Run) -> float | None:
+    """The run's score on its fixed 50-episode evaluation (``eval_50_episodes.csv``), if it has one."""
+    returns = [float(row["return"]) for row in _final_rows(run)]
     return None if not returns else expert_score(run.env, float(np.mean(returns)))
+
+
+def final_success(run: Run) -> float | None:
+    """The fraction of the fixed 50-episode evaluation's episodes that reached the task's goal (its ``success``
+    column), if the run has that evaluation."""
+    flags = [float(row["success"]) for row in _final_rows(run) if row.get("success") not in (None, "")]
+    return None if not flags else float(np.mean(flags))
 
 
 def minutes_to(run: Run, budget: int) -> float | None:
@@ -196,6 +209,47 @@ def summary_csv(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> str:
         values.append(f"{r.minutes:.1f}" if r.minutes is not None else "")
         values += [f"{r.paper[b]:.4f}" if b in r.paper else "" for b in papers]
         writer.writerow(values)
+    return buf.getvalue()
+
+
+def _run_minutes(run: Run, budgets: Sequence[int]) -> float | None:
+    reached = [b for b in budgets if score_at(run, b) is not None]
+    return minutes_to(run, reached[-1]) if reached else None
+
+
+def runs_markdown(rows: Sequence[SummaryRow], budgets: Sequence[int], precision: int = 2) -> str:
+    """Every run of the summary, one row per seed: its score at each budget, its final 50-episode score and the
+    share of those episodes at the goal, and its wall clock to the last budget it reached."""
+    header = ["task", "method", "seed", *(_budget_text(b) for b in budgets), "final (50 episodes)", "at the goal",
+              "wall clock"]  # fmt: skip
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for r in rows:
+        for run in sorted(r.runs, key=lambda x: (x.seed, x.path.name)):
+            scores = [score_at(run, b) for b in budgets]
+            final, success, minutes = final_score(run), final_success(run), _run_minutes(run, budgets)
+            cells = [
+                *("—" if v is None else f"{v:.{precision}f}" for v in scores),
+                "—" if final is None else f"{final:.{precision}f}",
+                "—" if success is None else f"{100 * success:.0f} %",
+                "—" if minutes is None else f"{minutes:.0f} min",
+            ]
+            lines.append("| " + " | ".join([r.env.split("/")[-1], r.method.label, str(run.seed), *cells]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def runs_csv(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> str:
+    """The per-run table as CSV, with each run's folder name."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["task", "method", "seed", "run", *(_budget_text(b) for b in budgets), "final", "final_success",
+                     "wall_clock_min"])  # fmt: skip
+    num = lambda v, digits=4: "" if v is None else f"{v:.{digits}f}"  # noqa: E731
+    for r in rows:
+        for run in sorted(r.runs, key=lambda x: (x.seed, x.path.name)):
+            scores = [num(score_at(run, b)) for b in budgets]
+            minutes = num(_run_minutes(run, budgets), 1)
+            writer.writerow([r.env, r.method.label, run.seed, run.path.name, *scores, num(final_score(run)),
+                             num(final_success(run)), minutes])  # fmt: skip
     return buf.getvalue()
 
 

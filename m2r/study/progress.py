@@ -17,7 +17,7 @@ from m2r.study.jobs import CONFLICT, DONE, Job, State
 # Work per second when the study has measured none (rough CPU figures at 64 px, one thread per job):
 # collect in episodes/s, pretrain in steps/s, probe in probes/s of a 100-episode dataset (a run's is its
 # algorithm family's, in the registry).
-DEFAULT_RATES = {"collect": 0.5, "pretrain": 5.0, "probe": 0.05}
+DEFAULT_RATES = {"collect": 0.5, "pretrain": 2.0, "probe": 0.05}
 
 
 def rate_keys(job: Job) -> list[str]:

@@ -82,12 +82,15 @@ def _summary_runs(study: Study, spec: ReportSpec) -> list:
 
 
 def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
-    """summary.md, summary.csv, summary.png (and comparisons.md) of a ``kind: summary`` report."""
+    """summary.md, summary.csv, runs.md, runs.csv (one row per run), summary.png (and comparisons.md) of a
+    ``kind: summary`` report."""
     from m2r.atomic import atomic_write_text
     from m2r.report.summary import (
         comparisons,
         comparisons_markdown,
         plot_summary,
+        runs_csv,
+        runs_markdown,
         summarise,
         summary_csv,
         summary_markdown,
@@ -110,7 +113,9 @@ def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_text(folder / "summary.md", summary_markdown(rows, spec.milestones, spec.precision))
     atomic_write_text(folder / "summary.csv", summary_csv(rows, spec.milestones))
-    paths = [Path(spec.folder) / "summary.md", Path(spec.folder) / "summary.csv"]
+    atomic_write_text(folder / "runs.md", runs_markdown(rows, spec.milestones, spec.precision))
+    atomic_write_text(folder / "runs.csv", runs_csv(rows, spec.milestones))
+    paths = [Path(spec.folder) / name for name in ("summary.md", "summary.csv", "runs.md", "runs.csv")]
     if spec.plots:
         plot_summary(rows, folder / "summary.png")
         paths.append(Path(spec.folder) / "summary.png")
@@ -133,7 +138,7 @@ def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
 
 
 def study_probes(study: Study, spec: ReportSpec) -> list:
-    """The probes of the report's grids that are done, in the study file's order."""
+    """The probes of the report's grids that are done: grid by grid in the report's order, each in the study file's."""
     import json
 
     from m2r.probe_settings import PROBE_FILE
@@ -152,7 +157,7 @@ def study_probes(study: Study, spec: ReportSpec) -> list:
                 ) from None
             encoder = Path(job.options["encoder"]).parent.name.rsplit("-", 1)[0]  # encoders/<name>-<digest>
             probes.append(Probe(grid, encoder, result))
-    return probes
+    return sorted(probes, key=lambda p: spec.grids.index(p.grid))  # the report's grids in its order
 
 
 def _write_probes(study: Study, spec: ReportSpec, note: Callable[[str], None]) -> list[Path]:
