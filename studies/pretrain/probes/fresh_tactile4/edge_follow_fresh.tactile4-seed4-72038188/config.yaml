@@ -1,0 +1,13 @@
+all_fields: false
+alphas: null
+batch_size: 256
+data: datasets/edge_follow_fresh-c925c977
+device: cpu
+encoder: encoders/edge_follow_fresh.tactile4-seed4-9f1d7ee5/encoder.pt
+init_seed: 0
+out: probes/fresh_tactile4/edge_follow_fresh.tactile4-seed4-72038188
+random_init: false
+seed: 4
+threads: 1
+trust_pickle: false
+val_fraction: 0.1
