@@ -221,21 +221,22 @@ probes:
       - surface_follow_vert_50ep.intra
       - surface_follow_vert_50ep.inter
   ablations_50ep_random: {encoder: [edge_follow_50ep.m2curl, object_push_50ep.m2curl, surface_follow_vert_50ep.m2curl], random_init: true, init_seed: [0, 1, 2, 3, 4]}
-  # the CURL / DrQ encoder and its pretraining seeds
+  # the CURL / DrQ encoder (seed 0), and its other pretraining seeds (a 500-step CURL encoder takes about 20 min on
+  # one core, five times a NatureCNN's)
   curl:
-    encoder: &curl
-      - edge_follow.curl
+    encoder: &curl [edge_follow.curl, object_push.curl, surface_follow_vert.curl]
+  curl_random: {encoder: *curl, random_init: true, init_seed: [0, 1, 2, 3, 4]}
+  curl_seeds:
+    encoder: &curl_seeds
       - edge_follow.curl-seed1
       - edge_follow.curl-seed2
       - edge_follow.curl-seed3
       - edge_follow.curl-seed4
-      - object_push.curl
       - object_push.curl-seed1
       - object_push.curl-seed2
-      - surface_follow_vert.curl
       - surface_follow_vert.curl-seed1
       - surface_follow_vert.curl-seed2
-  curl_random: {encoder: *curl, random_init: true, init_seed: [0, 1, 2, 3, 4]}
+  curl_seeds_random: {encoder: *curl_seeds, random_init: true, init_seed: [0, 1, 2, 3, 4]}
   # 400 EdgeFollow episodes: NatureCNN (2000 steps) and the CURL encoder (1000 steps, seeds 0 and 1)
   edge400:
     encoder: &edge400
@@ -256,5 +257,5 @@ report:
   - {name: tactile_crop, kind: probes, grids: [nature_seeds, tactile_crop1, fresh_tactile4, fresh, nature_seeds_random,
                                                 fresh_random]}
   - {name: ablations_50ep, kind: probes, grids: [ablations_50ep, ablations_50ep_random]}
-  - {name: curl, kind: probes, grids: [curl, curl_random]}
+  - {name: curl, kind: probes, grids: [curl, curl_seeds, curl_random, curl_seeds_random]}
   - {name: edge400, kind: probes, grids: [edge400, edge400_random]}

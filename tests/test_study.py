@@ -337,3 +337,31 @@ def test_a_study_imports_an_env_module_only_when_trusted(tmp_path) -> None:
     from m2r.data.reader import read_info
 
     assert len(read_info(next((tmp_path / "toy" / "datasets").iterdir())).episodes) == 2
+
+
+def test_estimates_use_every_timed_job_and_the_encoders_architecture(tmp_path) -> None:
+    """A job's cost is estimated from the study's finished jobs of its kind, also those ``--only`` leaves out; a
+    CURL encoder's from CURL encoders (five times a NatureCNN's cost), before any, from any encoder's."""
+    from m2r.study.progress import measured_rates, rate_of
+    from m2r.study.runner import select_jobs
+
+    file = tmp_path / "two.yaml"
+    curl = "  curl:\n    config: curl-encoder\n    dataset: edge\n    max_steps: 10\n"
+    curl2 = curl.replace("curl:", "curl2:") + "    seed: 1\n"
+    file.write_text(SMOKE.read_text().replace("runs:\n", curl + curl2 + "\nruns:\n"))
+    study = _load(tmp_path / "out", file)
+    nature, curl1, curl2 = (next(j for j in study.jobs if j.slot == f"encoders/{n}") for n in ("edge", "curl", "curl2"))
+    assert (nature.options["architecture"], curl1.options["architecture"]) == ("nature", "curl")
+
+    def timed(job, work: int, seconds: float) -> None:
+        path = study.out / job.timing_file
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({"seconds": seconds, "unit": "steps", "work": work}))
+
+    timed(nature, 10, 5.0)
+    assert rate_of(curl2, measured_rates(study.jobs, study.out)) == (2.0, True)  # any encoder's, before a CURL one's
+    timed(curl1, 10, 50.0)
+    only = select_jobs(study, ["curl2"])
+    assert nature not in only.jobs and curl1 not in only.jobs
+    rates = measured_rates(only.timed_jobs, study.out)
+    assert rate_of(curl2, rates) == (pytest.approx(0.2), True) and rate_of(nature, rates) == (2.0, True)

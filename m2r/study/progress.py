@@ -2,8 +2,9 @@
 finished job prints (its rate, and the study's estimated time left).
 
 Costs are estimated from rates measured in the study itself (each finished job records its seconds and
-work in ``jobs/<job>.timing.json``): per algorithm, mode and observations for runs, falling back to the
-algorithm family's, then to :data:`DEFAULT_RATES` (a run: its family's ``typical_steps_per_second``).
+work in ``jobs/<job>.timing.json``, whether or not ``--only`` selects it): per algorithm, mode and observations
+for runs, falling back to the algorithm family's, per encoder architecture for pretraining, falling back to any
+encoder's, then to :data:`DEFAULT_RATES` (a run: its family's ``typical_steps_per_second``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ DEFAULT_RATES = {"collect": 0.5, "pretrain": 2.0, "probe": 0.05}
 
 def rate_keys(job: Job) -> list[str]:
     """The keys a job's rate is looked up by, most specific first."""
+    if job.stage == "pretrain" and job.options.get("architecture"):  # a CURL encoder is ~5x a NatureCNN's cost
+        return [f"pretrain/{job.options['architecture']}", "pretrain"]
     if job.stage != "finetune":
         return [job.stage]
     from m2r.rl.algorithms import family

@@ -57,7 +57,8 @@ def select_jobs(study: Study, names: Sequence[str]) -> Study:
                 chosen.add(folder)
                 if job_state(by_folder[folder], root).state != DONE:
                     todo += by_folder[folder].deps
-    return dataclasses.replace(study, jobs=[job for job in study.jobs if job.folder in chosen])
+    return dataclasses.replace(study, jobs=[job for job in study.jobs if job.folder in chosen],
+                               every_job=tuple(study.timed_jobs))  # fmt: skip
 
 
 def default_workers(study: Study) -> int:
@@ -72,7 +73,7 @@ def show_plan(study: Study, workers: int, out: Print = _print) -> dict[str, Stat
     root = study.out.absolute()
     states = study_states(study, root)
     out(f"study {study.name}: {study.file} -> {study.out}")
-    out(plan_table(study.jobs, states, measured_rates(study.jobs, root), workers))
+    out(plan_table(study.jobs, states, measured_rates(study.timed_jobs, root), workers))
     return states
 
 
@@ -120,7 +121,7 @@ def run_study(
         for index, future in enumerate(as_completed(job_of), 1):
             job = job_of[future]
             finished.add(job.folder)
-            rates = measured_rates(study.jobs, root)
+            rates = measured_rates(study.timed_jobs, root)
             left = sum(seconds_left(j, states[j.folder], rates) for j in todo if j.folder not in finished)
             try:
                 result = future.result()

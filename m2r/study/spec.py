@@ -18,7 +18,7 @@ import dataclasses
 import difflib
 import itertools
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -54,9 +54,16 @@ class Study:
     reports: list[ReportSpec] = field(default_factory=list)
     # the stage parsers it was resolved with (those of m2r.cli): a summary resolves the studies it names with them
     parsers: Mapping[str, argparse.ArgumentParser] = field(default_factory=dict, repr=False, compare=False)
+    # every job of the file when ``jobs`` is a selection of them (``--only``): their timings estimate the rest
+    every_job: tuple[Job, ...] = field(default=(), repr=False, compare=False)
 
     def job(self, folder: str) -> Job:
         return next(j for j in self.jobs if j.folder == folder)
+
+    @property
+    def timed_jobs(self) -> Sequence[Job]:
+        """The jobs whose measured rates estimate what is left: every job of the file, selected or not."""
+        return self.every_job or self.jobs
 
 
 def load_study(
