@@ -39,8 +39,8 @@ encoders:                        # m2r pretrain, 500 steps unless named
     ckpt_every: 250
   edge_follow.intra: {<<: *m2curl, dataset: edge_follow, config: intra-only}
   edge_follow.inter: {<<: *m2curl, dataset: edge_follow, config: inter-only}
-  edge_follow.m2curl-1000: {<<: *m2curl, dataset: edge_follow, max_steps: 1000}   # <task>.m2curl resumed to 1000
-  edge_follow.m2curl-2000: {<<: *m2curl, max_steps: 2000}   # resumed from 1000 to 2000
+  edge_follow.m2curl-1000: {<<: *m2curl, dataset: edge_follow, max_steps: 1000}   # <task>.m2curl trained to 1000 steps
+  edge_follow.m2curl-2000: {<<: *m2curl, max_steps: 2000}   # and to 2000
   edge_follow.pad2: {<<: *m2curl, max_steps: 1000, shift_padding: 2, tactile_shift_padding: 2}   # ±2 px
   object_push.m2curl: {<<: *m2curl, dataset: object_push}
   object_push.intra: {<<: *m2curl, dataset: object_push, config: intra-only}
