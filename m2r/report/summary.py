@@ -95,25 +95,22 @@ def score_at(run: Run, budget: int) -> float | None:
     return None if value is None else expert_score(run.env, value)
 
 
-def _final_rows(run: Run) -> list[dict[str, str]]:
+def _final(run: Run) -> tuple[float | None, float | None]:
+    """(score, share of episodes at the goal) of the run's fixed 50-episode evaluation, read once; Nones without one."""
     path = run.path / FINAL_FILE
     if not path.is_file():
-        return []
+        return None, None
     with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
+        rows = list(csv.DictReader(fh))
+    returns = [float(row["return"]) for row in rows]
+    flags = [float(row["success"]) for row in rows if row.get("success") not in (None, "")]
+    score = None if not returns else expert_score(run.env, float(np.mean(returns)))
+    return score, None if not flags else float(np.mean(flags))
 
 
 def final_score(run: Run) -> float | None:
     """The run's score on its fixed 50-episode evaluation (``eval_50_episodes.csv``), if it has one."""
-    returns = [float(row["return"]) for row in _final_rows(run)]
-    return None if not returns else expert_score(run.env, float(np.mean(returns)))
-
-
-def final_success(run: Run) -> float | None:
-    """The fraction of the fixed 50-episode evaluation's episodes that reached the task's goal (its ``success``
-    column), if the run has that evaluation."""
-    flags = [float(row["success"]) for row in _final_rows(run) if row.get("success") not in (None, "")]
-    return None if not flags else float(np.mean(flags))
+    return _final(run)[0]
 
 
 def minutes_to(run: Run, budget: int) -> float | None:
@@ -212,9 +209,15 @@ def summary_csv(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> str:
     return buf.getvalue()
 
 
-def _run_minutes(run: Run, budgets: Sequence[int]) -> float | None:
-    reached = [b for b in budgets if score_at(run, b) is not None]
-    return minutes_to(run, reached[-1]) if reached else None
+def _per_run(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> Iterator[tuple[SummaryRow, Run, list, tuple]]:
+    """Each run of the rows, by seed: (row, run, its score at each budget, (final score, share at the goal,
+    minutes to the last budget it reached))."""
+    for r in rows:
+        for run in sorted(r.runs, key=lambda x: (x.seed, x.path.name)):
+            scores = [score_at(run, b) for b in budgets]
+            reached = [b for b, v in zip(budgets, scores) if v is not None]
+            minutes = minutes_to(run, reached[-1]) if reached else None
+            yield r, run, scores, (*_final(run), minutes)
 
 
 def runs_markdown(rows: Sequence[SummaryRow], budgets: Sequence[int], precision: int = 2) -> str:
@@ -223,17 +226,14 @@ def runs_markdown(rows: Sequence[SummaryRow], budgets: Sequence[int], precision:
     header = ["task", "method", "seed", *(_budget_text(b) for b in budgets), "final (50 episodes)", "at the goal",
               "wall clock"]  # fmt: skip
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for r in rows:
-        for run in sorted(r.runs, key=lambda x: (x.seed, x.path.name)):
-            scores = [score_at(run, b) for b in budgets]
-            final, success, minutes = final_score(run), final_success(run), _run_minutes(run, budgets)
-            cells = [
-                *("—" if v is None else f"{v:.{precision}f}" for v in scores),
-                "—" if final is None else f"{final:.{precision}f}",
-                "—" if success is None else f"{100 * success:.0f} %",
-                "—" if minutes is None else f"{minutes:.0f} min",
-            ]
-            lines.append("| " + " | ".join([r.env.split("/")[-1], r.method.label, str(run.seed), *cells]) + " |")
+    for r, run, scores, (final, success, minutes) in _per_run(rows, budgets):
+        cells = [
+            *("—" if v is None else f"{v:.{precision}f}" for v in scores),
+            "—" if final is None else f"{final:.{precision}f}",
+            "—" if success is None else f"{100 * success:.0f} %",
+            "—" if minutes is None else f"{minutes:.0f} min",
+        ]
+        lines.append("| " + " | ".join([r.env.split("/")[-1], r.method.label, str(run.seed), *cells]) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -244,12 +244,9 @@ def runs_csv(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> str:
     writer.writerow(["task", "method", "seed", "run", *(_budget_text(b) for b in budgets), "final", "final_success",
                      "wall_clock_min"])  # fmt: skip
     num = lambda v, digits=4: "" if v is None else f"{v:.{digits}f}"  # noqa: E731
-    for r in rows:
-        for run in sorted(r.runs, key=lambda x: (x.seed, x.path.name)):
-            scores = [num(score_at(run, b)) for b in budgets]
-            minutes = num(_run_minutes(run, budgets), 1)
-            writer.writerow([r.env, r.method.label, run.seed, run.path.name, *scores, num(final_score(run)),
-                             num(final_success(run)), minutes])  # fmt: skip
+    for r, run, scores, (final, success, minutes) in _per_run(rows, budgets):
+        writer.writerow([r.env, r.method.label, run.seed, run.path.name, *map(num, scores), num(final), num(success),
+                         num(minutes, 1)])  # fmt: skip
     return buf.getvalue()
 
 
