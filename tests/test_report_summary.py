@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 import pytest
 from test_report import EDGE, make_run
@@ -12,15 +14,16 @@ from m2r.report.summary import (
     comparisons,
     comparisons_markdown,
     paper_table,
-    plot_summary,
     runs_csv,
     runs_markdown,
     summarise,
     summary_csv,
     summary_markdown,
 )
+from m2r.report.summary_plots import plot_runs, plot_summary, run_panels
 from m2r.scores import expert_score, reference_returns
 
+SFV = "m2r/SurfaceFollowVert-v0"
 ZERO, EXPERT = reference_returns(EDGE)
 
 
@@ -158,3 +161,22 @@ def test_the_runs_table_lists_each_seed_with_its_final_score_and_share_at_the_go
     csv_rows = runs_csv(rows, [10_000, 20_000]).splitlines()
     assert csv_rows[0] == "task,method,seed,run,10k,20k,final,final_success,wall_clock_min"
     assert csv_rows[1].split(",")[2:8] == ["0", "sac_s0", "0.6000", "0.9000", "0.5000", "0.2000"]
+
+
+def test_the_runs_figure_has_a_panel_per_task_and_method_family_and_a_colour_per_variant(tmp_path) -> None:
+    for seed in (0, 1):
+        for variant in (None, "linear-lr"):
+            extra = {} if variant is None else {"variant": variant}
+            make_run(tmp_path, f"ppo_{variant}_s{seed}", [0, 10_000], [_ret(0.0), _ret(0.5)], algo="ppo", seed=seed,
+                     steps=10_000, **extra)  # fmt: skip
+        make_run(tmp_path, f"rad_s{seed}", [0, 10_000], [_ret(0.0), _ret(0.7)], algo="rad_ppo", seed=seed,
+                 steps=10_000)  # fmt: skip
+    make_run(tmp_path, "sfv_ppo", [0, 10_000], [0.0, 1.0], env=SFV, algo="ppo", steps=10_000)
+    rows = summarise(load_runs([tmp_path]).runs, [10_000])
+    layout = [(env, [(m.label, [r.method.variant for r in group]) for m, group in panels])
+              for env, panels in run_panels(rows)]  # fmt: skip
+    assert layout == [(EDGE, [("RAD-PPO", [None]), ("PPO", [None, "linear-lr"])]), (SFV, [("PPO", [None])])]
+    png = plot_runs(rows, tmp_path / "runs.png")
+    width, height = struct.unpack(">II", png.read_bytes()[16:24])  # the PNG header: 2 panels a row, 2 rows
+    assert (width, height) == (920, 720)
+    assert plot_runs(rows, tmp_path / "again.png").read_bytes() == png.read_bytes()

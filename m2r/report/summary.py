@@ -1,4 +1,4 @@
-"""The summary of a study: expert-normalised scores with bootstrap confidence intervals, one figure.
+"""The summary of a study: expert-normalised scores with bootstrap confidence intervals over seeds.
 
 For each task and method (the run grouping of :mod:`m2r.report.runs`) and each budget, a run's score is
 its evaluation at that budget (the last evaluation at or before it, or up to 1 % past it: PPO's rollouts
@@ -12,7 +12,8 @@ Table I (its returns put on m2r's score scale, :data:`PAPER_FILE`) stands beside
 its episodes at the goal, wall clock).
 
 :func:`comparisons` aggregates over tasks: mean and IQM with stratified bootstrap CIs and the probability
-of improvement of one method over another, as rliable computes them.
+of improvement of one method over another, as rliable computes them. Its figures are
+:mod:`m2r.report.summary_plots`.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -248,53 +248,6 @@ def runs_csv(rows: Sequence[SummaryRow], budgets: Sequence[int]) -> str:
         writer.writerow([r.env, r.method.label, run.seed, run.path.name, *map(num, scores), num(final), num(success),
                          num(minutes, 1)])  # fmt: skip
     return buf.getvalue()
-
-
-def plot_summary(rows: Sequence[SummaryRow], path: str | Path) -> Path:
-    """Learning curves of every row, one panel per task (env steps on a log scale, as the budgets span
-    10k to 500k): mean score over seeds with a 95 % bootstrap band; one legend for all panels."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    envs = list(dict.fromkeys(r.env for r in rows))
-    labels = list(dict.fromkeys(r.method.label for r in rows))  # one colour per method across the panels
-    cmap = matplotlib.colormaps["tab10" if len(labels) <= 10 else "tab20"]
-    # the legend: as many columns as the figure's width holds of the longest label (at most 4), and the figure
-    # taller by a line for each legend row past 4
-    width = 4.6 * len(envs)
-    ncol = max(1, min(4, len(labels), int(width // (0.4 + 0.055 * max(map(len, labels))))))
-    rows_of_legend = -(-len(labels) // ncol)
-    height = 3.4 + 0.17 * max(0, rows_of_legend - 4)
-    fig, axes = plt.subplots(1, len(envs), figsize=(width, height), squeeze=False, sharey=True)
-    handles: dict[str, Any] = {}
-    for ax, env in zip(axes[0], envs):
-        for r in (r for r in rows if r.env == env):
-            steps = sorted({int(t) for run in r.runs for t in run.timesteps if t > 0})
-            stats = [(t, cell([score_at(run, t) for run in r.runs])) for t in steps]
-            stats = [(t, c) for t, c in stats if c is not None]
-            if not stats:
-                continue
-            t = np.array([s for s, _ in stats]) / 1000
-            color = cmap(labels.index(r.method.label) % cmap.N)
-            (line,) = ax.plot(t, [c.mean for _, c in stats], color=color, lw=1.5)
-            ax.fill_between(t, [c.low for _, c in stats], [c.high for _, c in stats], color=color, alpha=0.18, lw=0)
-            handles.setdefault(r.method.label, line)
-        ax.axhline(1.0, color="0.5", lw=0.8, ls="--")
-        ax.axhline(0.0, color="0.5", lw=0.8, ls=":")
-        ax.set_xscale("log")
-        ax.set_title(env.split("/")[-1])
-        ax.set_xlabel("env steps (thousands, log scale)")
-        ax.set_ylim(-1.5, 1.2)
-    axes[0][0].set_ylabel("expert-normalised score")
-    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=min(ncol, len(handles)), fontsize=7,
-               frameon=False)  # fmt: skip
-    fig.tight_layout(rect=(0, (0.045 * rows_of_legend + 0.02) * 3.4 / height, 1, 1))
-    path = Path(path)
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
-    return path
 
 
 @contextlib.contextmanager

@@ -82,19 +82,19 @@ def _summary_runs(study: Study, spec: ReportSpec) -> list:
 
 
 def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
-    """summary.md, summary.csv, runs.md, runs.csv (one row per run), summary.png (and comparisons.md) of a
-    ``kind: summary`` report."""
+    """summary.md, summary.csv, runs.md, runs.csv (one row per run), summary.png, runs.png (each run's curve)
+    and comparisons.md (with ``compare:``) of a ``kind: summary`` report."""
     from m2r.atomic import atomic_write_text
     from m2r.report.summary import (
         comparisons,
         comparisons_markdown,
-        plot_summary,
         runs_csv,
         runs_markdown,
         summarise,
         summary_csv,
         summary_markdown,
     )
+    from m2r.report.summary_plots import plot_runs, plot_summary
 
     where = f"{study.file}: report" + (f" {spec.name!r}" if spec.name else "")
     rows = summarise(_summary_runs(study, spec), spec.milestones)
@@ -118,7 +118,8 @@ def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
     paths = [Path(spec.folder) / name for name in ("summary.md", "summary.csv", "runs.md", "runs.csv")]
     if spec.plots:
         plot_summary(rows, folder / "summary.png")
-        paths.append(Path(spec.folder) / "summary.png")
+        plot_runs(rows, folder / "runs.png")
+        paths += [Path(spec.folder) / "summary.png", Path(spec.folder) / "runs.png"]
     results = []
     labels = {r.method.label for r in rows}
     for c in spec.compare:
