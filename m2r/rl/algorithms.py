@@ -71,7 +71,8 @@ def _load(path: str) -> type:
 FAMILIES: dict[str, Family] = {
     "sac": Family("sac", "SAC", "m2r.rl.sac:M2RSAC",
                   ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma", "train_freq",
-                   "gradient_steps", "ent_coef", "target_entropy", "target_update_interval"), off_policy=True,
+                   "gradient_steps", "ent_coef", "target_entropy", "target_update_interval", "n_steps"),
+                  off_policy=True,
                   contrastive_options=("critic_encoder_copy_interval",),
                   features_policy_path="m2r.rl.features:FeaturesSACPolicy", zip_marker="buffer_size",
                   typical_steps_per_second=10.0),

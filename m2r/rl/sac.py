@@ -3,6 +3,7 @@
 The update follows SB3's SAC step for step (entropy coefficient, critic, actor, Polyak target), on
 features: each network's extractor runs once per input it needs (a frozen encoder shared by actor,
 critic and target runs once per batch and observation), and it adds:
+- ``n_steps`` > 1: n-step returns (:mod:`m2r.rl.nstep`);
 - ``augment``: every batch's observations and next observations get independent random shifts;
 - ``contrastive``: M2CURL settings; L_MM on two independent augmentations of the batch (the first
   one is also the actor's input), added to the actor's loss with weight β; the momentum encoders and
@@ -13,6 +14,7 @@ critic and target runs once per batch and observation), and it adds:
 
 from __future__ import annotations
 
+import warnings
 from collections import defaultdict
 from typing import Any
 
@@ -46,7 +48,16 @@ class M2RSAC(AuxiliaryLosses, SAC):
         super().__init__(policy, env, **kwargs)
 
     def _setup_model(self) -> None:
-        super()._setup_model()
+        if self.n_steps > 1 and self.replay_buffer_class is None:  # n-step returns on dict observations
+            from m2r.rl.nstep import DictNStepReplayBuffer
+
+            self.replay_buffer_class = DictNStepReplayBuffer
+            self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "n_steps": self.n_steps, "gamma": self.gamma}
+            with warnings.catch_warnings():  # SB3 says it sets up no n-step buffer of its own: m2r's is set
+                warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored because a custom")
+                super()._setup_model()
+        else:
+            super()._setup_model()
         if self.use_sde:
             raise ValueError("m2r's SAC update does not support gSDE (use_sde=True)")
         self._frozen_shared: bool | None = None

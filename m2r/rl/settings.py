@@ -122,7 +122,8 @@ class FinetuneSettings(StageSettings):
     train_freq: int | None = option(None, check=POSITIVE_INT)
     gradient_steps: int | None = option(None, check=GRADIENT_STEPS)
     target_update_interval: int | None = option(None, check=POSITIVE_INT)
-    n_steps: int | None = option(None, check=POSITIVE_INT)
+    n_steps: int | None = option(None, check=POSITIVE_INT, help="PPO: env steps per rollout and env; SAC: n-step "
+                                 "returns (the critic's target sums N rewards, then bootstraps)")  # fmt: skip
     n_epochs: int | None = option(None, check=POSITIVE_INT)
     gae_lambda: float | None = option(None, check=UNIT)
     clip_range: float | None = option(None, check=POSITIVE)
