@@ -77,6 +77,16 @@ report:                          # scores at each budget (one seed: no interval)
       - SAC (frozen, 128px)
       - SAC (frozen) [+feature]
       - PPO-state
+  # PPO-state with the PPO preset on every task, and with an entropy bonus on EdgeFollow, seed by seed (runs.md)
+  - name: ppo_state
+    kind: summary
+    grids: []
+    studies: [edge_follow.yaml, object_push.yaml, surface_follow_vert.yaml]
+    milestones: [10000, 20000, 30000, 100000, 160000, 240000]
+    precision: 2
+    methods:
+      - PPO-state
+      - PPO-state (ent-coef-0.01)
   # every ObjectPush run from pixels and touch with the presets, seed by seed (runs.md)
   - name: object_push_pixels
     kind: summary
