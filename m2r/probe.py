@@ -216,6 +216,19 @@ def check_finite(dataset: Any, features: np.ndarray, states: np.ndarray, names: 
         )
 
 
+def stack_features(features: np.ndarray, frame_index: np.ndarray, k: int) -> np.ndarray:
+    """Each frame's features after those of the ``k - 1`` frames before it in its episode, oldest first, zeros
+    before the episode's first frame: what ``m2r finetune --feature-stack k`` hands the policy. ``frame_index``
+    is each row's frame number within its episode (rows in episode order)."""
+    parts = []
+    for lag in range(k - 1, -1, -1):
+        shifted = np.zeros_like(features)
+        shifted[lag:] = features[: len(features) - lag]
+        shifted[frame_index < lag] = 0
+        parts.append(shifted)
+    return np.concatenate(parts, axis=1)
+
+
 def probe_encoder(
     encoder: nn.Module,
     data: Any,
@@ -226,9 +239,11 @@ def probe_encoder(
     batch_size: int = 256,
     device: str | torch.device = "cpu",
     all_fields: bool = False,
+    feature_stack: int = 1,
 ) -> ProbeResult:
     """Fit and score a ridge probe of ``encoder`` on an m2r dataset (see the module docstring);
-    ``all_fields`` scores every state field, ignoring the env's ``unscored_state``."""
+    ``all_fields`` scores every state field, ignoring the env's ``unscored_state``; ``feature_stack`` k > 1
+    probes each frame's features beside those of the k - 1 frames before it (:func:`stack_features`)."""
     from m2r.data import FrameDataset, read_info, split_episodes
     from m2r.envs import unscored_state
 
@@ -253,6 +268,8 @@ def probe_encoder(
         ds = FrameDataset(data, keys=(*modalities, "state"), episodes=refs, frame_stack=stack)
         x, y = extract_features(encoder, ds, batch_size, device)
         check_finite(ds, x, y, info.state_names)
+        if feature_stack > 1:
+            x = stack_features(x, np.array([ds.episode_index(i)[1] for i in range(len(ds))]), feature_stack)
         return x, y
 
     unscored = {} if all_fields else unscored_state(info.env_id)

@@ -39,6 +39,12 @@ class ProbeSettings(StageSettings):
         action="store_true",
         help="average R² over every state field (default: leave out the env's unscored_state)",
     )
+    feature_stack: int = option(
+        1,
+        type=POSITIVE_INT,
+        help="probe each frame's features beside those of the K-1 frames before it in its episode (zeros before "
+        "its first), as m2r finetune --feature-stack K gives them to the policy: what motion they hold",
+    )
     alphas: list[float] | None = option(None, type=POSITIVE, nargs="+", help="ridge strengths to choose from")
     batch_size: int = option(256, type=POSITIVE_INT)
     device: str = option("cpu")

@@ -287,5 +287,20 @@ runs:
     target_kl: 0.02
     variant: 100k-target-kl-0.02
 
+# what the default encoder's features hold of the poses and velocities on the noisy expert's episodes (20 % held
+# out), one frame and the 3-step feature stack the policy of the stack grids sees, against random encoders
+probes:
+  velocities:
+    encoder: default
+    dataset: noisy_expert60
+    val_fraction: 0.2
+  velocities_random: {encoder: default, dataset: noisy_expert60, val_fraction: 0.2, random_init: true,
+                      init_seed: [0, 1, 2]}
+  velocities_stack3: {encoder: default, dataset: noisy_expert60, val_fraction: 0.2, feature_stack: 3}
+  velocities_stack3_random: {encoder: default, dataset: noisy_expert60, val_fraction: 0.2, feature_stack: 3,
+                             random_init: true, init_seed: [0, 1, 2]}
+
 report:
-  milestones: [5000, 10000, 20000, 40000, 100000, 240000, 500000]
+  - milestones: [5000, 10000, 20000, 40000, 100000, 240000, 500000]   # every run grid: report/
+  - {name: velocities, kind: probes, grids: [velocities, velocities_random, velocities_stack3,
+                                            velocities_stack3_random]}

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from m2r.probe import Ridge, fit_probe, mean_r2, r2_scores
+from m2r.probe import Ridge, fit_probe, mean_r2, r2_scores, stack_features
 
 
 def _linear(n, seed, noise=0.0):
@@ -84,3 +84,12 @@ def test_a_feature_nearly_constant_in_training_cannot_blow_up_held_out_predictio
     fit = Ridge.fit(x, y, alpha=1.0)
     assert np.isinf(fit.std[-1]) and np.isfinite(fit.std[:-1]).all()  # left out, the others kept
     assert r2_scores(yt, fit.predict(xt)).min() > 0.98
+
+
+def test_a_feature_stack_puts_each_frame_after_the_frames_before_it_in_its_episode():
+    x = np.array([[1.0, -1.0], [2.0, -2.0], [3.0, -3.0], [10.0, -10.0], [20.0, -20.0]])
+    t = np.array([0, 1, 2, 0, 1])  # two episodes: three frames, then two
+    stacked = stack_features(x, t, 3)  # oldest first, zeros before an episode's first frame
+    np.testing.assert_array_equal(stacked[:, ::2], [[0, 0, 1], [0, 1, 2], [1, 2, 3], [0, 0, 10], [0, 10, 20]])
+    np.testing.assert_array_equal(stacked[:, 1::2], -stacked[:, ::2])
+    np.testing.assert_array_equal(stack_features(x, t, 1), x)

@@ -365,3 +365,13 @@ def test_estimates_use_every_timed_job_and_the_encoders_architecture(tmp_path) -
     assert nature not in only.jobs and curl1 not in only.jobs
     rates = measured_rates(only.timed_jobs, study.out)
     assert rate_of(curl2, rates) == (pytest.approx(0.2), True) and rate_of(nature, rates) == (2.0, True)
+
+
+def test_one_report_of_several_may_go_without_a_name(tmp_path) -> None:
+    from m2r.study.report_spec import parse_reports
+
+    grids, file = {"a": [1000]}, tmp_path / "s.yaml"
+    main, named = parse_reports([{"milestones": [1000]}, {"name": "x", "grids": ["a"]}], grids, file)
+    assert (main.folder, named.folder) == ("report", "report/x")  # the main report, and one under it
+    with pytest.raises(StudyError, match=r"report\[1\]: one report of several may go without a name"):
+        parse_reports([{}, {}], grids, file)

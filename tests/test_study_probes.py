@@ -219,13 +219,42 @@ def test_a_probes_report_names_probe_grids(tmp_path) -> None:
         _load(_write(tmp_path, study))
 
 
-def _probe(grid: str, encoder: str, mean: float, split: int, random_init: bool = False, r2: dict | None = None):
+def _probe(grid: str, encoder: str, mean: float, split: int, random_init: bool = False, r2: dict | None = None,
+           **extra):  # fmt: skip
     from m2r.report.probes import Probe
 
     result = {"data": "d", "split": {"val_fraction": 0.1, "seed": split}, "architecture": {"visual": "nature"},
               "env_id": "m2r/ObjectPush-v0", "random_init": random_init, "mean_r2": mean, "mean_r2_all": mean - 0.1,
-              "r2": r2 or {}, "unscored": {"z": "held"}}  # fmt: skip
+              "r2": r2 or {}, "unscored": {"z": "held"}, **extra}  # fmt: skip
     return Probe(grid, encoder, result)
+
+
+def test_a_stacked_probe_is_compared_with_random_encoders_of_the_same_stack_only() -> None:
+    from m2r.report.probes import probe_rows
+
+    probes = [_probe("g", "a", 0.9, 0), _probe("g", "a, 3-step feature stack", 0.95, 0, feature_stack=3),
+              _probe("r", "a", 0.8, 0, True), _probe("r", "a", 0.7, 0, True, feature_stack=3),
+              _probe("r", "a", 0.6, 0, True, feature_stack=1)]  # fmt: skip
+    one, three = probe_rows(probes)
+    assert [p.mean_r2 for p in one.randoms] == [0.8, 0.6]  # no feature_stack in probe.json: one frame
+    assert [p.mean_r2 for p in three.randoms] == [0.7]
+
+
+def test_a_probe_with_a_feature_stack_fits_the_features_of_the_last_frames(probed, tmp_path) -> None:
+    study = _load(probed)
+    job = study.jobs[3]  # edge, on its own split
+    here = os.getcwd()
+    os.chdir(study.out)
+    try:
+        for k in (1, 3):
+            assert main(["probe", "--encoder", job.options["encoder"], "--data", job.options["data"], "--threads", "1",
+                         "--feature-stack", str(k), "--out", str(tmp_path / f"stack{k}.json")]) == 0  # fmt: skip
+    finally:
+        os.chdir(here)
+    one, three = (json.loads((tmp_path / f"stack{k}.json").read_text()) for k in (1, 3))
+    assert (one["feature_stack"], three["feature_stack"]) == (1, 3)
+    assert three["features_dim"] == 3 * one["features_dim"] and three["n_test_frames"] == one["n_test_frames"]
+    assert one["r2"] == _result(study, job)["r2"]  # one frame: the study's probe of the same encoder
 
 
 def test_probe_rows_pair_each_encoder_with_the_random_encoders_of_its_split_only() -> None:

@@ -57,8 +57,10 @@ def run(args: argparse.Namespace) -> int:
         batch_size=args.batch_size,
         device=args.device,
         all_fields=args.all_fields,
+        feature_stack=args.feature_stack,
     )
     label = "random init" if args.random_init else args.encoder
+    label += f", {args.feature_stack}-step feature stack" if args.feature_stack > 1 else ""
     print(
         f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames "
         f"(split val_fraction={args.val_fraction:g}, seed={args.seed}), α={result.alpha:g}"
@@ -80,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
             "random_init": args.random_init,
             "init_seed": args.init_seed if args.random_init else None,
             "split": {"val_fraction": args.val_fraction, "seed": args.seed},
+            "feature_stack": args.feature_stack,
             # what the random-init baseline shares with the encoder: each modality's network
             "architecture": {
                 name: {k: c[k] for k in ("architecture", "in_channels", "image_size", "features_dim")}

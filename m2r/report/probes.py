@@ -2,9 +2,9 @@
 
 Each encoder's probe (``m2r probe``: a ridge regression from its frozen features to the privileged state,
 scored by R² on held-out episodes) is set against the random-init encoders probed on the same data, the same
-held-out split and with the same architecture (``m2r probe --random-init --init-seed S``): their mean, spread
-and best, the difference to their mean, and whether the encoder beats every one of them. Encoders of one probe
-grid and task are then summarised together (e.g. the pretraining seeds of one recipe).
+held-out split, with the same architecture and feature stack (``m2r probe --random-init --init-seed S``): their
+mean, spread and best, the difference to their mean, and whether the encoder beats every one of them. Encoders of
+one probe grid and task are then summarised together (e.g. the pretraining seeds of one recipe).
 """
 
 from __future__ import annotations
@@ -41,9 +41,11 @@ class Probe:
 
     @property
     def baseline_key(self) -> str:
-        """What a random-init baseline shares with the encoder: data, held-out split and architecture."""
+        """What a random-init baseline shares with the encoder: data, held-out split, architecture and feature
+        stack."""
         r = self.result
-        return json.dumps([r.get("data"), r.get("split"), r.get("architecture")], sort_keys=True)
+        return json.dumps([r.get("data"), r.get("split"), r.get("architecture"), r.get("feature_stack", 1)],
+                          sort_keys=True)  # fmt: skip
 
     @property
     def mean_r2(self) -> float:

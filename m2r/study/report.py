@@ -157,6 +157,8 @@ def study_probes(study: Study, spec: ReportSpec) -> list:
                     f"{path}: not readable as a probe result ({err}); rerun the study to redo it"
                 ) from None
             encoder = Path(job.options["encoder"]).parent.name.rsplit("-", 1)[0]  # encoders/<name>-<digest>
+            stack = int(result.get("feature_stack", 1))
+            encoder += f", {stack}-step feature stack" if stack > 1 else ""
             probes.append(Probe(grid, encoder, result))
     return sorted(probes, key=lambda p: spec.grids.index(p.grid))  # the report's grids in its order
 

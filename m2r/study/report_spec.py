@@ -56,7 +56,8 @@ class ReportSpec:
 def parse_reports(
     value: Any, grid_steps: Mapping[str, list[int]], file: Path, probe_grids: Sequence[str] = ()
 ) -> list[ReportSpec]:
-    """The report section: one mapping (one report of every grid by default), or a list of them with names.
+    """The report section: one mapping (one report of every grid by default), or a list of them with names (one
+    may go without, the main report in report/).
     A ``kind: probes`` report's ``grids`` are probe grids (``probe_grids``), the others' run grids."""
     if value is None:
         if not grid_steps:
@@ -73,9 +74,12 @@ def parse_reports(
         if unknown:
             raise StudyError(f"{where}: unknown key(s) {', '.join(unknown)}; a report has {', '.join(REPORT_KEYS)}")
         name = entry.get("name")
-        if several:
-            if name is None:
-                raise StudyError(f"{where}: several reports need a name each (their folder under report/)")
+        if several and name is None:  # the study's main report (report/); the others are report/<name>/
+            if None in names:
+                raise StudyError(f"{where}: one report of several may go without a name (it writes to report/); "
+                                 "the others need a name each (their folder under report/)")  # fmt: skip
+            names.add(None)
+        elif several:
             check_name(str(name), where)
             if name in names:
                 raise StudyError(f"{where}: two reports are named {name!r}")
@@ -108,7 +112,7 @@ def parse_reports(
         studies, methods, compare = _summary_options(entry, kind, where, file)
         reports.append(
             ReportSpec(
-                str(name) if several else None,
+                None if name is None or not several else str(name),
                 tuple(grids),
                 tuple(sorted(set(milestones))),
                 None if reference is None else str(reference),

@@ -1,0 +1,14 @@
+all_fields: false
+alphas: null
+batch_size: 256
+data: datasets/noisy_expert60-040ea70e
+device: cpu
+encoder: encoders/default-1cebc31a/encoder.pt
+feature_stack: 3
+init_seed: 1
+out: probes/velocities_stack3_random/default__noisy_expert60.random1-02843581
+random_init: true
+seed: 0
+threads: 1
+trust_pickle: false
+val_fraction: 0.2

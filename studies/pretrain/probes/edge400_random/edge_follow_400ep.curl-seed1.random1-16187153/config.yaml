@@ -1,0 +1,13 @@
+all_fields: false
+alphas: null
+batch_size: 256
+data: datasets/edge_follow_400ep-99490893
+device: cpu
+encoder: encoders/edge_follow_400ep.curl-seed1-e7f41494/encoder.pt
+init_seed: 1
+out: probes/edge400_random/edge_follow_400ep.curl-seed1.random1-16187153
+random_init: true
+seed: 1
+threads: 1
+trust_pickle: false
+val_fraction: 0.1
