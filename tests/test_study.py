@@ -375,3 +375,18 @@ def test_one_report_of_several_may_go_without_a_name(tmp_path) -> None:
     assert (main.folder, named.folder) == ("report", "report/x")  # the main report, and one under it
     with pytest.raises(StudyError, match=r"report\[1\]: one report of several may go without a name"):
         parse_reports([{}, {}], grids, file)
+
+
+def test_the_jobs_another_process_runs_and_those_that_need_them_go_last() -> None:
+    from types import SimpleNamespace
+
+    from m2r.study.jobs import State
+    from m2r.study.runner import held_last
+
+    jobs = [SimpleNamespace(folder=f, deps=d) for f, d in [("data", ()), ("enc", ("data",)), ("run_a", ("enc",)),
+                                                           ("other", ()), ("run_b", ("other",))]]  # fmt: skip
+    states = {j.folder: State("missing", 0, 1) for j in jobs}
+    states["enc"] = State("partial", 0, 1, running=True)  # a second runner pretrains it now
+    assert [j.folder for j in held_last(jobs, states)] == ["data", "other", "run_b", "enc", "run_a"]
+    states["enc"] = State("partial", 0, 1)
+    assert [j.folder for j in held_last(jobs, states)] == ["data", "enc", "run_a", "other", "run_b"]

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
 
-from m2r.study.jobs import CONFLICT, DONE, State, is_running, job_state
+from m2r.study.jobs import CONFLICT, DONE, Job, State, is_running, job_state
 from m2r.study.progress import completion_line, fmt_duration, measured_rates, plan_table, seconds_left
 from m2r.study.spec import Study, StudyError
 
@@ -77,6 +77,16 @@ def show_plan(study: Study, workers: int, out: Print = _print) -> dict[str, Stat
     return states
 
 
+def held_last(todo: Sequence[Job], states: Mapping[str, State]) -> list[Job]:
+    """``todo`` (in dependency order) with the jobs another process runs now, and those that need them, after the
+    rest: a worker would wait for such a job's lock while other jobs are ready."""
+    held = {job.folder for job in todo if states[job.folder].running}
+    for job in todo:
+        if any(d in held for d in job.deps):
+            held.add(job.folder)
+    return [j for j in todo if j.folder not in held] + [j for j in todo if j.folder in held]
+
+
 def run_study(
     study: Study,
     workers: int | None = None,
@@ -98,7 +108,7 @@ def run_study(
     if conflicts:
         more = f" (and {len(conflicts) - 1} more job(s) like it)" if len(conflicts) > 1 else ""
         raise StudyError(conflicts[0].detail + more)
-    todo = [job for job in study.jobs if states[job.folder].state != DONE]
+    todo = held_last([job for job in study.jobs if states[job.folder].state != DONE], states)
     if dry_run:
         return 0
     if not todo:
