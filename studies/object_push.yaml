@@ -169,6 +169,20 @@ runs:
     eval_freq: 10000
     final_episodes: 50
     variant: 3-feature stack, linear lr
+  sac_frozen_feature_stack3_nstep3:   # the same, 3-step returns (the critic's target sums 3 rewards, DrQ-v2's n)
+    config: object_push_sac
+    mode: frozen
+    algo: sac
+    encoder: default
+    feature_stack: 3
+    n_steps: 3
+    seed: 0                      # seed 1: seed: [0, 1], then m2r study run studies/object_push.yaml --only
+                                 #   sac_frozen_feature_stack3_nstep3
+    steps: 100000
+    eval_freq: 10000
+    final_episodes: 50
+    threads: 1
+    variant: 3-feature stack, 3-step returns
   sac_frozen_feature_stack3_target_entropy:   # the same, SAC's target entropy -4 (its default: -2)
     config: object_push_sac
     mode: frozen
