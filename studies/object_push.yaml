@@ -176,8 +176,7 @@ runs:
     encoder: default
     feature_stack: 3
     n_steps: 3
-    seed: 0                      # seed 1: seed: [0, 1], then m2r study run studies/object_push.yaml --only
-                                 #   sac_frozen_feature_stack3_nstep3
+    seed: [0, 1]
     steps: 100000
     eval_freq: 10000
     final_episodes: 50
