@@ -26,11 +26,11 @@ class DictNStepReplayBuffer(DictReplayBuffer):
     """A ``DictReplayBuffer`` whose samples carry ``n_steps``-step returns and their bootstrap discounts."""
 
     def __init__(self, *args: Any, n_steps: int = 3, gamma: float = 0.99, **kwargs: Any) -> None:
+        if int(n_steps) < 1:  # before the buffer's arrays are allocated
+            raise ValueError(f"n_steps must be 1 or more, got {n_steps}")
         super().__init__(*args, **kwargs)
         if self.optimize_memory_usage:
             raise ValueError("DictNStepReplayBuffer does not support optimize_memory_usage")
-        if int(n_steps) < 1:
-            raise ValueError(f"n_steps must be 1 or more, got {n_steps}")
         self.n_steps, self.gamma = int(n_steps), float(gamma)
 
     def _get_samples(self, batch_inds: np.ndarray, env: Any = None) -> DictReplayBufferSamples:
