@@ -10,6 +10,11 @@ from m2r.settings import StageSettings, option
 PROBE_FILE = "probe.json"  # what --out FOLDER holds, beside config.yaml
 
 
+def stack_label(feature_stack: int) -> str:
+    """What a probe's name adds for its feature stack (``", 3-step feature stack"``; nothing for one frame)."""
+    return f", {feature_stack}-step feature stack" if feature_stack > 1 else ""
+
+
 @dataclass(kw_only=True)
 class ProbeSettings(StageSettings):
     """Everything ``m2r probe`` takes (see its ``--help``)."""

@@ -17,7 +17,7 @@ import math
 from pathlib import Path
 
 from m2r.cli.flags import add_settings_flags
-from m2r.probe_settings import PROBE_FILE, ProbeSettings
+from m2r.probe_settings import PROBE_FILE, ProbeSettings, stack_label
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         feature_stack=args.feature_stack,
     )
     label = "random init" if args.random_init else args.encoder
-    label += f", {args.feature_stack}-step feature stack" if args.feature_stack > 1 else ""
+    label += stack_label(args.feature_stack)
     print(
         f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames "
         f"(split val_fraction={args.val_fraction:g}, seed={args.seed}), α={result.alpha:g}"

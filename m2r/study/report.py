@@ -142,7 +142,7 @@ def study_probes(study: Study, spec: ReportSpec) -> list:
     """The probes of the report's grids that are done: grid by grid in the report's order, each in the study file's."""
     import json
 
-    from m2r.probe_settings import PROBE_FILE
+    from m2r.probe_settings import PROBE_FILE, stack_label
     from m2r.report.probes import Probe
 
     probes = []
@@ -157,8 +157,7 @@ def study_probes(study: Study, spec: ReportSpec) -> list:
                     f"{path}: not readable as a probe result ({err}); rerun the study to redo it"
                 ) from None
             encoder = Path(job.options["encoder"]).parent.name.rsplit("-", 1)[0]  # encoders/<name>-<digest>
-            stack = int(result.get("feature_stack", 1))
-            encoder += f", {stack}-step feature stack" if stack > 1 else ""
+            encoder += stack_label(int(result.get("feature_stack", 1)))
             probes.append(Probe(grid, encoder, result))
     return sorted(probes, key=lambda p: spec.grids.index(p.grid))  # the report's grids in its order
 
