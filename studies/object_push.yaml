@@ -1,8 +1,9 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
 # frames, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained
-# control), SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and 500k, on the
-# images, the images and the extended feature, and touch and the feature; PPO-state. docs/study.md and
-# docs/rl-tuning.md read their tables from the report.
+# control, a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint
+# M2CURL-SAC on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02
+# to 100k and 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state.
+# docs/study.md and docs/rl-tuning.md read their tables from the report.
 # Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
 # RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), which a grid with
 # final_episodes: 50 does itself.
@@ -194,6 +195,30 @@ runs:
     eval_freq: 10000
     final_episodes: 50
     variant: 3-feature stack, target entropy -4
+  rad_sac_finetune_frame_stack3:  # the critic's gradient reaching the 3-frame encoder, with the random shift
+    config: object_push_sac        # (DrQ's recipe on a pretrained encoder), batch 64
+    algo: rad_sac
+    mode: finetune
+    encoder: frame_stack3
+    frame_stack: 3
+    batch_size: 64
+    seed: 0
+    steps: 20000
+    eval_freq: 5000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, batch 64
+  m2curl_sac_frame_stack3:       # joint M2CURL-SAC on 3 stacked frames (the official ObjectPush config), batch 64
+    config: object_push_sac
+    algo: m2curl_sac
+    frame_stack: 3
+    batch_size: 64
+    seed: 0
+    steps: 15000
+    eval_freq: 5000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, batch 64
   sac_frozen_feature:            # the images and the extended feature (TCP and goal pose)
     config: object_push_sac
     algo: sac

@@ -117,3 +117,16 @@ report:                          # scores at each budget (one seed: no interval)
       - SAC (frozen, 3-feature stack, linear lr)
       - SAC (frozen, 3-feature stack, target entropy -4)
       - SAC (frozen, 3-feature stack, 3-step returns)
+  # ObjectPush: the encoder trained by the critic's gradient (RAD-SAC fine-tuning the 3-frame encoder) and jointly
+  # with the contrastive term (M2CURL-SAC), beside SAC on frozen encoders over the same first 20k steps (runs.md)
+  - name: encoder_gradient
+    kind: summary
+    grids: []
+    studies: [object_push.yaml]
+    milestones: [5000, 10000, 15000, 20000]
+    precision: 2
+    methods:
+      - SAC (frozen)
+      - SAC (frozen, 3-frame stack)
+      - RAD-SAC (finetune, 3-frame stack, batch 64)
+      - M2CURL-SAC (joint, 3-frame stack, batch 64)
