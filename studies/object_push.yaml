@@ -1,6 +1,7 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
-# frames, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained
-# control, a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint
+# frames to 30k, and to 100k with a constant and a falling learning rate, a 60-episode encoder, with Tactile
+# Gym 2's extended feature beside the images and its untrained control, a 3-step feature stack and the levers
+# tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint
 # M2CURL-SAC on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02
 # to 100k and 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state.
 # docs/study.md and docs/rl-tuning.md read their tables from the report.
@@ -126,6 +127,44 @@ runs:
     steps: 30000
     eval_freq: 5000
     variant: 3-frame stack
+  sac_frozen_frame_stack3_100k:  # the same to 100k; the job plays its last policy on 50 fresh episodes itself
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: frame_stack3
+    frame_stack: 3
+    seed: 0
+    steps: 100000
+    eval_freq: 10000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, 100k
+  sac_frozen_frame_stack3_lr_linear:   # the same, the learning rate falling linearly to 0 at 100k
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: frame_stack3
+    frame_stack: 3
+    lr_schedule: linear
+    seed: 0
+    steps: 100000
+    eval_freq: 10000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, linear lr
+  sac_frozen_frame_stack3_lr_linear_50k:   # the same to 50k, the learning rate reaching 0 there
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: frame_stack3
+    frame_stack: 3
+    lr_schedule: linear
+    seed: [0, 1]
+    steps: 50000
+    eval_freq: 10000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, linear lr to 50k
   sac_frozen_noisy_expert60:     # on the 60-episode encoder
     config: object_push_sac
     algo: sac
