@@ -1,8 +1,7 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
-# frames to 30k, and to 100k with a constant and a falling learning rate, a 60-episode encoder, with Tactile
-# Gym 2's extended feature beside the images and its untrained control, a 3-step feature stack and the levers
-# tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint
-# M2CURL-SAC on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02
+# frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
+# to 30k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
+# a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint M2CURL-SAC on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02
 # to 100k and 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state.
 # docs/study.md and docs/rl-tuning.md read their tables from the report.
 # Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
@@ -165,6 +164,32 @@ runs:
     final_episodes: 50
     threads: 1
     variant: 3-frame stack, linear lr to 50k
+  sac_frozen_frame_stack3_utd2:  # the 3-frame encoder, 2 gradient steps per env step (the preset: 1), to 30k
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: frame_stack3
+    frame_stack: 3
+    gradient_steps: 2
+    seed: 0
+    steps: 30000
+    eval_freq: 10000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, 2 updates per step
+  sac_frozen_frame_stack3_batch512:  # the same with batches of 512 (the preset: 256) and one update per step
+    config: object_push_sac
+    algo: sac
+    mode: frozen
+    encoder: frame_stack3
+    frame_stack: 3
+    batch_size: 512
+    seed: 0
+    steps: 30000
+    eval_freq: 10000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, batch 512
   sac_frozen_noisy_expert60:     # on the 60-episode encoder
     config: object_push_sac
     algo: sac
