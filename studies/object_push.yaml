@@ -2,7 +2,8 @@
 # frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
 # to 30k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
 # a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint M2CURL-SAC
-# on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state.
+# on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
+# 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state.
 # docs/study.md and docs/rl-tuning.md read their tables from the report.
 # Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
 # RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), which a grid with
