@@ -127,8 +127,8 @@ runs:
     steps: 30000
     eval_freq: 5000
     variant: 3-frame stack
-  sac_frozen_frame_stack3_100k:  # the same to 100k; the job plays its last policy on 50 fresh episodes itself
-    config: object_push_sac
+  sac_frozen_frame_stack3_100k: &frame_stack3_100k   # the same to 100k; the job plays its last policy on 50 fresh
+    config: object_push_sac                          # episodes itself
     algo: sac
     mode: frozen
     encoder: frame_stack3
@@ -140,57 +140,14 @@ runs:
     threads: 1
     variant: 3-frame stack, 100k
   sac_frozen_frame_stack3_lr_linear:   # the same, the learning rate falling linearly to 0 at 100k
-    config: object_push_sac
-    algo: sac
-    mode: frozen
-    encoder: frame_stack3
-    frame_stack: 3
-    lr_schedule: linear
-    seed: 0
-    steps: 100000
-    eval_freq: 10000
-    final_episodes: 50
-    threads: 1
-    variant: 3-frame stack, linear lr
+    {<<: *frame_stack3_100k, lr_schedule: linear, variant: "3-frame stack, linear lr"}
   sac_frozen_frame_stack3_lr_linear_50k:   # the same to 50k, the learning rate reaching 0 there
-    config: object_push_sac
-    algo: sac
-    mode: frozen
-    encoder: frame_stack3
-    frame_stack: 3
-    lr_schedule: linear
-    seed: [0, 1]
-    steps: 50000
-    eval_freq: 10000
-    final_episodes: 50
-    threads: 1
-    variant: 3-frame stack, linear lr to 50k
+    {<<: *frame_stack3_100k, lr_schedule: linear, seed: [0, 1], steps: 50000,
+     variant: "3-frame stack, linear lr to 50k"}
   sac_frozen_frame_stack3_utd2:  # the 3-frame encoder, 2 gradient steps per env step (the preset: 1), to 30k
-    config: object_push_sac
-    algo: sac
-    mode: frozen
-    encoder: frame_stack3
-    frame_stack: 3
-    gradient_steps: 2
-    seed: 0
-    steps: 30000
-    eval_freq: 10000
-    final_episodes: 50
-    threads: 1
-    variant: 3-frame stack, 2 updates per step
+    {<<: *frame_stack3_100k, gradient_steps: 2, steps: 30000, variant: "3-frame stack, 2 updates per step"}
   sac_frozen_frame_stack3_batch512:  # the same with batches of 512 (the preset: 256) and one update per step
-    config: object_push_sac
-    algo: sac
-    mode: frozen
-    encoder: frame_stack3
-    frame_stack: 3
-    batch_size: 512
-    seed: 0
-    steps: 30000
-    eval_freq: 10000
-    final_episodes: 50
-    threads: 1
-    variant: 3-frame stack, batch 512
+    {<<: *frame_stack3_100k, batch_size: 512, steps: 30000, variant: "3-frame stack, batch 512"}
   sac_frozen_noisy_expert60:     # on the 60-episode encoder
     config: object_push_sac
     algo: sac
