@@ -3,7 +3,9 @@
 # to 30k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
 # a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint M2CURL-SAC
 # on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
-# 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state.
+# 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state. Linear probes of
+# the encoders, one frame and a 3-step feature stack against random encoders (velocities), and the 3-frame encoder
+# pretrained without and with the auxiliary state loss at three weights (poses).
 # docs/study.md and docs/rl-tuning.md read their tables from the report.
 # Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
 # RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), which a grid with
@@ -72,6 +74,22 @@ encoders:                        # m2r pretrain: 64 features per modality, 256-w
     val_every: 200
     ckpt_every: 200
     seed: 0
+  frame_stack3_state: &frame_stack3_state   # the same with the auxiliary state loss (m2r pretrain --state-weight 1):
+    config: default                         # a linear head reads the privileged state off the features
+    dataset: expert
+    frame_stack: 3
+    state_weight: 1.0
+    max_steps: 200
+    batch_size: 64
+    features_dim: 64
+    hidden_dim: 256
+    val_every: 200
+    ckpt_every: 200
+    seed: 0
+  frame_stack3_state10: {<<: *frame_stack3_state, state_weight: 10.0}   # at weight 10
+  frame_stack3_state100: {<<: *frame_stack3_state, state_weight: 100.0}   # at weight 100
+  frame_stack3_state10_1k: {<<: *frame_stack3_state, state_weight: 10.0, max_steps: 1000, val_every: 500,
+                            ckpt_every: 500}   # at weight 10 for 1k steps
   noisy_expert60_2k:             # 2k steps on the 60 noisy-expert episodes
     config: default
     dataset: noisy_expert60
@@ -336,6 +354,7 @@ runs:
 
 # what the default encoder's features hold of the poses and velocities on the noisy expert's episodes (20 % held
 # out), one frame and the 3-step feature stack the policy of the stack grids sees, against random encoders
+# (velocities*); the same of the 3-frame encoder pretrained without and with the state loss (poses*)
 probes:
   velocities:
     encoder: default
@@ -346,8 +365,15 @@ probes:
   velocities_stack3: {encoder: default, dataset: noisy_expert60, val_fraction: 0.2, feature_stack: 3}
   velocities_stack3_random: {encoder: default, dataset: noisy_expert60, val_fraction: 0.2, feature_stack: 3,
                              random_init: true, init_seed: [0, 1, 2]}
+  poses_frame_stack3: {encoder: frame_stack3, dataset: noisy_expert60, val_fraction: 0.2}
+  poses_frame_stack3_state: {encoder: frame_stack3_state, dataset: noisy_expert60, val_fraction: 0.2}
+  poses_frame_stack3_state10: {encoder: frame_stack3_state10, dataset: noisy_expert60, val_fraction: 0.2}
+  poses_frame_stack3_state100: {encoder: frame_stack3_state100, dataset: noisy_expert60, val_fraction: 0.2}
+  poses_frame_stack3_state10_1k: {encoder: frame_stack3_state10_1k, dataset: noisy_expert60, val_fraction: 0.2}
 
 report:
   - milestones: [5000, 10000, 20000, 40000, 100000, 240000, 500000]   # every run grid: report/
   - {name: velocities, kind: probes, grids: [velocities, velocities_random, velocities_stack3,
                                             velocities_stack3_random]}
+  - {name: poses, kind: probes, grids: [poses_frame_stack3, poses_frame_stack3_state, poses_frame_stack3_state10,
+                                       poses_frame_stack3_state100, poses_frame_stack3_state10_1k]}

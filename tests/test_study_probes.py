@@ -276,3 +276,17 @@ def test_probe_rows_pair_each_encoder_with_the_random_encoders_of_its_split_only
     assert len(group.compared) == 2
     table = probes_markdown([a, b])
     assert "| g | ObjectPush | +0.070, -0.050 | +0.010 ± 0.085 | 1 / 2 | +0.010 ± 0.085 |" in table
+
+
+def test_probes_without_random_encoders_are_reported_without_random_columns() -> None:
+    from m2r.report.probes import probe_rows, probes_markdown
+
+    final = {"val/loss_vv": 1.0, "val/loss_tt": 2.0, "val/loss_vt": 3.0, "val/loss_tv": 4.0,
+             "val/retrieval_v2t": 0.25, "val/retrieval_t2v": 0.5}  # fmt: skip
+    probes = [_probe("p", "a", 0.90, 0, r2={"x": 0.9, "z": 0.99}, pretraining={"global_step": 200, "final": final}),
+              _probe("p", "b", 0.75, 0, r2={"x": 0.7, "z": 0.5})]  # fmt: skip
+    table = probes_markdown(probe_rows(probes))
+    assert "random" not in table
+    assert "| p | ObjectPush | a | 200 | 1.00, 2.00, 3.00, 4.00 | 0.250 / 0.500 | 0.900 | 0.800 |" in table
+    assert "| p | ObjectPush | b | – | – | – | 0.750 | 0.650 |" in table
+    assert "| x | – | 0.900 | 0.700 |" in table and "| z (not in the mean) | – | 0.990 | 0.500 |" in table

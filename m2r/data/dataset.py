@@ -113,6 +113,14 @@ class FrameDataset(Dataset):
         self.__dict__.update(state)
         self._drop_handles()
 
+    def low_dim(self, key: str) -> np.ndarray:
+        """Every frame of a low-dimensional key (``state``, ...), in sample order: a read-only view of the RAM copy."""
+        if key not in self.keys or key in self.image_keys:
+            raise KeyError(f"{key!r} is not a low-dimensional key of this dataset; it reads {sorted(self.keys)}")
+        view = self._cache[key].view()
+        view.flags.writeable = False
+        return view
+
     # --- reading ------------------------------------------------------------------------------
     def _drop_handles(self, pid: int | None = None) -> None:
         """Forget open files, maps and frame readers; they belong to process ``pid`` from now on."""

@@ -95,7 +95,9 @@ class RolloutDataModule(L.LightningDataModule):
         seed: int = 0,
         num_workers: int = 0,
         cache: bool = False,
+        state: bool = False,
     ) -> None:
+        """``state``: batches also hold each frame's privileged ``state`` (the auxiliary state loss's target)."""
         super().__init__()
         self.save_hyperparameters()
         self.data = str(data) if isinstance(data, (str, os.PathLike)) else [str(d) for d in data]
@@ -110,7 +112,8 @@ class RolloutDataModule(L.LightningDataModule):
 
         hp = self.hparams
         train_refs, val_refs = split_episodes(self.data, val_fraction=hp.val_fraction, seed=hp.seed)
-        common = {"keys": self.modalities, "frame_stack": hp.frame_stack, "cache": hp.cache}
+        keys = (*self.modalities, "state") if hp.get("state", False) else self.modalities
+        common = {"keys": keys, "frame_stack": hp.frame_stack, "cache": hp.cache}
         self.train_set = FrameDataset(self.data, episodes=train_refs, **common)
         val = FrameDataset(self.data, episodes=val_refs, **common) if len(val_refs) else None
         if val is not None and len(val) < hp.val_batch_size:
@@ -139,6 +142,13 @@ class RolloutDataModule(L.LightningDataModule):
     def channel_stats(self, max_frames: int = 2048) -> dict[str, dict[str, list[float]]]:
         self.setup()
         return channel_stats(self.train_set, self.modalities, max_frames, seed=self.hparams.seed)
+
+    def train_states(self) -> Any:
+        """The ``state`` of every training frame, ``(N, D)`` (a data module made with ``state=True``)."""
+        self.setup()
+        if "state" not in self.train_set.keys:
+            raise ValueError("RolloutDataModule: made without state=True, its frames carry no state")
+        return self.train_set.low_dim("state")
 
     def _loader(self, dataset: Dataset, batch_size: int, sampler: Sampler | None) -> DataLoader:
         workers = self.hparams.num_workers

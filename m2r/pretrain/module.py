@@ -19,6 +19,7 @@ from lightning.pytorch.callbacks import Checkpoint
 
 from m2r.augment import RandomCrop, modality_shifts
 from m2r.nn import M2CURL, MultimodalEncoder
+from m2r.pretrain.state_head import StateHead
 from m2r.settings import M2CURLSettings, upgrade_keys
 
 LR_SCHEDULES = ("constant", "cosine")
@@ -106,11 +107,16 @@ class M2CURLModule(L.LightningModule):
         warmup_steps: int = 0,
         seed: int = 0,
         channels_last: bool = True,
+        state_weight: float = 0.0,
+        state_mean: list[float] | None = None,
+        state_std: list[float] | None = None,
         **stored: Any,
     ) -> None:
         """``m2curl``: the loss's settings (its β is unused: pretraining has L_MM alone). ``stored``: the
         same settings as a checkpoint holds them (flat: ``lambda_vv``, ..., ``temperature``, ``momentum``,
-        ``proj_dim``, ``hidden_dim``), older checkpoints' names (``crop_padding``) included."""
+        ``proj_dim``, ``hidden_dim``), older checkpoints' names (``crop_padding``) included.
+        ``state_weight`` > 0 adds the auxiliary state loss (:mod:`m2r.pretrain.state_head`), the state
+        standardised with ``state_mean`` and ``state_std`` (the training frames')."""
         super().__init__()
         if lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule must be one of {LR_SCHEDULES}, got {lr_schedule!r}")
@@ -126,6 +132,7 @@ class M2CURLModule(L.LightningModule):
             "encoder_config": encoder_config, **settings.flat(beta=False), "shift_padding": shift_padding,
             "tactile_shift_padding": tactile_shift_padding, "lr": lr, "weight_decay": weight_decay,
             "lr_schedule": lr_schedule, "warmup_steps": warmup_steps, "seed": seed, "channels_last": channels_last,
+            "state_weight": state_weight, "state_mean": state_mean, "state_std": state_std,
         })  # fmt: skip
         encoder = MultimodalEncoder.from_config(encoder_config)
         self.model = M2CURL(encoder, settings)
@@ -134,6 +141,12 @@ class M2CURLModule(L.LightningModule):
         sizes = {m: enc.image_size for m, enc in encoder.encoders.items()}
         padding = modality_shifts(sizes, visual=shift_padding, tactile=tactile_shift_padding)
         self.augment = RandomCrop(encoder.modalities, padding=padding)
+        self.state_head: StateHead | None = None
+        if state_weight > 0:
+            if state_mean is None or state_std is None:
+                raise ValueError("M2CURLModule: state_weight > 0 needs the training frames' state_mean and state_std")
+            width = sum(enc.features_dim for enc in encoder.encoders.values())
+            self.state_head = StateHead(width, state_mean, state_std)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact
     def _generator(self, *parts: int) -> torch.Generator:
@@ -142,21 +155,37 @@ class M2CURLModule(L.LightningModule):
     def _views(self, batch: dict[str, torch.Tensor], g: torch.Generator) -> tuple[dict, dict]:
         return self.augment(batch, g), self.augment(batch, g)  # two independent draws
 
+    def _state_loss(self, views: dict[str, torch.Tensor], state: torch.Tensor) -> tuple[dict, torch.Tensor]:
+        """The online features of ``views`` (``{modality: f}``) and the state head's loss on them."""
+        encoder = self.model.encoder
+        z = {m: encoder.encode(m, views[m]) for m in encoder.modalities}
+        return z, self.state_head.loss(torch.cat([z[m] for m in encoder.modalities], dim=1), state)
+
     def training_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> torch.Tensor:
         v1, v2 = self._views(batch, self._generator(0, self.global_step, batch_idx))
-        out = self.model.loss(v1, v2)
         bs = next(iter(v1.values())).shape[0]
-        self.log("train/loss", out["total"], prog_bar=True, batch_size=bs)
+        if self.state_head is None:
+            out = self.model.loss(v1, v2)
+            total = out["total"]
+        else:  # view 1 encoded once, for L_MM's queries and the state head
+            z, state_loss = self._state_loss(v1, batch["state"])
+            out = self.model.loss(None, v2, online_features=z)
+            total = out["total"] + self.hparams.state_weight * state_loss
+            self.log("train/loss_state", state_loss, batch_size=bs)
+        self.log("train/loss", total, prog_bar=True, batch_size=bs)
         self.log_dict({f"train/loss_{t}": out[t] for t in self.model.active_terms}, batch_size=bs)
-        return out["total"]
+        return total
 
     def validation_step(self, batch: dict[str, torch.Tensor], batch_idx: int) -> None:
         # Fixed draws per validation batch: the validation loss is comparable across evaluations.
         v1, v2 = self._views(batch, self._generator(1, batch_idx))
         out = self.model.loss(v1, v2)
         bs = next(iter(v1.values())).shape[0]
+        # val/loss is L_MM alone, comparable with runs without the state head
         logs = {"val/loss": out["total"], **{f"val/loss_{t}": out[t] for t in self.model.active_terms}}
         center = self.augment.center(batch)
+        if self.state_head is not None:
+            logs["val/loss_state"] = self._state_loss(center, batch["state"])[1]
         acc = self.model.retrieval(center, center)
         logs.update({f"val/retrieval_{k}": v for k, v in acc.items()})
         if acc:
@@ -171,7 +200,8 @@ class M2CURLModule(L.LightningModule):
 
     def configure_optimizers(self) -> dict[str, Any]:
         hp = self.hparams
-        opt = torch.optim.AdamW(self.model.online_parameters(), lr=hp.lr, weight_decay=hp.weight_decay)
+        params = [*self.model.online_parameters(), *(self.state_head.parameters() if self.state_head else ())]
+        opt = torch.optim.AdamW(params, lr=hp.lr, weight_decay=hp.weight_decay)
         if hp.lr_schedule == "constant" and hp.warmup_steps == 0:
             return {"optimizer": opt}
         total = max(1, int(self.trainer.estimated_stepping_batches))

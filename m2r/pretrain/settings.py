@@ -64,6 +64,11 @@ class PretrainSettings(StageSettings):
     lambda_tv: float = lambda_option("tv", type=NON_NEGATIVE)
     temperature: float = option(_M2CURL.temperature, type=POSITIVE, help="InfoNCE temperature τ")
     momentum: float = option(_M2CURL.momentum, type=UNIT, help="EMA coefficient α of the momentum side")
+    state_weight: float = option(
+        0.0, type=NON_NEGATIVE,
+        help="weight of an auxiliary loss beside L_MM: a linear head regresses the dataset's privileged state "
+        "(standardised) from the features, so they hold it linearly; the policy still sees only images (0: L_MM alone)",
+    )  # fmt: skip
     shift_padding: int | None = option(  # None: image size / 16
         None, type=COUNT, renamed=("--crop-padding",),
         help="random shift of the visual images (random crop of the two views), in pixels (default: image size / 16)",

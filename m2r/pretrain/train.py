@@ -31,9 +31,17 @@ from m2r.pretrain.settings import MODALITIES, PretrainSettings
 from m2r.run_folder import RunLock, clear_folder
 
 
-def module_kwargs(args: PretrainSettings, encoder_config: dict[str, Any]) -> dict[str, Any]:
-    """The :class:`M2CURLModule` arguments from the run's settings."""
+def module_kwargs(args: PretrainSettings, encoder_config: dict[str, Any], datamodule: Any = None) -> dict[str, Any]:
+    """The :class:`M2CURLModule` arguments from the run's settings (the state's statistics from ``datamodule``'s
+    training frames when ``args.state_weight`` > 0)."""
+    state = {}
+    if args.state_weight > 0:
+        from m2r.pretrain.state_head import state_stats
+
+        mean, std = state_stats(datamodule.train_states())
+        state = {"state_weight": args.state_weight, "state_mean": mean, "state_std": std}
     return {
+        **state,
         "encoder_config": encoder_config,
         "m2curl": args.m2curl(),
         "shift_padding": args.shift_padding,
@@ -187,6 +195,7 @@ def _run(
         seed=args.seed,
         num_workers=args.num_workers,
         cache=args.cache,
+        state=args.state_weight > 0,
     )
     datamodule.setup()
     # shrunk to the held-out frames, if it had to be
@@ -201,7 +210,7 @@ def _run(
         _check_shifts(shifts, sizes)
         visual, tactile = shifts.get("visual"), shifts.get("tactile")
         args = dataclasses.replace(args, shift_padding=visual, tactile_shift_padding=tactile)
-        module = _module(module_kwargs(args, encoder_config), "the model options")
+        module = _module(module_kwargs(args, encoder_config, datamodule), "the model options")
     checkpoint = LastCheckpoint(dirpath=out / "checkpoints", every_n_train_steps=args.ckpt_every)
     trainer = _trainer(args, out, [checkpoint, LearningRateMonitor(logging_interval="step")])
     if replace:  # every option checked: only now is the old run replaced

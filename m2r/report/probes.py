@@ -163,7 +163,10 @@ def probe_groups(rows: Sequence[ProbeRow]) -> list[ProbeGroup]:
 
 
 def probes_markdown(rows: Sequence[ProbeRow], digits: int = 3) -> str:
-    """Two tables: each encoder against the random encoders of its split, and each grid's encoders on a task."""
+    """Two tables: each encoder against the random encoders of its split, and each grid's encoders on a task.
+    Without random encoders, only each encoder's own numbers (the first table's) and the per-field tables."""
+    if not any(r.randoms for r in rows):
+        return _encoders_table(rows, digits)
     lines = [
         "| grid | task | encoder | steps | val L_VV, L_TT, L_VT, L_TV | retrieval v→t / t→v | probe mean R² | "
         "random init: mean ± std (min–max), encoders | − random mean | scored fields above the best random | "
@@ -171,15 +174,11 @@ def probes_markdown(rows: Sequence[ProbeRow], digits: int = 3) -> str:
         "|---|---|---|---:|---|---|---:|---:|---:|---:|---:|",
     ]
     for row in rows:
-        p, final = row.probe, _final(row)
-        losses = ", ".join(_f(final.get(f"val/loss_{t}"), 2) for t in TERMS) if final else "–"
-        retrieval = f"{_f(final.get('val/retrieval_v2t'), 3)} / {_f(final.get('val/retrieval_t2v'), 3)}"
-        steps = p.result.get("pretraining", {}).get("global_step")
+        p = row.probe
         fields = row.scored_fields_above()
         rand_all = np.mean([r.mean_r2_all for r in row.randoms]) if row.randoms else None
-        cells = [p.grid, task_name(p.env), p.encoder, "–" if steps is None else str(steps), losses,
-                 retrieval if final else "–", _f(p.mean_r2, digits), _randoms_text(row, digits),
-                 _f(row.above_random, digits, signed=True), "–" if fields is None else f"{fields[0]} / {fields[1]}",
+        cells = [*_encoder_cells(row, digits), _randoms_text(row, digits), _f(row.above_random, digits, signed=True),
+                 "–" if fields is None else f"{fields[0]} / {fields[1]}",
                  f"{_f(p.mean_r2_all, digits)} / {_f(rand_all, digits)}"]  # fmt: skip
         lines.append("| " + " | ".join(cells) + " |")
     lines += [
@@ -203,6 +202,28 @@ def probes_markdown(rows: Sequence[ProbeRow], digits: int = 3) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _encoder_cells(row: ProbeRow, digits: int) -> list[str]:
+    """Grid, task, encoder, pretraining steps, the four validation losses, retrieval and the probe mean R²."""
+    p, final = row.probe, _final(row)
+    losses = ", ".join(_f(final.get(f"val/loss_{t}"), 2) for t in TERMS) if final else "–"
+    retrieval = f"{_f(final.get('val/retrieval_v2t'), 3)} / {_f(final.get('val/retrieval_t2v'), 3)}"
+    steps = p.result.get("pretraining", {}).get("global_step")
+    return [p.grid, task_name(p.env), p.encoder, "–" if steps is None else str(steps), losses,
+            retrieval if final else "–", _f(p.mean_r2, digits)]  # fmt: skip
+
+
+def _encoders_table(rows: Sequence[ProbeRow], digits: int) -> str:
+    """Each encoder's pretraining and probe numbers and the per-field tables, for probes without random
+    encoders."""
+    lines = ["| grid | task | encoder | steps | val L_VV, L_TT, L_VT, L_TV | retrieval v→t / t→v | probe mean R² | "
+             "all fields: mean R² |", "|---|---|---|---:|---|---|---:|---:|"]  # fmt: skip
+    for row in rows:
+        cells = [*_encoder_cells(row, digits), _f(row.probe.mean_r2_all, digits)]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += _field_tables(rows, digits)
+    return "\n".join(lines) + "\n"
+
+
 def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
     """Per task: each state field's R² for every encoder (bold: above the best random encoder of its split),
     the random encoders' mean and best over the task's splits, and the field's held-out std."""
@@ -217,9 +238,10 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
         std = here[0].probe.result.get("std", {})
         bests = [r.field_best_random() for r in here]
         lines += ["", f"{task_name(env)}, R² per state field:", ""]
+        with_random = bool(randoms)
         lines.append("| state field | held-out std | " + " | ".join(r.probe.encoder for r in here) +
-                     " | random init: mean | best |")  # fmt: skip
-        lines.append("|---|---:|" + "---:|" * (len(here) + 2))
+                     (" | random init: mean | best |" if with_random else " |"))  # fmt: skip
+        lines.append("|---|---:|" + "---:|" * (len(here) + 2 * with_random))
         for f in fields:
             cells = [f + (" (not in the mean)" if f in unscored else ""), f"{std[f]:.3g}" if f in std else "–"]
             for r, best_of in zip(here, bests):
@@ -230,7 +252,9 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
                 cells.append(f"**{text}**" if above else text)
             values = [float(v) for p in randoms if (v := p.result.get("r2", {}).get(f)) is not None]
             values = [v for v in values if not math.isnan(v)]
-            cells += [_f(float(np.mean(values)), digits) if values else "–", _f(max(values), digits) if values else "–"]
+            if with_random:
+                cells += [_f(float(np.mean(values)), digits) if values else "–",
+                          _f(max(values), digits) if values else "–"]  # fmt: skip
             lines.append("| " + " | ".join(cells) + " |")
         for reason in dict.fromkeys(unscored.values()):
             names = ", ".join(f for f, why in unscored.items() if why == reason)
@@ -291,7 +315,8 @@ def plot_probes(rows: Sequence[ProbeRow], path: str | Path) -> Path:
         ax.tick_params(axis="y", labelsize=7)
     axes[0][0].set_ylabel("probe mean R² (held out)", fontsize=8)
     handles = [plt.Line2D([], [], color=colors[g], marker="D", ls="", label=g) for g in grids]
-    handles.append(plt.Line2D([], [], color="grey", marker=".", ls="", label="random init"))
+    if any(r.randoms for r in rows):
+        handles.append(plt.Line2D([], [], color="grey", marker=".", ls="", label="random init"))
     fig.legend(handles=handles, loc="upper center", ncol=min(len(handles), 5), fontsize=7, frameon=False)
     fig.tight_layout(rect=(0, 0, 1, 0.9))
     path = Path(path)
