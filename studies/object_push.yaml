@@ -158,12 +158,12 @@ runs:
     threads: 1
     variant: 3-frame stack, 100k
   sac_frozen_frame_stack3_lr_linear:   # the same, the learning rate falling linearly to 0 at 100k
-    {<<: *frame_stack3_100k, lr_schedule: linear, seed: [0, 1], variant: "3-frame stack, linear lr"}
+    {<<: *frame_stack3_100k, lr_schedule: linear, seed: [0, 1, 2], variant: "3-frame stack, linear lr"}
   sac_frozen_frame_stack3_lr_linear_50k:   # the same to 50k, the learning rate reaching 0 there
     {<<: *frame_stack3_100k, lr_schedule: linear, seed: [0, 1], steps: 50000,
      variant: "3-frame stack, linear lr to 50k"}
   sac_frozen_frame_stack3_state_lr_linear:   # the same to 100k on the 3-frame encoder pretrained with the state
-    {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, seed: [1],   # loss at weight 10
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, seed: [0, 1],   # loss at weight 10
      variant: "3-frame stack, state loss, linear lr"}
   sac_frozen_frame_stack3_utd2:  # the 3-frame encoder, 2 gradient steps per env step (the preset: 1), to 30k
     {<<: *frame_stack3_100k, gradient_steps: 2, steps: 30000, variant: "3-frame stack, 2 updates per step"}
