@@ -43,6 +43,14 @@ def extract_features(
     return torch.cat(feats).numpy(), torch.cat(states).numpy()
 
 
+def moving_columns(std: np.ndarray, min_relative: float = 1e-2) -> np.ndarray:
+    """Which columns move: a std above ``min_relative`` of the median nonzero std (none if every std is 0)."""
+    active = std[std > 0]
+    if not active.size:
+        return np.zeros(std.shape, dtype=bool)
+    return std > min_relative * float(np.median(active))
+
+
 @dataclass
 class Ridge:
     """A fitted ridge regression ``y = ((x - mean) / std) @ coef + intercept``."""
@@ -58,9 +66,7 @@ class Ridge:
         standardised value is 0): a unit that fired in one training frame would otherwise be scaled
         up by 1e6 and blow up every held-out frame it fires in."""
         mean, std = x.mean(0), x.std(0)
-        active = std[std > 0]
-        floor = 1e-2 * float(np.median(active)) if active.size else 1.0
-        std = np.where(std > floor, std, np.inf)
+        std = np.where(moving_columns(std), std, np.inf)
         z = (x - mean) / std
         y_mean = y.mean(0)
         coef = np.linalg.solve(z.T @ z + alpha * np.eye(z.shape[1]), z.T @ (y - y_mean))

@@ -111,18 +111,22 @@ class M2CURL(nn.Module):
 
     @torch.no_grad()
     def retrieval(
-        self, view1: Mapping[str, torch.Tensor], view2: Mapping[str, torch.Tensor]
+        self,
+        view1: Mapping[str, torch.Tensor],
+        view2: Mapping[str, torch.Tensor],
+        online_features: Mapping[str, torch.Tensor] | None = None,
     ) -> dict[str, torch.Tensor]:
         """Top-1 cross-modal retrieval within the batch for the inter-modal terms present.
 
         ``v2t``: each visual query (H_vt ∘ f_v) against all tactile keys (H*_tv ∘ m_t), the pairing L_VT
-        trains; ``t2v`` likewise for L_TV. Chance is 1 / batch size.
+        trains; ``t2v`` likewise for L_TV. Chance is 1 / batch size. ``online_features``: as in :meth:`loss`.
         """
         out = {}
         for term, name in (("vt", "v2t"), ("tv", "t2v")):
             if term in self.heads and key_head(term) in self.momentum_heads:  # both modalities present
                 q_mod, k_mod = TERMS[term]
-                q = self.heads[term](self.encoder.encode(q_mod, view1[q_mod]))
+                z = online_features[q_mod] if online_features is not None else self.encoder.encode(q_mod, view1[q_mod])
+                q = self.heads[term](z)
                 k = self.momentum_heads[key_head(term)](self.momentum_encoder.encode(k_mod, view2[k_mod]))
                 out[name] = retrieval_accuracy(q, k)
         return out

@@ -112,7 +112,7 @@ class RolloutDataModule(L.LightningDataModule):
 
         hp = self.hparams
         train_refs, val_refs = split_episodes(self.data, val_fraction=hp.val_fraction, seed=hp.seed)
-        keys = (*self.modalities, "state") if hp.get("state", False) else self.modalities
+        keys = (*self.modalities, "state") if hp.state else self.modalities
         common = {"keys": keys, "frame_stack": hp.frame_stack, "cache": hp.cache}
         self.train_set = FrameDataset(self.data, episodes=train_refs, **common)
         val = FrameDataset(self.data, episodes=val_refs, **common) if len(val_refs) else None
@@ -146,8 +146,6 @@ class RolloutDataModule(L.LightningDataModule):
     def train_states(self) -> Any:
         """The ``state`` of every training frame, ``(N, D)`` (a data module made with ``state=True``)."""
         self.setup()
-        if "state" not in self.train_set.keys:
-            raise ValueError("RolloutDataModule: made without state=True, its frames carry no state")
         return self.train_set.low_dim("state")
 
     def _loader(self, dataset: Dataset, batch_size: int, sampler: Sampler | None) -> DataLoader:

@@ -184,9 +184,10 @@ class M2CURLModule(L.LightningModule):
         # val/loss is L_MM alone, comparable with runs without the state head
         logs = {"val/loss": out["total"], **{f"val/loss_{t}": out[t] for t in self.model.active_terms}}
         center = self.augment.center(batch)
+        z = None  # the center views' online features, encoded once for the state head and retrieval
         if self.state_head is not None:
-            logs["val/loss_state"] = self._state_loss(center, batch["state"])[1]
-        acc = self.model.retrieval(center, center)
+            z, logs["val/loss_state"] = self._state_loss(center, batch["state"])
+        acc = self.model.retrieval(center, center, online_features=z)
         logs.update({f"val/retrieval_{k}": v for k, v in acc.items()})
         if acc:
             logs["val/retrieval"] = sum(acc.values()) / len(acc)

@@ -15,18 +15,17 @@ import numpy as np
 import torch
 from torch import nn
 
-MIN_RELATIVE_STD = 1e-2  # fields whose std is below 1 % of the median field's are left out (as m2r probe does)
+from m2r.probe import moving_columns
 
 
 def state_stats(states: np.ndarray) -> tuple[list[float], list[float]]:
-    """Per-field mean and std of ``(N, D)`` states; a std of 0 marks a field the loss leaves out."""
+    """Per-field mean and std of ``(N, D)`` states; a std of 0 marks a field the loss leaves out (one whose std
+    is below 1 % of the median field's, as ``m2r probe`` leaves features out)."""
     x = np.asarray(states, dtype=np.float64)
     if x.ndim != 2 or len(x) < 2:
         raise ValueError(f"state_stats: expected (N >= 2, D) states, got shape {x.shape}")
     mean, std = x.mean(0), x.std(0)
-    moving = std[std > 0]
-    floor = MIN_RELATIVE_STD * float(np.median(moving)) if moving.size else np.inf
-    std = np.where(std > floor, std, 0.0)
+    std = np.where(moving_columns(std), std, 0.0)
     return mean.tolist(), std.tolist()
 
 

@@ -250,9 +250,9 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
                 text = _f(None if value is None else float(value), digits)
                 above = value is not None and best is not None and f not in unscored and float(value) > best
                 cells.append(f"**{text}**" if above else text)
-            values = [float(v) for p in randoms if (v := p.result.get("r2", {}).get(f)) is not None]
-            values = [v for v in values if not math.isnan(v)]
             if with_random:
+                values = [float(v) for p in randoms if (v := p.result.get("r2", {}).get(f)) is not None]
+                values = [v for v in values if not math.isnan(v)]
                 cells += [_f(float(np.mean(values)), digits) if values else "–",
                           _f(max(values), digits) if values else "–"]  # fmt: skip
             lines.append("| " + " | ".join(cells) + " |")
