@@ -28,7 +28,7 @@ from __future__ import annotations
 import importlib
 import os
 import zipfile
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -114,7 +114,27 @@ def _from_lightning(obj: dict[str, Any], source: str) -> MultimodalEncoder:
         )
     n = len(LIGHTNING_ENCODER_PREFIX)
     state = {k[n:]: v for k, v in obj["state_dict"].items() if k.startswith(LIGHTNING_ENCODER_PREFIX)}
-    return encoder_from_state(config, state, source)
+    encoder = encoder_from_state(config, state, source)
+    if not hparams.get("state_readout"):
+        return encoder
+    try:
+        return with_state_readout(encoder, obj["state_dict"], hparams.get("state_names"))
+    except (KeyError, ValueError, RuntimeError) as err:
+        raise CheckpointError(f"{source}: a state_readout checkpoint whose state head does not load: {err}") from None
+
+
+def with_state_readout(
+    encoder: MultimodalEncoder, module_state: Mapping[str, torch.Tensor], names: Sequence[str] | None
+) -> MultimodalEncoder:
+    """``encoder`` followed by the rows of the pretraining module's state head (``state_head.linear.*``) for the
+    fields its ``state_head.mask`` keeps; ``names`` name the state's fields (``state[i]`` without them)."""
+    mask = module_state["state_head.mask"] > 0
+    names = list(names) if names else [f"state[{i}]" for i in range(len(mask))]
+    if len(names) != len(mask):
+        raise ValueError(f"{len(names)} state names for a head of {len(mask)} fields")
+    fields = [name for name, keep in zip(names, mask.tolist()) if keep]
+    weight, bias = module_state["state_head.linear.weight"], module_state["state_head.linear.bias"]
+    return encoder.with_state_readout(fields, weight[mask], bias[mask])
 
 
 def is_encoder_folder(path: str | os.PathLike) -> bool:

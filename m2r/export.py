@@ -148,6 +148,9 @@ def model_card(config: Mapping[str, Any]) -> str:
             "; ".join(f"{m}: mean {_numbers(c['mean'])}, std {_numbers(c['std'])}" for m, c in enc.items()),
         ),
     ]
+    readout = config["encoder"].get("state_readout")
+    if readout:
+        rows.append(("state readout", f"the last {len(readout['fields'])} features: {', '.join(readout['fields'])}"))
     loss = config.get("loss") or {}
     if loss:
         rows.append(("loss", ", ".join(f"{k} {_fmt(v)}" for k, v in loss.items())))

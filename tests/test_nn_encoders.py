@@ -102,3 +102,23 @@ def test_checking_an_image_size_draws_no_random_number(architecture) -> None:
     torch.manual_seed(0)
     check_image_size(64, architecture)
     assert torch.equal(torch.rand(4), expected)
+
+
+def test_a_state_readout_appends_its_linear_estimate_and_survives_the_config():
+    enc = _encoder()
+    weight = torch.arange(2 * 64, dtype=torch.float32).view(2, 64) / 1000
+    bias = torch.tensor([0.5, -1.0])
+    with_readout = enc.with_state_readout(["cube_x", "cube_y"], weight, bias).eval()
+    assert with_readout.features_dim == 64 + 2
+    assert with_readout.config()["state_readout"] == {"fields": ["cube_x", "cube_y"]}
+    assert "state_readout" not in enc.config()  # encoders without one keep their config
+    obs = _obs()
+    image = enc(obs)
+    out = with_readout(obs)
+    torch.testing.assert_close(out[:, :64], image)
+    torch.testing.assert_close(out[:, 64:], image @ weight.T + bias)
+    rebuilt = MultimodalEncoder.from_config(with_readout.config())
+    rebuilt.load_state_dict(with_readout.state_dict())
+    torch.testing.assert_close(rebuilt.eval()({k: v[0] for k, v in obs.items()}), out[0])  # unbatched too
+    with pytest.raises(ValueError, match="at least one state field"):
+        enc.with_state_readout([], weight[:0], bias[:0])

@@ -114,3 +114,33 @@ def test_without_the_weight_nothing_reads_the_state(edge_rollouts, tmp_path):
     assert not any(k.startswith("state_head") for k in ckpt["state_dict"])
     metrics = (tmp_path / "plain" / "csv" / "version_0" / "metrics.csv").read_text().splitlines()[0]
     assert "loss_state" not in metrics
+
+
+def test_state_readout_keeps_the_heads_rows_of_the_moving_fields(edge_rollouts, tmp_path):
+    out = tmp_path / "readout"
+    _pretrain(edge_rollouts, out, "--max-steps", "4", "--val-every", "1000", "--state-weight", "5", "--state-readout")
+    state_dict = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True)["state_dict"]
+    moving = state_dict["state_head.mask"] > 0
+    names = m2r.envs.env_class("m2r/EdgeFollow-v0").state_names
+    fields = tuple(name for name, keep in zip(names, moving.tolist()) if keep)
+    assert 0 < len(fields) < len(names)  # EdgeFollow holds some axes still: they are left out
+    encoder = m2r.load_encoder(out / "encoder.pt")
+    assert encoder.state_readout.fields == fields
+    ds = FrameDataset(edge_rollouts, keys=("visual", "tactile"))
+    batch = {k: torch.stack([ds[i][k] for i in (0, 5, 9)]) for k in ("visual", "tactile")}
+    features = encoder(batch)
+    image = torch.cat([encoder.encode(m, batch[m]) for m in encoder.modalities], dim=1)
+    assert features.shape == (3, image.shape[1] + len(fields))
+    estimate = image @ state_dict["state_head.linear.weight"][moving].T + state_dict["state_head.linear.bias"][moving]
+    torch.testing.assert_close(features[:, image.shape[1] :], estimate)
+    # the checkpoint and an exported folder give the same encoder
+    torch.testing.assert_close(m2r.load_encoder(out / "checkpoints" / "last.ckpt")(batch), features)
+    assert main(["export", str(out), "--out", str(tmp_path / "folder")]) == 0
+    torch.testing.assert_close(m2r.load_encoder(tmp_path / "folder")(batch), features)
+
+
+def test_state_readout_needs_the_state_weight(edge_rollouts, tmp_path, capsys):
+    argv = ["pretrain", "--config", str(ROOT / "pretrain/default.yaml"), "--data", str(edge_rollouts)]
+    assert main([*argv, "--out", str(tmp_path / "r"), *TINY, "--max-steps", "2", "--state-readout"]) == 2
+    assert "--state-readout needs --state-weight > 0" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()

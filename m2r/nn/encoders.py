@@ -145,20 +145,42 @@ class ImageEncoder(nn.Module):
         return cls(**config)
 
 
+class StateReadout(nn.Module):
+    """A linear estimate of named state fields (standardised) from the image features.
+
+    ``m2r pretrain --state-weight W --state-readout`` trains it as the state loss's head; the encoder then
+    appends its estimate to the features, so a policy sees the state as read off its own images.
+    """
+
+    def __init__(self, in_features: int, fields: Sequence[str]) -> None:
+        super().__init__()
+        if not fields:
+            raise ValueError("a StateReadout needs at least one state field")
+        self.fields: tuple[str, ...] = tuple(str(f) for f in fields)
+        self.linear = nn.Linear(in_features, len(self.fields))
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        return self.linear(features)
+
+
 class MultimodalEncoder(nn.Module):
     """One :class:`ImageEncoder` per image modality; features are concatenated in modality order.
 
     ``forward(obs)`` takes a mapping with (at least) the modality keys (other keys, e.g. ``state``,
-    are ignored) and returns ``(B, features_dim)``, or ``(features_dim,)`` for an unbatched obs.
+    are ignored) and returns ``(B, features_dim)``, or ``(features_dim,)`` for an unbatched obs. With
+    ``state_fields``, a :class:`StateReadout` of those fields follows the image features (its estimate is
+    the last ``len(state_fields)`` of them).
     """
 
-    def __init__(self, encoders: Mapping[str, ImageEncoder]) -> None:
+    def __init__(self, encoders: Mapping[str, ImageEncoder], state_fields: Sequence[str] | None = None) -> None:
         super().__init__()
         if not encoders:
             raise ValueError("a MultimodalEncoder needs at least one modality")
         self.encoders = nn.ModuleDict(dict(encoders))
         self.modalities: tuple[str, ...] = tuple(encoders)
-        self.features_dim = sum(e.features_dim for e in self.encoders.values())
+        width = sum(e.features_dim for e in self.encoders.values())
+        self.state_readout = StateReadout(width, state_fields) if state_fields is not None else None
+        self.features_dim = width + (len(self.state_readout.fields) if self.state_readout else 0)
 
     @classmethod
     def build(
@@ -189,12 +211,31 @@ class MultimodalEncoder(nn.Module):
             raise KeyError(f"observation lacks modality {missing}; it has {sorted(obs)}")
         unbatched = np.ndim(obs[self.modalities[0]]) == 3
         feats = torch.cat([self.encode(m, obs[m]) for m in self.modalities], dim=-1)
+        if self.state_readout is not None:
+            feats = torch.cat([feats, self.state_readout(feats)], dim=-1)
         return feats[0] if unbatched else feats
 
+    def with_state_readout(self, fields: Sequence[str], weight: torch.Tensor, bias: torch.Tensor) -> MultimodalEncoder:
+        """A copy of this encoder (its image encoders' weights) followed by a :class:`StateReadout` of ``fields``
+        with the given ``(len(fields), width)`` weight and ``(len(fields),)`` bias."""
+        config = {**self.config(), "state_readout": {"fields": list(fields)}}
+        encoder = MultimodalEncoder.from_config(config).to(device=weight.device)
+        encoder.encoders.load_state_dict(self.encoders.state_dict())
+        with torch.no_grad():
+            encoder.state_readout.linear.weight.copy_(weight)
+            encoder.state_readout.linear.bias.copy_(bias)
+        return encoder
+
     def config(self) -> dict[str, Any]:
-        """Primitive config: ``{"modalities": {name: ImageEncoder.config()}}`` (ordered)."""
-        return {"modalities": {name: enc.config() for name, enc in self.encoders.items()}}
+        """Primitive config: ``{"modalities": {name: ImageEncoder.config()}}`` (ordered), and
+        ``"state_readout": {"fields": [...]}`` when the encoder has one."""
+        config: dict[str, Any] = {"modalities": {name: enc.config() for name, enc in self.encoders.items()}}
+        if self.state_readout is not None:
+            config["state_readout"] = {"fields": list(self.state_readout.fields)}
+        return config
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> MultimodalEncoder:
-        return cls({name: ImageEncoder.from_config(c) for name, c in config["modalities"].items()})
+        readout = config.get("state_readout")
+        fields = readout["fields"] if readout is not None else None
+        return cls({name: ImageEncoder.from_config(c) for name, c in config["modalities"].items()}, fields)

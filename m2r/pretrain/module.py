@@ -18,6 +18,7 @@ import torch
 from lightning.pytorch.callbacks import Checkpoint
 
 from m2r.augment import RandomCrop, modality_shifts
+from m2r.checkpoint import with_state_readout
 from m2r.nn import M2CURL, MultimodalEncoder
 from m2r.pretrain.state_head import StateHead
 from m2r.settings import M2CURLSettings, upgrade_keys
@@ -110,13 +111,16 @@ class M2CURLModule(L.LightningModule):
         state_weight: float = 0.0,
         state_mean: list[float] | None = None,
         state_std: list[float] | None = None,
+        state_readout: bool = False,
+        state_names: list[str] | None = None,
         **stored: Any,
     ) -> None:
         """``m2curl``: the loss's settings (its β is unused: pretraining has L_MM alone). ``stored``: the
         same settings as a checkpoint holds them (flat: ``lambda_vv``, ..., ``temperature``, ``momentum``,
         ``proj_dim``, ``hidden_dim``), older checkpoints' names (``crop_padding``) included.
         ``state_weight`` > 0 adds the auxiliary state loss (:mod:`m2r.pretrain.state_head`), the state
-        standardised with ``state_mean`` and ``state_std`` (the training frames')."""
+        standardised with ``state_mean`` and ``state_std`` (the training frames'); with ``state_readout``, the
+        encoder it gives (:meth:`trained_encoder`) keeps the head's rows of the moving fields (``state_names``)."""
         super().__init__()
         if lr_schedule not in LR_SCHEDULES:
             raise ValueError(f"lr_schedule must be one of {LR_SCHEDULES}, got {lr_schedule!r}")
@@ -133,6 +137,7 @@ class M2CURLModule(L.LightningModule):
             "tactile_shift_padding": tactile_shift_padding, "lr": lr, "weight_decay": weight_decay,
             "lr_schedule": lr_schedule, "warmup_steps": warmup_steps, "seed": seed, "channels_last": channels_last,
             "state_weight": state_weight, "state_mean": state_mean, "state_std": state_std,
+            "state_readout": state_readout, "state_names": state_names,
         })  # fmt: skip
         encoder = MultimodalEncoder.from_config(encoder_config)
         self.model = M2CURL(encoder, settings)
@@ -147,6 +152,16 @@ class M2CURLModule(L.LightningModule):
                 raise ValueError("M2CURLModule: state_weight > 0 needs the training frames' state_mean and state_std")
             width = sum(enc.features_dim for enc in encoder.encoders.values())
             self.state_head = StateHead(width, state_mean, state_std)
+        elif state_readout:
+            raise ValueError("M2CURLModule: state_readout needs state_weight > 0 (the readout is the state head)")
+
+    def trained_encoder(self) -> MultimodalEncoder:
+        """The online encoder, followed by the state head's readout when the module was made with
+        ``state_readout`` (:func:`m2r.checkpoint.with_state_readout`)."""
+        if not self.hparams.get("state_readout"):
+            return self.model.encoder
+        head = {f"state_head.{k}": v for k, v in self.state_head.state_dict().items()}
+        return with_state_readout(self.model.encoder, head, self.hparams.state_names)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact
     def _generator(self, *parts: int) -> torch.Generator:

@@ -19,7 +19,7 @@ from m2r.settings import upgrade_keys
 # Options a resume takes from the checkpoint: they define the model, its loss and the data it sees.
 MODEL_OPTIONS = ("proj_dim", "hidden_dim", "momentum", "temperature", "lambda_vv", "lambda_tt", "lambda_vt",
                  "lambda_tv", "shift_padding", "tactile_shift_padding", "lr", "weight_decay", "lr_schedule",
-                 "warmup_steps", "seed", "channels_last", "state_weight")  # fmt: skip
+                 "warmup_steps", "seed", "channels_last", "state_weight", "state_readout")  # fmt: skip
 DATA_OPTIONS = ("modalities", "frame_stack", "batch_size", "val_batch_size", "val_fraction", "seed")
 
 

@@ -69,6 +69,12 @@ class PretrainSettings(StageSettings):
         help="weight of an auxiliary loss beside L_MM: a linear head regresses the dataset's privileged state "
         "(standardised) from the features, so they hold it linearly; the policy still sees only images (0: L_MM alone)",
     )  # fmt: skip
+    state_readout: bool = option(
+        False,
+        help="the encoder keeps the state loss's head: it appends its estimate of the moving state fields "
+        "(standardised) to the image features, so a policy sees the state as read off its own images "
+        "(needs --state-weight > 0)",
+    )  # fmt: skip
     shift_padding: int | None = option(  # None: image size / 16
         None, type=COUNT, renamed=("--crop-padding",),
         help="random shift of the visual images (random crop of the two views), in pixels (default: image size / 16)",

@@ -40,6 +40,8 @@ def module_kwargs(args: PretrainSettings, encoder_config: dict[str, Any], datamo
 
         mean, std = state_stats(datamodule.train_states())
         state = {"state_weight": args.state_weight, "state_mean": mean, "state_std": std}
+        if args.state_readout:
+            state.update(state_readout=True, state_names=datamodule.train_set.info.state_names)
     return {
         **state,
         "encoder_config": encoder_config,
@@ -144,6 +146,10 @@ def pretrain(
     args = cls.from_config(values).validate()  # the run's settings: built and checked once, then passed whole
     if not args.modalities:  # argparse and presets check each value; only an empty list is left
         raise InputError(f"--modalities needs one or more of {MODALITIES}")
+    if args.state_readout and not args.state_weight:
+        raise InputError(
+            f"--state-readout needs --state-weight > 0 (the readout is the state loss's head), got {args.state_weight}"
+        )
     _limit_val_batches(args.limit_val_batches)
     out = Path(args.out)
     resume, args = resume_path(args, out)
@@ -240,7 +246,7 @@ def _run(
             "initial": initial,
             "final": final,
         }
-        save_encoder(out / "encoder.pt", module.model.encoder, metadata=summary)
+        save_encoder(out / "encoder.pt", module.trained_encoder(), metadata=summary)
         atomic_write_text(summary_path, json.dumps(summary, indent=2) + "\n")
         print(f"m2r pretrain: {trainer.global_step} steps; encoder -> {out / 'encoder.pt'}")
         for key, value in final.items():
