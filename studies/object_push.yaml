@@ -1,6 +1,7 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
 # frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
-# to 30k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
+# to 30k, on the encoder pretrained with the auxiliary state loss and on the one that appends its state readout
+# to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
 # a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint M2CURL-SAC
 # on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
 # 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state. Linear probes of
@@ -90,6 +91,11 @@ encoders:                        # m2r pretrain: 64 features per modality, 256-w
   frame_stack3_state100: {<<: *frame_stack3_state, state_weight: 100.0}   # at weight 100
   frame_stack3_state10_1k: {<<: *frame_stack3_state, state_weight: 10.0, max_steps: 1000, val_every: 500,
                             ckpt_every: 500}   # at weight 10 for 1k steps
+  frame_stack3_state10_readout: {<<: *frame_stack3_state, state_weight: 10.0, state_readout: true}   # at weight
+                                 # 10, the head kept: the encoder appends its estimate of the state to the features
+  frame_stack3_state10_readout_wide: {<<: *frame_stack3_state, dataset: [expert, noisy_expert60], state_weight: 10.0,
+                                      state_readout: true, max_steps: 1000, val_every: 500, ckpt_every: 500}
+                                 # the same on the 12 expert and 60 noisy-expert episodes, 1k steps
   noisy_expert60_2k:             # 2k steps on the 60 noisy-expert episodes
     config: default
     dataset: noisy_expert60
@@ -163,8 +169,11 @@ runs:
     {<<: *frame_stack3_100k, lr_schedule: linear, seed: [0, 1], steps: 50000,
      variant: "3-frame stack, linear lr to 50k"}
   sac_frozen_frame_stack3_state_lr_linear:   # the same to 100k on the 3-frame encoder pretrained with the state
-    {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, seed: [0, 1],   # loss at weight 10
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, seed: [0, 1, 2],   # loss at weight 10
      variant: "3-frame stack, state loss, linear lr"}
+  sac_frozen_frame_stack3_readout_lr_linear:   # the same on the encoder that appends the state head's estimate
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, seed: 0,
+     variant: "3-frame stack, state readout, linear lr"}
   sac_frozen_frame_stack3_utd2:  # the 3-frame encoder, 2 gradient steps per env step (the preset: 1), to 30k
     {<<: *frame_stack3_100k, gradient_steps: 2, steps: 30000, variant: "3-frame stack, 2 updates per step"}
   sac_frozen_frame_stack3_batch512:  # the same with batches of 512 (the preset: 256) and one update per step

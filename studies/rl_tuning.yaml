@@ -134,6 +134,7 @@ report:                          # scores at each budget (one seed: no interval)
       - SAC (frozen, 3-frame stack, linear lr)
       - SAC (frozen, 3-frame stack, linear lr to 50k)
       - SAC (frozen, 3-frame stack, state loss, linear lr)
+      - SAC (frozen, 3-frame stack, state readout, linear lr)
       - SAC (frozen, 3-frame stack, 2 updates per step)
       - SAC (frozen, 3-frame stack, batch 512)
   # ObjectPush: the encoder trained by the critic's gradient (RAD-SAC fine-tuning the 3-frame encoder) and jointly
