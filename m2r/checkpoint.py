@@ -118,12 +118,12 @@ def _from_lightning(obj: dict[str, Any], source: str) -> MultimodalEncoder:
     if not hparams.get("state_readout"):
         return encoder
     try:
-        return with_state_readout(encoder, obj["state_dict"], hparams.get("state_names"))
+        return readout_from_state_head(encoder, obj["state_dict"], hparams.get("state_names"))
     except (KeyError, ValueError, RuntimeError) as err:
         raise CheckpointError(f"{source}: a state_readout checkpoint whose state head does not load: {err}") from None
 
 
-def with_state_readout(
+def readout_from_state_head(
     encoder: MultimodalEncoder, module_state: Mapping[str, torch.Tensor], names: Sequence[str] | None
 ) -> MultimodalEncoder:
     """``encoder`` followed by the rows of the pretraining module's state head (``state_head.linear.*``) for the

@@ -18,7 +18,7 @@ import torch
 from lightning.pytorch.callbacks import Checkpoint
 
 from m2r.augment import RandomCrop, modality_shifts
-from m2r.checkpoint import with_state_readout
+from m2r.checkpoint import readout_from_state_head
 from m2r.nn import M2CURL, MultimodalEncoder
 from m2r.pretrain.state_head import StateHead
 from m2r.settings import M2CURLSettings, upgrade_keys
@@ -157,11 +157,11 @@ class M2CURLModule(L.LightningModule):
 
     def trained_encoder(self) -> MultimodalEncoder:
         """The online encoder, followed by the state head's readout when the module was made with
-        ``state_readout`` (:func:`m2r.checkpoint.with_state_readout`)."""
+        ``state_readout`` (:func:`m2r.checkpoint.readout_from_state_head`)."""
         if not self.hparams.get("state_readout"):
             return self.model.encoder
         head = {f"state_head.{k}": v for k, v in self.state_head.state_dict().items()}
-        return with_state_readout(self.model.encoder, head, self.hparams.state_names)
+        return readout_from_state_head(self.model.encoder, head, self.hparams.state_names)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact
     def _generator(self, *parts: int) -> torch.Generator:
