@@ -174,6 +174,9 @@ runs:
   sac_frozen_frame_stack3_readout_lr_linear:   # the same on the encoder that appends the state head's estimate
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, seed: 0,
      variant: "3-frame stack, state readout, linear lr"}
+  sac_frozen_frame_stack3_readout_wide_lr_linear:   # the same on the readout encoder of the wider data
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout_wide, lr_schedule: linear, seed: 0,
+     variant: "3-frame stack, state readout, wider data, linear lr"}
   sac_frozen_frame_stack3_utd2:  # the 3-frame encoder, 2 gradient steps per env step (the preset: 1), to 30k
     {<<: *frame_stack3_100k, gradient_steps: 2, steps: 30000, variant: "3-frame stack, 2 updates per step"}
   sac_frozen_frame_stack3_batch512:  # the same with batches of 512 (the preset: 256) and one update per step
@@ -267,6 +270,18 @@ runs:
     batch_size: 64
     seed: 0
     steps: 15000
+    eval_freq: 5000
+    final_episodes: 50
+    threads: 1
+    variant: 3-frame stack, batch 64
+  sac_pixels_frame_stack3:       # plain SAC from pixels on 3 stacked frames, the encoder trained by the critic
+    config: object_push_sac      # from scratch, no augmentation (the paper's SAC), on joint M2CURL-SAC's settings
+    algo: sac
+    mode: scratch
+    frame_stack: 3
+    batch_size: 64
+    seed: 0
+    steps: 10000
     eval_freq: 5000
     final_episodes: 50
     threads: 1
