@@ -2,8 +2,8 @@
 # frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
 # to 30k, on the encoder pretrained with the auxiliary state loss and on the one that appends its state readout
 # to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
-# a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder and joint M2CURL-SAC
-# on 3 frames to 20k and 15k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
+# a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder, joint M2CURL-SAC and
+# plain SAC from pixels on 3 frames to 20k, 15k and 10k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
 # 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state. Linear probes of
 # the encoders, one frame and a 3-step feature stack against random encoders (velocities), and the 3-frame encoder
 # pretrained without and with the auxiliary state loss at three weights (poses).
