@@ -160,8 +160,7 @@ class M2CURLModule(L.LightningModule):
         ``state_readout`` (:func:`m2r.checkpoint.readout_from_state_head`)."""
         if not self.hparams.get("state_readout"):
             return self.model.encoder
-        head = {f"state_head.{k}": v for k, v in self.state_head.state_dict().items()}
-        return readout_from_state_head(self.model.encoder, head, self.hparams.state_names)
+        return readout_from_state_head(self.model.encoder, self.state_dict(), self.hparams.state_names)
 
     # -- augmentation randomness: a function of (seed, rank, step, batch), so resume and DDP are exact
     def _generator(self, *parts: int) -> torch.Generator:
