@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 
 import m2r.envs
 from m2r.envs import FEATURE_KEY, TASKS, expert_policy
+from m2r.envs.geometry import quat_angle, quat_from_rot
 
 TASK_IDS = list(TASKS)
 
@@ -241,6 +242,33 @@ def test_push_expert_moves_cube_along_path() -> None:
         assert info["is_success"], "every goal of the path reached"
         assert cube[0] > task.goals[-1][0] - 0.03
         assert abs(cube[1] - task.goals[-1][1]) < 0.03
+
+
+def test_push_reward_previous_goal_is_the_reward_against_the_goal_current_before_the_step() -> None:
+    """info["reward_previous_goal"] equals the reward but on a step that reaches a goal, where it is the dense
+    reward against the goal just reached (the reward itself is measured against the next goal)."""
+    env = make("m2r/ObjectPush-v0", obs_mode="state")
+    task = env.unwrapped
+    policy = expert_policy(env, seed=0)
+    obs, info = env.reset(seed=0)
+    switches = 0
+    for _ in range(400):
+        index = task.goal_index
+        obs, reward, terminated, truncated, info = env.step(policy(obs, info))
+        if task.goal_index == index:
+            assert info["reward_previous_goal"] == reward
+        else:
+            switches += 1
+            cube, cube_rot = task.cube_workframe()
+            _, tcp_rot = task.tcp_workframe()
+            dist = np.linalg.norm(cube - task.goals[index])
+            orient = quat_angle(quat_from_rot(cube_rot), task.goal_quat(index))
+            align = 1.0 - np.clip(tcp_rot[:, 0] @ cube_rot[:, 0], -1.0, 1.0)
+            assert info["reward_previous_goal"] == pytest.approx(-(dist + orient + align), abs=1e-9)
+            assert info["reward_previous_goal"] != reward and dist < 0.025  # within the tolerance of the goal reached
+        if terminated or truncated:
+            break
+    assert info["is_success"] and switches == 9  # ten goals: nine switches, the tenth ends the episode
 
 
 def test_expert_policy_rejects_foreign_env() -> None:

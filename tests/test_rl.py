@@ -411,6 +411,15 @@ def test_linear_lr_schedule_falls_to_zero_at_steps_and_carries_on_after_a_resume
     assert not (tmp_path / "bad").exists()
 
 
+def test_shape_per_goal_needs_shape_reward(tmp_path) -> None:
+    from m2r.errors import InputError
+    from m2r.rl.train import finetune as train
+
+    with pytest.raises(InputError, match="--shape-per-goal changes how --shape-reward shapes; expected --shape-reward"):
+        train(env=ENV, algo="ppo", obs_mode="state", shape_per_goal=True, out=str(tmp_path / "bad"))
+    assert not (tmp_path / "bad").exists()
+
+
 def test_a_resumed_progress_csv_drops_the_rows_after_its_checkpoint_and_appends(tmp_path) -> None:
     from m2r.rl.training_log import training_logger
 

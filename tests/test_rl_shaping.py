@@ -32,8 +32,22 @@ class CostSteps(gym.Env):
         return np.zeros(1, np.float32), reward, last and not self.truncate, last and self.truncate, {}
 
 
-def _shaped(costs: list[float], truncate: bool, gamma: float, episodes: int = 2) -> list[float]:
-    venv = ShapeReward(VecMonitor(DummyVecEnv([lambda: CostSteps(costs, truncate)])), gamma)
+class GoalSteps(CostSteps):
+    """``CostSteps`` whose info gives ``reward_previous_goal``: ``-previous_costs[t]``."""
+
+    def __init__(self, costs: list[float], previous_costs: list[float]) -> None:
+        super().__init__(costs, truncate=False)
+        self.previous_costs = previous_costs
+
+    def step(self, action):
+        previous = -self.previous_costs[self.t]
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, reward, terminated, truncated, {**info, "reward_previous_goal": previous}
+
+
+def _shaped(costs: list[float], truncate: bool, gamma: float, episodes: int = 2, env=None, **kw) -> list[float]:
+    env = env or (lambda: CostSteps(costs, truncate))
+    venv = ShapeReward(VecMonitor(DummyVecEnv([env])), gamma, **kw)
     venv.reset()
     out = []
     for _ in range(episodes * len(costs)):
@@ -62,6 +76,22 @@ def test_shaped_return_telescopes_to_the_raw_one_minus_the_start_potential() -> 
     lhs = sum(d * r for d, r in zip(disc, shaped))
     rhs = sum(d * r for d, r in zip(disc[1:], raw[1:])) * 1 - g * raw[0] / (1 - g)
     assert lhs == pytest.approx(rhs, rel=1e-6)
+
+
+def test_per_goal_shaping_measures_the_step_that_reaches_a_goal_against_that_goal() -> None:
+    """A goal reached at step 2: the cost against the next goal jumps to 3.0 (against the goal reached, 0.5).
+    Plain shaping gives the jump as a penalty; per-goal shaping the progress to the goal reached, then the
+    progress towards the next goal from the jumped cost."""
+    g, costs, previous = 0.9, [2.0, 1.0, 3.0, 2.0], [2.0, 1.0, 0.5, 2.0]
+    goal = lambda: GoalSteps(costs, previous)  # noqa: E731
+    plain = _shaped(costs, truncate=False, gamma=g, episodes=1, env=goal)
+    per_goal = _shaped(costs, truncate=False, gamma=g, episodes=1, env=goal, per_goal=True)
+    assert plain == pytest.approx([0.0, 1 / (1 - g), -2 / (1 - g), -2 - (-3) / (1 - g)], rel=1e-6)
+    assert per_goal == pytest.approx([0.0, 1 / (1 - g), 0.5 / (1 - g), -2 - (-3) / (1 - g)], rel=1e-6)
+    # without the info key (a task with one goal) per-goal shaping is plain shaping
+    assert _shaped([3.0, 2.0, 1.0], False, g, per_goal=True) == pytest.approx(_shaped([3.0, 2.0, 1.0], False, g))
+    cfg = {"shape_reward": True, "shape_per_goal": True, "gamma": 0.9}
+    assert wrap_normalization(VecMonitor(DummyVecEnv([goal])), cfg, training=True).per_goal
 
 
 def test_shaping_only_in_training_and_needs_a_discount_below_one() -> None:

@@ -5,8 +5,11 @@ the cube's side and pushes at constant speed along its facing direction; the age
 sideways velocity and the yaw rate. Ten goals 0.025 m apart follow an OpenSimplex path; a goal
 counts as reached when the cube centre is within 0.025 m of it. Dense reward
 -(cube-goal distance + cube-goal orientation angle + (1 - cos(sensor x, cube x))); sparse: +1 per
-goal reached. The sensor's gel is soft (pybullet contact stiffness/damping), so the cube sinks into
-it and the tactile image shows the contact face.
+goal reached. Each step's info also holds ``reward_previous_goal``: the dense reward of the state reached,
+measured against the goal that was current before the step (it differs from the reward only on a step that
+reaches a goal, whose reward is measured against the next goal); ``--shape-per-goal`` shapes with it. The
+sensor's gel is soft (pybullet contact stiffness/damping), so the cube sinks into it and the tactile image shows
+the contact face.
 """
 
 from __future__ import annotations
@@ -87,7 +90,7 @@ class ObjectPushEnv(TactileEnv):
         self.markers = [marker_body(self.client, (0, 0, -1), FUTURE) for _ in range(N_GOALS)]
         self.goals = np.zeros((N_GOALS, 3))
         self.goal_yaws = np.zeros(N_GOALS)
-        self.goal_index = 0
+        self.goal_index = self._previous_goal_index = 0
         self._done = self._reached_goal = False
 
     def _randomize(self) -> None:
@@ -97,7 +100,7 @@ class ObjectPushEnv(TactileEnv):
         ys -= ys[0]
         self.goals = np.stack([xs, ys, np.zeros(N_GOALS)], axis=1)
         self.goal_yaws = np.gradient(ys, xs)  # the path's slope, used as the goal yaw (as Tactile Gym)
-        self.goal_index = 0
+        self.goal_index = self._previous_goal_index = 0
         self._done = self._reached_goal = False
         for marker, goal in zip(self.markers, self.goals):
             pos = self.workframe.point_to_world(goal + np.array([0, 0, CUBE_HALF - 0.01]))  # on the table
@@ -124,11 +127,14 @@ class ObjectPushEnv(TactileEnv):
         pos, quat = p.getBasePositionAndOrientation(self.cube, physicsClientId=self.client)
         return self.workframe.point_from_world(pos), self.workframe.rot_from_world(rot_from_quat(quat))
 
-    def goal_quat(self) -> np.ndarray:
-        return np.asarray(p.getQuaternionFromEuler([0.0, 0.0, float(self.goal_yaws[self.goal_index])]))
+    def goal_quat(self, goal_index: int | None = None) -> np.ndarray:
+        """The orientation of goal ``goal_index`` (default: the current one)."""
+        index = self.goal_index if goal_index is None else goal_index
+        return np.asarray(p.getQuaternionFromEuler([0.0, 0.0, float(self.goal_yaws[index])]))
 
     def _after_physics(self) -> None:
         self._reached_goal = False
+        self._previous_goal_index = self.goal_index
         cube, _ = self.cube_workframe()
         if np.linalg.norm(cube - self.goals[self.goal_index]) < GOAL_TOLERANCE:
             self._reached_goal = True
@@ -153,17 +159,21 @@ class ObjectPushEnv(TactileEnv):
              self.workframe.vec_from_world(ang), goal, [0.0, 0.0, self.goal_yaws[self.goal_index]]]
         )  # fmt: skip
 
-    def _reward_and_termination(self):
+    def _dense_reward(self, goal_index: int) -> tuple[float, float]:
+        """-(distance + orientation angle + misalignment) against goal ``goal_index``, and the distance."""
         cube, cube_rot = self.cube_workframe()
-        goal = self.goals[self.goal_index]
-        dist = float(np.linalg.norm(cube - goal))
-        orient = quat_angle(quat_from_rot(cube_rot), self.goal_quat())
+        dist = float(np.linalg.norm(cube - self.goals[goal_index]))
+        orient = quat_angle(quat_from_rot(cube_rot), self.goal_quat(goal_index))
         _, tcp_rot = self.tcp_workframe()
         align = 1.0 - float(np.clip(tcp_rot[:, 0] @ cube_rot[:, 0], -1.0, 1.0))
+        return -(dist + orient + align), dist
+
+    def _reward_and_termination(self):
+        dense, dist = self._dense_reward(self.goal_index)
+        previous = self._previous_goal_index
+        dense_previous = dense if previous == self.goal_index else self._dense_reward(previous)[0]
         done = self._done
-        if self.reward_mode == "dense":
-            reward = -(dist + orient + align)
-        else:
-            reward = 1.0 if self._reached_goal else 0.0
+        reward = dense if self.reward_mode == "dense" else (1.0 if self._reached_goal else 0.0)
         info = {"is_success": done, "goal_index": self.goal_index, "goal_distance": dist}
+        info["reward_previous_goal"] = dense_previous if self.reward_mode == "dense" else reward
         return reward, done, info

@@ -31,6 +31,8 @@ def check_numbers(cfg: FinetuneSettings | Mapping[str, Any]) -> None:
     check_fields(FinetuneSettings, cfg)  # each option alone: its range, choices or check
     if cfg.get("shape_reward") and cfg.get("gamma") == 1:
         raise InputError("--shape-reward with --gamma 1: the potential is -cost / (1 - gamma); expected gamma < 1")
+    if cfg.get("shape_per_goal") and not cfg.get("shape_reward"):
+        raise InputError("--shape-per-goal changes how --shape-reward shapes; expected --shape-reward with it")
     base = ALGORITHMS[cfg["algo"]].base if cfg.get("algo") in ALGORITHMS else None
     if base is not None and not base.off_policy:  # learns from rollouts (PPO)
         n_steps, n_envs = cfg.get("n_steps") or 2048, cfg.get("n_envs") or 1

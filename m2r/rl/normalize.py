@@ -6,7 +6,12 @@
 (Φ of a terminal state is 0). Shaping of this form keeps the optimal policies (Ng, Harada and Russell,
 1999), but removes the state-dependent part of the reward that the value function otherwise has to
 fit to a precision far below an action's effect. The first step of an episode has no ``r_{t-1}`` and
-is given 0. ``ScaleReward`` multiplies rewards by a constant. ``VecNormalize`` normalises the
+is given 0. On a task with a sequence of goals (ObjectPush) the cost is measured against the current goal, so
+the step that reaches one jumps to the next goal's cost and the shaping turns that jump into a reward of
+-jump / (1 - γ) in one step (from −40 to +11 per goal in an expert's episode with the ObjectPush preset, against
+about +1 per ordinary step); ``per_goal`` (``--shape-per-goal``) measures each step's progress against the goal
+that was current before it (the env's ``info["reward_previous_goal"]``): reaching a goal is then shaped as the
+progress made towards it. ``ScaleReward`` multiplies rewards by a constant. ``VecNormalize`` normalises the
 non-image keys (``state``, cached ``features``) with running statistics and divides rewards by the
 running std of the discounted return. All of them act on training only: evaluation sees the task's
 own rewards, and its observations are normalised with the training statistics (copied before every
@@ -49,11 +54,12 @@ class ScaleReward(VecEnvWrapper):
 class ShapeReward(VecEnvWrapper):
     """Potential-based shaping of a cost-like dense reward (see the module docstring)."""
 
-    def __init__(self, venv: VecEnv, gamma: float) -> None:
+    def __init__(self, venv: VecEnv, gamma: float, per_goal: bool = False) -> None:
         super().__init__(venv)
         if not 0.0 <= gamma < 1.0:
             raise ValueError(f"reward shaping needs a discount gamma in [0, 1), got {gamma}")
         self.gamma = float(gamma)
+        self.per_goal = bool(per_goal)
         self.previous = np.full(venv.num_envs, np.nan)
 
     def reset(self) -> Any:
@@ -63,9 +69,12 @@ class ShapeReward(VecEnvWrapper):
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
         rewards = np.asarray(rewards, dtype=np.float64)
-        previous = np.where(np.isnan(self.previous), rewards, self.previous)
+        reached = rewards  # the cost of the state reached, against the goal the previous cost was measured against
+        if self.per_goal:
+            reached = np.array([i.get("reward_previous_goal", r) for r, i in zip(rewards, infos)], dtype=np.float64)
+        previous = np.where(np.isnan(self.previous), reached, self.previous)
         terminal = np.array([d and not i.get("TimeLimit.truncated", False) for d, i in zip(dones, infos)])
-        shaped = np.where(terminal, rewards - previous / (1 - self.gamma), (rewards - previous) / (1 - self.gamma))
+        shaped = np.where(terminal, reached - previous / (1 - self.gamma), (reached - previous) / (1 - self.gamma))
         self.previous = np.where(dones, np.nan, rewards)
         return obs, shaped.astype(np.float32), dones, infos
 
@@ -94,7 +103,7 @@ def wrap_normalization(venv: VecEnv, cfg: Any, training: bool) -> VecEnv:
     ``cfg``: the run's settings or config."""
     cfg = _options(cfg)
     if training and cfg.get("shape_reward"):
-        venv = ShapeReward(venv, float(cfg.get("gamma") or 0.99))
+        venv = ShapeReward(venv, float(cfg.get("gamma") or 0.99), per_goal=bool(cfg.get("shape_per_goal")))
     scale = float(cfg.get("reward_scale") or 1.0)
     if training and scale != 1.0:
         venv = ScaleReward(venv, scale)

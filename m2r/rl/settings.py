@@ -153,6 +153,12 @@ class FinetuneSettings(StageSettings):
         help="train on potential-based shaping of the dense reward, (r_t - r_{t-1}) / (1 - gamma) (docs/rl.md); "
         "evaluation keeps the task's own reward",
     )
+    shape_per_goal: bool = option(
+        False,
+        help="with --shape-reward, on a task with a sequence of goals (ObjectPush): measure each step's progress "
+        "against the goal that was current before it, so reaching a goal is not shaped as a penalty for the jump "
+        "to the next goal's distance (docs/rl.md)",
+    )
     reward_scale: float = option(
         1.0, check=POSITIVE, help="multiply training rewards by this (evaluation and eval.csv keep the task's own)"
     )
