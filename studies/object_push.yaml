@@ -1,7 +1,7 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
 # frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
 # to 30k, on the encoder pretrained with the auxiliary state loss and on the one that appends its state readout
-# to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
+# (with plain and per-goal shaping) to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
 # a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder, joint M2CURL-SAC and
 # plain SAC from pixels on 3 frames to 20k, 15k and 10k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
 # 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state. Linear probes of
@@ -174,6 +174,9 @@ runs:
   sac_frozen_frame_stack3_readout_lr_linear:   # the same on the encoder that appends the state head's estimate
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, seed: 0,
      variant: "3-frame stack, state readout, linear lr"}
+  sac_frozen_frame_stack3_readout_per_goal:   # the same, shaping each step's progress towards the goal current
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, shape_per_goal: true,
+     seed: [0, 1, 2], variant: "3-frame stack, state readout, per-goal shaping, linear lr"}   # before it
   sac_frozen_frame_stack3_readout_wide_lr_linear:   # the same on the readout encoder of the wider data
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout_wide, lr_schedule: linear, seed: 0,
      variant: "3-frame stack, state readout, wider data, linear lr"}

@@ -119,8 +119,8 @@ report:                          # scores at each budget (one seed: no interval)
       - SAC (frozen, 3-feature stack, 3-step returns)
   # ObjectPush: SAC on the frozen encoder pretrained on 3 stacked frames, to 100k, beside the 3-step feature stack
   # of the default encoder, each with a constant and a linearly falling learning rate, that rate reaching 0 at 50k,
-  # the encoder pretrained with the auxiliary state loss, and 2 updates per env step or batches of 512 to 30k
-  # (runs.md)
+  # the encoder pretrained with the auxiliary state loss (and its state readout, with plain and per-goal shaping),
+  # and 2 updates per env step or batches of 512 to 30k (runs.md)
   - name: frame_stack
     kind: summary
     grids: []
@@ -135,6 +135,7 @@ report:                          # scores at each budget (one seed: no interval)
       - SAC (frozen, 3-frame stack, linear lr to 50k)
       - SAC (frozen, 3-frame stack, state loss, linear lr)
       - SAC (frozen, 3-frame stack, state readout, linear lr)
+      - SAC (frozen, 3-frame stack, state readout, per-goal shaping, linear lr)
       - SAC (frozen, 3-frame stack, state readout, wider data, linear lr)
       - SAC (frozen, 3-frame stack, 2 updates per step)
       - SAC (frozen, 3-frame stack, batch 512)
