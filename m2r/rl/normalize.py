@@ -69,7 +69,7 @@ class ShapeReward(VecEnvWrapper):
     def step_wait(self) -> Any:
         obs, rewards, dones, infos = self.venv.step_wait()
         rewards = np.asarray(rewards, dtype=np.float64)
-        reached = rewards  # the cost of the state reached, against the goal the previous cost was measured against
+        reached = rewards  # the reward of the state reached, against the goal the previous one was measured against
         if self.per_goal:
             reached = np.array([i.get("reward_previous_goal", r) for r, i in zip(rewards, infos)], dtype=np.float64)
         previous = np.where(np.isnan(self.previous), reached, self.previous)
