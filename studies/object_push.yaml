@@ -172,7 +172,7 @@ runs:
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, seed: [0, 1, 2],   # loss at weight 10
      variant: "3-frame stack, state loss, linear lr"}
   sac_frozen_frame_stack3_readout_lr_linear:   # the same on the encoder that appends the state head's estimate
-    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, seed: 0,
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, seed: [0, 1, 2],
      variant: "3-frame stack, state readout, linear lr"}
   sac_frozen_frame_stack3_readout_per_goal:   # the same, shaping each step's progress towards the goal current
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, shape_per_goal: true,
