@@ -90,7 +90,7 @@ class ObjectPushEnv(TactileEnv):
         self.markers = [marker_body(self.client, (0, 0, -1), FUTURE) for _ in range(N_GOALS)]
         self.goals = np.zeros((N_GOALS, 3))
         self.goal_yaws = np.zeros(N_GOALS)
-        self.goal_index = self._previous_goal_index = 0
+        self.goal_index = 0
         self._done = self._reached_goal = False
 
     def _randomize(self) -> None:
@@ -100,7 +100,7 @@ class ObjectPushEnv(TactileEnv):
         ys -= ys[0]
         self.goals = np.stack([xs, ys, np.zeros(N_GOALS)], axis=1)
         self.goal_yaws = np.gradient(ys, xs)  # the path's slope, used as the goal yaw (as Tactile Gym)
-        self.goal_index = self._previous_goal_index = 0
+        self.goal_index = 0
         self._done = self._reached_goal = False
         for marker, goal in zip(self.markers, self.goals):
             pos = self.workframe.point_to_world(goal + np.array([0, 0, CUBE_HALF - 0.01]))  # on the table
@@ -134,7 +134,6 @@ class ObjectPushEnv(TactileEnv):
 
     def _after_physics(self) -> None:
         self._reached_goal = False
-        self._previous_goal_index = self.goal_index
         cube, _ = self.cube_workframe()
         if np.linalg.norm(cube - self.goals[self.goal_index]) < GOAL_TOLERANCE:
             self._reached_goal = True
@@ -170,10 +169,10 @@ class ObjectPushEnv(TactileEnv):
 
     def _reward_and_termination(self):
         dense, dist = self._dense_reward(self.goal_index)
-        previous = self._previous_goal_index
-        dense_previous = dense if previous == self.goal_index else self._dense_reward(previous)[0]
         done = self._done
         reward = dense if self.reward_mode == "dense" else (1.0 if self._reached_goal else 0.0)
+        switched = self._reached_goal and not done  # this step reached a goal and moved on to the next one
+        previous = self._dense_reward(self.goal_index - 1)[0] if switched and self.reward_mode == "dense" else reward
         info = {"is_success": done, "goal_index": self.goal_index, "goal_distance": dist}
-        info["reward_previous_goal"] = dense_previous if self.reward_mode == "dense" else reward
+        info["reward_previous_goal"] = previous
         return reward, done, info
