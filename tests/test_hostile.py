@@ -345,3 +345,21 @@ def test_load_policy_acts_on_the_envs_own_observations(frozen_run) -> None:
     finally:
         env.close()
         venv.close()
+
+
+def test_collect_plays_a_run_policy_on_the_envs_own_observations(frozen_run, tmp_path) -> None:
+    import h5py
+
+    out = tmp_path / "played.h5"
+    argv = ["collect", "--env", ENV, "--policy", str(frozen_run / "model.zip"), "--deterministic", "--episodes", "2",
+            "--max-episode-steps", "6", "--workers", "1", "--no-progress", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    policy = m2r.load_policy(frozen_run / "model.zip")  # a model .zip in the run folder, as collect takes it
+    with h5py.File(out) as f:
+        for name in ("episode_0", "episode_1"):  # each episode starts with empty stacks
+            obs, actions = f[name]["observations"], f[name]["actions"][()]
+            assert actions.shape == (6, 2)
+            policy.reset()
+            for t, recorded in enumerate(actions):
+                action, _ = policy.predict({k: obs[k][t] for k in policy.observation_space.spaces})
+                np.testing.assert_allclose(recorded, action, atol=1e-5)

@@ -54,8 +54,10 @@ class ExpertPolicy:
 
 class SB3Policy:
     """A Stable-Baselines3 model zip: an ``m2r finetune`` model, rebuilt from its run's ``config.yaml``
-    and loaded as tensors only (:mod:`m2r.rl.sb3_zip`); with ``trust_pickle`` also any SB3 zip (PPO,
-    SAC, TD3, A2C, DDPG or DQN), which SB3 unpickles -- running any code the file holds."""
+    and loaded as tensors only (:mod:`m2r.rl.sb3_zip`) behind the run's frame stack, frozen encoder, feature
+    stack and normalisation (:func:`m2r.load_policy`), so it acts on the env's own observations; with
+    ``trust_pickle`` also any SB3 zip (PPO, SAC, TD3, A2C, DDPG or DQN), which SB3 unpickles -- running any
+    code the file holds -- and which is given the observations as they are."""
 
     def __init__(self, path: str | os.PathLike, deterministic: bool = False, trust_pickle: bool = False):
         self.deterministic = deterministic
@@ -63,8 +65,10 @@ class SB3Policy:
         if (path.parent / CONFIG_FILE).is_file():
             from m2r.checkpoint import CheckpointError
 
+            from m2r.rl.run_policy import load_policy
+
             try:
-                self.model = _m2r_model(path)
+                self.model = load_policy(path)
                 return
             except CheckpointError:
                 if not trust_pickle:
@@ -91,18 +95,11 @@ class SB3Policy:
         import torch
 
         torch.manual_seed(seed)
+        if hasattr(self.model, "reset"):  # an m2r run's policy: its frame and feature stacks start afresh
+            self.model.reset()
 
     def __call__(self, obs: Any, info: Any) -> Any:
         return self.model.predict(obs, deterministic=self.deterministic)[0]
-
-
-def _m2r_model(path: Path) -> Any:
-    """The model of an ``m2r finetune`` run (``config.yaml`` beside ``path``), without unpickling."""
-    from m2r.rl.loading import load_run_model
-
-    model, env = load_run_model(path)
-    env.close()
-    return model
 
 
 def make_policy(

@@ -123,7 +123,8 @@ class RunPolicy:
 def load_policy(run_dir: str | os.PathLike, device: str = "cpu", trust_env_module: bool = False) -> RunPolicy:
     """The policy of an ``m2r finetune`` run folder, acting on the env's own observations (see the module
     docstring): the model rebuilt from ``config.yaml`` with ``model.zip``'s tensors (nothing unpickled), behind
-    the run's frame stack, frozen encoder (``encoder.pt``), feature stack and saved normalisation.
+    the run's frame stack, frozen encoder (``encoder.pt``), feature stack and saved normalisation. ``run_dir``
+    may also be a model ``.zip`` in the run folder (``RUN/model.zip``): that file's tensors are loaded.
 
     ``trust_env_module``: the run's env is ``module:EnvId`` and you trust the folder to import ``module`` (which
     runs its code); otherwise such a run is refused.
@@ -135,13 +136,16 @@ def load_policy(run_dir: str | os.PathLike, device: str = "cpu", trust_env_modul
     from m2r.tasks import check_env_module, make_env, trusting
 
     run_dir = Path(run_dir)
+    model_path = run_dir / MODEL_FILE
+    if run_dir.suffix == ".zip" and not run_dir.is_dir():
+        run_dir, model_path = run_dir.parent, run_dir
     cfg = read_config(run_dir)
     if not isinstance(cfg, dict) or not {"env", "algo", "obs_mode"} <= set(cfg):
         raise InputError(f"{run_dir / CONFIG_FILE}: not the config of an m2r finetune run (no env, algo, obs_mode)")
-    if not (run_dir / MODEL_FILE).is_file():
-        raise FileNotFoundError(f"{run_dir / MODEL_FILE}: no such file; has the run saved a checkpoint yet?")
+    if not model_path.is_file():
+        raise FileNotFoundError(f"{model_path}: no such file; has the run saved a checkpoint yet?")
     cfg = complete_config(cfg)
-    check_model_config(read_model_zip(run_dir / MODEL_FILE, tensors=False), cfg)
+    check_model_config(read_model_zip(model_path, tensors=False), cfg)
     with trusting(cfg["env"]) if trust_env_module else contextlib.nullcontext():
         check_env_module(cfg["env"], str(run_dir / CONFIG_FILE))
         env = make_env(cfg["env"], run_env_kwargs(cfg))
@@ -153,5 +157,5 @@ def load_policy(run_dir: str | os.PathLike, device: str = "cpu", trust_env_modul
     if int(cfg.get("frame_stack") or 1) > 1:
         venv = VecFrameStack(venv, int(cfg["frame_stack"]), channels_order="last")
     venv = wrap_run_env(venv, cfg, run_dir, training=False)
-    model = load_model(run_dir / MODEL_FILE, venv, cfg, device=device)
+    model = load_model(model_path, venv, cfg, device=device)
     return RunPolicy(model, venv, feed, cfg)
