@@ -246,15 +246,26 @@ def probe_encoder(
     device: str | torch.device = "cpu",
     all_fields: bool = False,
     feature_stack: int = 1,
+    test_data: Any = None,
 ) -> ProbeResult:
     """Fit and score a ridge probe of ``encoder`` on an m2r dataset (see the module docstring);
     ``all_fields`` scores every state field, ignoring the env's ``unscored_state``; ``feature_stack`` k > 1
-    probes each frame's features beside those of the k - 1 frames before it (:func:`stack_features`)."""
+    probes each frame's features beside those of the k - 1 frames before it (:func:`stack_features`);
+    ``test_data``: score the probe fitted on ``data``'s training episodes on every episode of this dataset
+    instead of ``data``'s held-out ones (e.g. the states a trained policy visits, ``m2r collect --policy``)."""
     from m2r.data import FrameDataset, read_info, split_episodes
     from m2r.envs import unscored_state
 
     info = read_info(data)
     check_encoder_fits(encoder, info)
+    test_info = None if test_data is None else read_info(test_data)
+    if test_info is not None:
+        check_encoder_fits(encoder, test_info)
+        for what, ours, theirs in (("env", info.env_id, test_info.env_id),
+                                   ("state fields", info.state_names, test_info.state_names)):  # fmt: skip
+            if ours != theirs:
+                raise InputError(f"--test-data {test_data} has {what} {theirs}, --data {data} {ours}: expected the "
+                                 "same (a probe of one task's state scored on another's)")  # fmt: skip
     modalities = list(encoder.modalities)
     base = {m: int(info.observation_space[m].shape[-1]) for m in modalities}
     stack = frame_stack_of(encoder, base)
@@ -270,8 +281,8 @@ def probe_encoder(
     sel_refs = [train_refs[i] for i in sorted(order[:n_sel])]
     fit_refs = [train_refs[i] for i in sorted(order[n_sel:])]
 
-    def features(refs: list) -> tuple[np.ndarray, np.ndarray]:
-        ds = FrameDataset(data, keys=(*modalities, "state"), episodes=refs, frame_stack=stack)
+    def features(refs: list, source: Any = data) -> tuple[np.ndarray, np.ndarray]:
+        ds = FrameDataset(source, keys=(*modalities, "state"), episodes=refs, frame_stack=stack)
         x, y = extract_features(encoder, ds, batch_size, device)
         check_finite(ds, x, y, info.state_names)
         if feature_stack > 1:
@@ -279,5 +290,6 @@ def probe_encoder(
         return x, y
 
     unscored = {} if all_fields else unscored_state(info.env_id)
-    splits = features(fit_refs), features(sel_refs), features(test_refs)
+    test = features(test_refs) if test_info is None else features(test_info.episodes, test_data)
+    splits = features(fit_refs), features(sel_refs), test
     return fit_probe(*splits, alphas, info.state_names, unscored)

@@ -29,6 +29,11 @@ class ProbeSettings(StageSettings):
         "holds, so only for a file you trust as much as a program (m2r's own files never need it)",
     )
     data: str = option(required=True, help="HDF5 dataset with the state in it")
+    test_data: str | None = option(
+        None,
+        help="score the probe fitted on --data's training episodes on every episode of this dataset instead of "
+        "--data's held-out ones (e.g. the states a trained policy visits: m2r collect --policy RUN/model.zip)",
+    )
     val_fraction: float | None = option(
         None, type=OPEN_FRACTION, help="held-out episodes (default: the encoder's pretraining split, else 0.1)"
     )

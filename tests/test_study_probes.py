@@ -290,3 +290,60 @@ def test_probes_without_random_encoders_are_reported_without_random_columns() ->
     assert "| p | ObjectPush | a | 200 | 1.00, 2.00, 3.00, 4.00 | 0.250 / 0.500 | 0.900 | 0.800 |" in table
     assert "| p | ObjectPush | b | – | – | – | 0.750 | 0.650 |" in table
     assert "| x | – | 0.900 | 0.700 |" in table and "| z (not in the mean) | – | 0.990 | 0.500 |" in table
+
+
+def test_a_probe_grid_scores_on_a_test_dataset_it_names(tmp_path) -> None:
+    datasets = {**STUDY["datasets"], "other": {**STUDY["datasets"]["edge"], "seed": 7}}
+    probes = {"moved": {"encoder": "edge", "test_dataset": ["other", "edge"]}}
+    study = _load(_write(tmp_path, {**STUDY, "datasets": datasets, "probes": probes, "report": None}))
+    edge, other = (j.folder for j in study.jobs[:2])
+    on_other, on_edge = (j for j in study.jobs if j.stage == "probe")
+    assert [Path(j.slot).name for j in (on_other, on_edge)] == ["edge__on_other", "edge__on_edge"]
+    assert on_other.options["data"] == edge and on_other.options["test_data"] == other
+    assert other in on_other.deps and on_edge.deps == (study.jobs[2].folder, edge)
+    bad = {"moved": {"encoder": "edge", "test_dataset": "nope"}}
+    with pytest.raises(StudyError, match=r"probes 'moved'.*test_dataset 'nope' is not one of the study's datasets"):
+        _load(_write(tmp_path, {**STUDY, "probes": bad, "report": None}))
+
+
+def test_a_probe_with_test_data_is_the_same_fit_scored_on_every_episode_of_it(probed, tmp_path, capsys) -> None:
+    import h5py
+
+    study = _load(probed)
+    job = study.jobs[3]  # edge, on its own split
+    encoder, data = (str(study.out / job.options[k]) for k in ("encoder", "data"))
+    other = tmp_path / "other.h5"
+    assert main(["collect", "--config", "edge_follow_expert", "--episodes", "2", "--max-episode-steps", "12",
+                 "--seed", "9", "--workers", "1", "--no-progress", "--out", str(other)]) == 0  # fmt: skip
+    moved = tmp_path / "moved.json"
+    assert main(["probe", "--encoder", encoder, "--data", data, "--test-data", str(other), "--threads", "1",
+                 "--out", str(moved)]) == 0  # fmt: skip
+    result, plain = json.loads(moved.read_text()), _result(study, job)
+    assert result["test_data"] == str(other) and plain["test_data"] is None
+    # the same probe (training frames, ridge strength picked on the same selection episodes), other frames scored
+    for key in ("alpha", "alpha_selection", "n_train_frames", "split"):
+        assert result[key] == plain[key], key
+    with h5py.File(other) as f:
+        assert result["n_test_frames"] == sum(len(f[e]["observations"]["state"]) for e in f) == 26
+    push = tmp_path / "push.h5"
+    assert main(["collect", "--env", "m2r/ObjectPush-v0", "--policy", "random", "--episodes", "1", "--workers", "1",
+                 "--max-episode-steps", "3", "--no-progress", "--out", str(push)]) == 0  # fmt: skip
+    capsys.readouterr()
+    assert main(["probe", "--encoder", encoder, "--data", data, "--test-data", str(push), "--threads", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "--test-data" in err and "push.h5 has env m2r/ObjectPush-v0" in err and "m2r/EdgeFollow-v0" in err
+
+
+def test_probes_scored_on_different_frames_are_also_compared_by_their_error() -> None:
+    from m2r.report.probes import probe_rows, probes_markdown
+
+    r2 = {"x": 0.75, "y": -3.0, "z": 0.5}
+    same = [_probe("p", "a", 0.5, 0, r2=r2, std={"x": 0.2, "y": 0.1, "z": 1.0}),
+            _probe("p", "b", 0.5, 0, r2=r2, std={"x": 0.2, "y": 0.1, "z": 1.0})]  # fmt: skip
+    table = probes_markdown(probe_rows(same))
+    assert "probe error" not in table and "| x | 0.2 | 0.750 | 0.750 |" in table
+    moved = [same[0], _probe("p", "b", 0.5, 0, r2=r2, std={"x": 0.4, "y": 0.05, "z": 1.0})]
+    table = probes_markdown(probe_rows(moved))
+    assert "| x | – | 0.750 | 0.750 |" in table  # no one held-out std for both
+    # std × √(1 − R²): 0.2 × 0.5, 0.4 × 0.5; 0.1 × 2, 0.05 × 2; z is not in the mean and not listed
+    assert "| x | 0.1 | 0.2 |" in table and "| y | 0.2 | 0.1 |" in table and "| z |" not in table

@@ -2,6 +2,8 @@
 
     m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5
     m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5 --random-init   # baseline
+    m2r probe --encoder data/pretrain/edge/encoder.pt --data data/edge.h5 --test-data data/edge_policy.h5
+                                      # fitted on data/edge.h5, scored on the states a policy visits
 
 Prints R² per state field on held-out episodes and their mean, which leaves out the fields the
 env marks as held fixed by the task or wrapped angles (``--all-fields`` keeps them);
@@ -58,12 +60,14 @@ def run(args: argparse.Namespace) -> int:
         device=args.device,
         all_fields=args.all_fields,
         feature_stack=args.feature_stack,
+        test_data=args.test_data,
     )
     label = "random init" if args.random_init else args.encoder
     label += stack_label(args.feature_stack)
     print(
         f"linear probe of {label}: {result.n_train} train / {result.n_test} held-out frames "
-        f"(split val_fraction={args.val_fraction:g}, seed={args.seed}), α={result.alpha:g}"
+        + (f"(all of {args.test_data}; " if args.test_data else "(")
+        + f"split val_fraction={args.val_fraction:g}, seed={args.seed}), α={result.alpha:g}"
     )
     width = max(len(f) for f in result.fields)
     for name, r2, std in zip(result.fields, result.r2, result.std):
@@ -78,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
         payload = {
             "encoder": args.encoder,
             "data": args.data,
+            "test_data": args.test_data,
             "env_id": read_info(args.data).env_id,
             "random_init": args.random_init,
             "init_seed": args.init_seed if args.random_init else None,

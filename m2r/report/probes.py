@@ -236,6 +236,7 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
         randoms = {id(p): p for r in here for p in r.randoms}.values()
         unscored = here[0].probe.result.get("unscored", {})
         std = here[0].probe.result.get("std", {})
+        same_std = all(r.probe.result.get("std", {}) == std for r in here)  # else scored on different frames
         bests = [r.field_best_random() for r in here]
         lines += ["", f"{task_name(env)}, R² per state field:", ""]
         with_random = bool(randoms)
@@ -243,7 +244,8 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
                      (" | random init: mean | best |" if with_random else " |"))  # fmt: skip
         lines.append("|---|---:|" + "---:|" * (len(here) + 2 * with_random))
         for f in fields:
-            cells = [f + (" (not in the mean)" if f in unscored else ""), f"{std[f]:.3g}" if f in std else "–"]
+            shown = f"{std[f]:.3g}" if f in std and same_std else "–"
+            cells = [f + (" (not in the mean)" if f in unscored else ""), shown]
             for r, best_of in zip(here, bests):
                 value = r.probe.result.get("r2", {}).get(f)
                 best = best_of.get(f)
@@ -259,6 +261,30 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
         for reason in dict.fromkeys(unscored.values()):
             names = ", ".join(f for f, why in unscored.items() if why == reason)
             lines.append(f"\n- not in the mean: {names}: {reason}")
+        if not same_std:
+            lines += _error_table(env, here, fields, unscored)
+    return lines
+
+
+def probe_error(r2: Any, std: Any) -> float:
+    """A probe's root-mean-square error on its held-out frames, in the field's units: std × √(1 − R²)."""
+    if r2 is None or std is None or math.isnan(float(r2)):
+        return math.nan
+    return float(std) * math.sqrt(max(0.0, 1.0 - float(r2)))
+
+
+def _error_table(env: str, rows: Sequence[ProbeRow], fields: Sequence[str], unscored: Mapping[str, str]) -> list[str]:
+    """Each scored field's probe error per encoder: R² divides by the spread of the frames scored, so where the
+    probes were scored on different frames (``m2r probe --test-data``) the errors are what compares."""
+    lines = ["", f"{task_name(env)}, probe error per state field (held-out std × √(1 − R²), the field's units; "
+             "the probes were scored on different frames):", "",
+             "| state field | " + " | ".join(r.probe.encoder for r in rows) + " |",
+             "|---|" + "---:|" * len(rows)]  # fmt: skip
+    for f in fields:
+        if f in unscored:
+            continue
+        errors = [probe_error(r.probe.result.get("r2", {}).get(f), r.probe.result.get("std", {}).get(f)) for r in rows]
+        lines.append(f"| {f} | " + " | ".join("–" if math.isnan(e) else f"{e:.3g}" for e in errors) + " |")
     return lines
 
 

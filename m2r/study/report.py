@@ -138,6 +138,12 @@ def _write_summary(study: Study, spec: ReportSpec) -> list[Path]:
     return paths
 
 
+def _name(folder: str, parent: bool = False) -> str:
+    """A study job's name from its folder (``datasets/<name>-<digest>``), or from a file in it."""
+    path = Path(folder)
+    return (path.parent if parent else path).name.rsplit("-", 1)[0]
+
+
 def study_probes(study: Study, spec: ReportSpec) -> list:
     """The probes of the report's grids that are done: grid by grid in the report's order, each in the study file's."""
     import json
@@ -156,8 +162,10 @@ def study_probes(study: Study, spec: ReportSpec) -> list:
                 raise StudyError(
                     f"{path}: not readable as a probe result ({err}); rerun the study to redo it"
                 ) from None
-            encoder = Path(job.options["encoder"]).parent.name.rsplit("-", 1)[0]  # encoders/<name>-<digest>
+            encoder = _name(job.options["encoder"], parent=True)  # encoders/<name>-<digest>/encoder.pt
             encoder += stack_label(int(result.get("feature_stack", 1)))
+            if job.options.get("test_data"):  # fitted on one dataset, scored on another
+                encoder += f", fit on {_name(job.options['data'])}, scored on {_name(job.options['test_data'])}"
             probes.append(Probe(grid, encoder, result))
     return sorted(probes, key=lambda p: spec.grids.index(p.grid))  # the report's grids in its order
 

@@ -4,9 +4,9 @@ A study file (YAML) names ``datasets`` (``m2r collect`` options), ``encoders`` (
 ``dataset: <name>``, or a list of names), ``runs`` grids (``m2r finetune`` options; the axes ``env``,
 ``algo``, ``mode``, ``obs_mode``, ``encoder``, ``seed`` and ``steps`` may be lists, one value per cell;
 ``overrides`` set options of the cells they ``match``; ``encoder: <name>`` names an encoder) and ``probes``
-grids (``m2r probe`` options; ``encoder: <name>``, ``dataset: <name>`` (default: the encoder's) and
-``init_seed`` may be lists), the ``report`` it makes, and the folder it writes to (``out``, relative to the
-file; docs/studies.md).
+grids (``m2r probe`` options; ``encoder: <name>``, ``dataset: <name>`` (default: the encoder's),
+``test_dataset: <name>`` (``m2r probe --test-data``) and ``init_seed`` may be lists), the ``report`` it
+makes, and the folder it writes to (``out``, relative to the file; docs/studies.md).
 Each entry may start from a preset (``config: rl/edge_follow_sac.yaml``). Options are checked with the
 stage's own parser (the command line's types and choices), so anything a flag sets can be set here.
 """
@@ -31,7 +31,7 @@ from m2r.study.report_spec import ReportSpec, parse_reports
 SECTIONS = {"datasets": "collect", "encoders": "pretrain", "runs": "finetune", "probes": "probe"}
 TOP_KEYS = ("name", "description", "out", "threads", *SECTIONS, "report")
 AXES = ("env", "algo", "mode", "obs_mode", "encoder", "seed", "steps")  # run grid keys that may be lists
-PROBE_AXES = ("encoder", "dataset", "init_seed")  # probe grid keys that may be lists
+PROBE_AXES = ("encoder", "dataset", "test_dataset", "init_seed")  # probe grid keys that may be lists
 # Options the study sets itself: a preset's are dropped, the study file's are refused.
 OWNED = {
     "collect": ("out", "resume", "overwrite"),
@@ -278,7 +278,7 @@ class _Resolver:
             where = f"{self.file}: probes '{grid}'"
             spec = {k.replace("-", "_"): v for k, v in spec.items()}
             values = {**self._preset("probe", spec.pop("config", None), where), **spec}
-            self._check_keys("probe", values, where, extra=("dataset",))
+            self._check_keys("probe", values, where, extra=("dataset", "test_dataset"))
             if not values.get("encoder"):
                 raise StudyError(f"{where}: needs encoder (one of the study's encoders, or a list of them)")
             axes = {k: v if isinstance(v, list) else [v] for k, v in values.items() if k in PROBE_AXES}
@@ -302,24 +302,30 @@ class _Resolver:
 
     def _probe_job(self, grid: str, values: dict[str, Any], where: str) -> Job:
         encoder, dataset = values.pop("encoder"), values.pop("dataset", None)
+        test_dataset = values.pop("test_dataset", None)
         if encoder not in self.encoder_jobs:
             known = ", ".join(self.encoder_jobs) or "none"
             raise StudyError(f"{where}: encoder {encoder!r} is not one of the study's encoders ({known})")
         job = self.encoder_jobs[encoder]
-        if dataset is None:  # the encoder's own (first) dataset
-            data = job.deps[0]
-        elif dataset in self.dataset_jobs:
-            data = self.dataset_jobs[dataset].folder
-        else:
-            known = ", ".join(self.dataset_jobs) or "none"
-            raise StudyError(f"{where}: dataset {dataset!r} is not one of the study's datasets ({known})")
+        # the encoder's own (first) dataset unless one is named
+        data = job.deps[0] if dataset is None else self._dataset_folder(dataset, "dataset", where)
         values.setdefault("threads", self.threads)
         values.update(encoder=f"{job.folder}/encoder.pt", data=data)
+        if test_dataset is not None:  # m2r probe --test-data: scored on every episode of that dataset
+            values["test_data"] = self._dataset_folder(test_dataset, "test_dataset", where)
         options = self._options("probe", values, where)
         name = encoder + (f"__{dataset}" if dataset is not None else "")
+        name += f"__on_{test_dataset}" if test_dataset is not None else ""
         name += f".random{options['init_seed']}" if options["random_init"] else ""
-        deps = tuple(dict.fromkeys((job.folder, data)))
+        deps = tuple(dict.fromkeys((job.folder, data, *([values["test_data"]] if test_dataset is not None else []))))
         return self._job("probe", f"probes/{grid}/{name}", options, deps, grid, where, int(options["threads"] or 1))
+
+    def _dataset_folder(self, name: Any, key: str, where: str) -> str:
+        """The folder of the study's dataset ``name``; an error naming the ones there are otherwise."""
+        if not isinstance(name, str) or name not in self.dataset_jobs:
+            known = ", ".join(self.dataset_jobs) or "none"
+            raise StudyError(f"{where}: {key} {name!r} is not one of the study's datasets ({known})")
+        return self.dataset_jobs[name].folder
 
     def _run_job(self, grid: str, values: dict[str, Any], where: str, name_encoder: bool) -> Job:
         from m2r.report import fmt_steps
