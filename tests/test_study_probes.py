@@ -337,7 +337,7 @@ def test_a_probe_with_test_data_is_the_same_fit_scored_on_every_episode_of_it(pr
 def test_probes_scored_on_different_frames_are_also_compared_by_their_error() -> None:
     from m2r.report.probes import probe_rows, probes_markdown
 
-    r2 = {"x": 0.75, "y": -3.0, "z": 0.5}
+    r2 = {"x": 0.75, "y": -3.0, "z": 0.5, "fixed": math.nan}
     same = [_probe("p", "a", 0.5, 0, r2=r2, std={"x": 0.2, "y": 0.1, "z": 1.0}),
             _probe("p", "b", 0.5, 0, r2=r2, std={"x": 0.2, "y": 0.1, "z": 1.0})]  # fmt: skip
     table = probes_markdown(probe_rows(same))
@@ -347,3 +347,4 @@ def test_probes_scored_on_different_frames_are_also_compared_by_their_error() ->
     assert "| x | – | 0.750 | 0.750 |" in table  # no one held-out std for both
     # std × √(1 − R²): 0.2 × 0.5, 0.4 × 0.5; 0.1 × 2, 0.05 × 2; z is not in the mean and not listed
     assert "| x | 0.1 | 0.2 |" in table and "| y | 0.2 | 0.1 |" in table and "| z |" not in table
+    assert "| fixed | – | – | – |" in table and "| fixed |" not in table.split("probe error")[1]  # no error of it

@@ -284,6 +284,8 @@ def _error_table(env: str, rows: Sequence[ProbeRow], fields: Sequence[str], unsc
         if f in unscored:
             continue
         errors = [probe_error(r.probe.result.get("r2", {}).get(f), r.probe.result.get("std", {}).get(f)) for r in rows]
+        if all(math.isnan(e) for e in errors):  # a field the task holds fixed on these frames
+            continue
         lines.append(f"| {f} | " + " | ".join("–" if math.isnan(e) else f"{e:.3g}" for e in errors) + " |")
     return lines
 
@@ -325,8 +327,9 @@ def plot_probes(rows: Sequence[ProbeRow], path: str | Path) -> Path:
     import matplotlib.pyplot as plt
 
     envs = list(dict.fromkeys(r.probe.env for r in rows))
+    height = max(3.4, 1.6 + 0.045 * max(len(r.probe.encoder) for r in rows))  # room for the slanted labels
     fig, axes = plt.subplots(1, len(envs), figsize=(max(3.6, 0.45 * max(
-        sum(r.probe.env == e for r in rows) for e in envs)) * len(envs), 3.4), squeeze=False)  # fmt: skip
+        sum(r.probe.env == e for r in rows) for e in envs)) * len(envs), height), squeeze=False)  # fmt: skip
     grids = list(dict.fromkeys(r.probe.grid for r in rows))
     colors = {g: matplotlib.colormaps["tab10"](i % 10) for i, g in enumerate(grids)}
     for ax, env in zip(axes[0], envs):
