@@ -342,7 +342,9 @@ def test_probes_scored_on_different_frames_are_also_compared_by_their_error() ->
             _probe("p", "b", 0.5, 0, r2=r2, std={"x": 0.2, "y": 0.1, "z": 1.0})]  # fmt: skip
     table = probes_markdown(probe_rows(same))
     assert "probe error" not in table and "| x | 0.2 | 0.750 | 0.750 |" in table
-    moved = [same[0], _probe("p", "b", 0.5, 0, r2=r2, std={"x": 0.4, "y": 0.05, "z": 1.0})]
+    own_split = [same[0], _probe("p", "b", 0.5, 1, r2=r2, std={"x": 0.4, "y": 0.05, "z": 1.0})]
+    assert "probe error" not in probes_markdown(probe_rows(own_split))  # held-out episodes of its own data
+    moved = [same[0], _probe("p", "b", 0.5, 0, r2=r2, std={"x": 0.4, "y": 0.05, "z": 1.0}, test_data="d2")]
     table = probes_markdown(probe_rows(moved))
     assert "| x | – | 0.750 | 0.750 |" in table  # no one held-out std for both
     # std × √(1 − R²): 0.2 × 0.5, 0.4 × 0.5; 0.1 × 2, 0.05 × 2; z is not in the mean and not listed

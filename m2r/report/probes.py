@@ -236,7 +236,9 @@ def _field_tables(rows: Sequence[ProbeRow], digits: int) -> list[str]:
         randoms = {id(p): p for r in here for p in r.randoms}.values()
         unscored = here[0].probe.result.get("unscored", {})
         std = here[0].probe.result.get("std", {})
-        same_std = all(r.probe.result.get("std", {}) == std for r in here)  # else scored on different frames
+        # probes scored on another dataset's frames (m2r probe --test-data): R² divides by different spreads
+        moved = any(r.probe.result.get("test_data") for r in here)
+        same_std = not moved or all(r.probe.result.get("std", {}) == std for r in here)
         bests = [r.field_best_random() for r in here]
         lines += ["", f"{task_name(env)}, R² per state field:", ""]
         with_random = bool(randoms)
