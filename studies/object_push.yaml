@@ -1,7 +1,7 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
 # frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
-# to 30k, on the encoder pretrained with the auxiliary state loss and on the one that appends its state readout
-# (with plain and per-goal shaping) to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
+# to 30k, on the encoder pretrained with the auxiliary state loss (also with γ 0.99 and with 3-step returns) and on
+# the one that appends its state readout (with plain and per-goal shaping) to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
 # a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder, joint M2CURL-SAC and
 # plain SAC from pixels on 3 frames to 20k, 15k and 10k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
 # 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state. Linear probes of
@@ -171,6 +171,13 @@ runs:
   sac_frozen_frame_stack3_state_lr_linear:   # the same to 100k on the 3-frame encoder pretrained with the state
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, seed: [0, 1, 2],   # loss at weight 10
      variant: "3-frame stack, state loss, linear lr"}
+  sac_frozen_frame_stack3_state_gamma99:   # the state-loss encoder, γ 0.99 (the paper's; the preset: 0.95) with the
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, gamma: 0.99, reward_scale: 2.0,
+     seed: 0, variant: "3-frame stack, state loss, gamma 0.99, linear lr"}   # reward scale 2 (the preset: 10), so
+                                 # the shaped reward (r_t - r_t-1) / (1 - γ) keeps its size
+  sac_frozen_frame_stack3_state_nstep3:   # the state-loss encoder, 3-step returns (DrQ-v2's n)
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10, lr_schedule: linear, n_steps: 3, seed: 0,
+     variant: "3-frame stack, state loss, 3-step returns, linear lr"}
   sac_frozen_frame_stack3_readout_lr_linear:   # the same on the encoder that appends the state head's estimate
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout, lr_schedule: linear, seed: [0, 1, 2],
      variant: "3-frame stack, state readout, linear lr"}

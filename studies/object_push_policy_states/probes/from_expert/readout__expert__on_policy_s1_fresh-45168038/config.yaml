@@ -1,0 +1,15 @@
+all_fields: false
+alphas: null
+batch_size: 256
+data: datasets/expert-814983c3
+device: cpu
+encoder: encoders/readout-1ffefbc6/encoder.pt
+feature_stack: 1
+init_seed: 0
+out: probes/from_expert/readout__expert__on_policy_s1_fresh-45168038
+random_init: false
+seed: 0
+test_data: datasets/policy_s1_fresh-6186820a
+threads: 1
+trust_pickle: false
+val_fraction: 0.1
