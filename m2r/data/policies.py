@@ -64,7 +64,6 @@ class SB3Policy:
         path = Path(path)
         if (path.parent / CONFIG_FILE).is_file():
             from m2r.checkpoint import CheckpointError
-
             from m2r.rl.run_policy import load_policy
 
             try:

@@ -24,7 +24,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack
 
 from m2r.errors import InputError
-from m2r.run_folder import CONFIG_FILE, MODEL_FILE, read_config
+from m2r.run_folder import CONFIG_FILE, MODEL_FILE
 
 
 class _Feed(VecEnv):
@@ -131,7 +131,7 @@ def load_policy(run_dir: str | os.PathLike, device: str = "cpu", trust_env_modul
     """
     from m2r.rl.build import run_env_kwargs, wrap_run_env
     from m2r.rl.loading import check_model_config, load_model
-    from m2r.rl.sb3_zip import read_model_zip
+    from m2r.rl.sb3_zip import read_model_zip, run_config
     from m2r.rl.settings import complete_config
     from m2r.tasks import check_env_module, make_env, trusting
 
@@ -139,9 +139,7 @@ def load_policy(run_dir: str | os.PathLike, device: str = "cpu", trust_env_modul
     model_path = run_dir / MODEL_FILE
     if run_dir.suffix == ".zip" and not run_dir.is_dir():
         run_dir, model_path = run_dir.parent, run_dir
-    cfg = read_config(run_dir)
-    if not isinstance(cfg, dict) or not {"env", "algo", "obs_mode"} <= set(cfg):
-        raise InputError(f"{run_dir / CONFIG_FILE}: not the config of an m2r finetune run (no env, algo, obs_mode)")
+    cfg = run_config(model_path)  # checked as every model loader checks it (CheckpointError)
     if not model_path.is_file():
         raise FileNotFoundError(f"{model_path}: no such file; has the run saved a checkpoint yet?")
     cfg = complete_config(cfg)

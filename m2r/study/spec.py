@@ -204,16 +204,12 @@ class _Resolver:
             self._check_keys("pretrain", given, where)
             names = spec.get("dataset")
             names = names if isinstance(names, list) and names else [names]
-            known = ", ".join(self.dataset_jobs) or "none"
-            for dataset in names:
-                if not isinstance(dataset, str) or dataset not in self.dataset_jobs:
-                    raise StudyError(f"{where}: dataset {dataset!r} is not one of the study's datasets ({known})")
+            deps = tuple(self._dataset_folder(d, "dataset", where) for d in names)
             if len(set(names)) < len(names):
                 raise StudyError(f"{where}: dataset names {', '.join(names)}: each dataset once")
             values = {**self._preset("pretrain", spec.get("config"), where), **given}
             values.setdefault("threads", self.threads)
             values.setdefault("progress_bar", False)
-            deps = tuple(self.dataset_jobs[d].folder for d in names)
             values["data"] = deps[0] if len(deps) == 1 else list(deps)  # several: m2r pretrain --data A B
             options = self._options("pretrain", values, where)
             job = self._job("pretrain", f"encoders/{name}", options, deps, name, where, int(options["threads"] or 1))
