@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 import yaml
@@ -26,6 +28,22 @@ def assert_same_dataset(a, b) -> None:
     for i in ea:
         assert_same_episode(ea[i], eb[i])
         assert ea[i]["attrs"]["seed"] == eb[i]["attrs"]["seed"]
+
+
+def test_an_env_default_given_or_left_out_is_the_same_dataset(tmp_path):
+    """The toy env's image size defaults to 16: a collection that leaves it out and one that gives it make
+    shards of one dataset, and either resumes the other; another size is refused."""
+    folder = tmp_path / "d"
+    folder.mkdir()
+    toy(folder / "a.h5", episodes=2, seed=1)
+    toy(folder / "b.h5", episodes=2, seed=2, env_kwargs={"image_size": 16})
+    assert len(read_info(folder).episodes) == 4
+    r = toy(folder / "a.h5", episodes=3, seed=1, resume=True, env_kwargs={"image_size": 16})
+    assert (r.skipped, r.episodes) == (2, 1)
+    with h5py.File(folder / "a.h5", "r") as f:
+        assert json.loads(f.attrs["env_kwargs"]) == {}  # the file keeps what it was given
+    with pytest.raises(CollectError, match=r"cannot resume .*a\.h5: it has env_kwargs=.*\"image_size\":16"):
+        toy(folder / "a.h5", episodes=4, seed=1, resume=True, env_kwargs={"image_size": 8})
 
 
 def test_same_seed_same_data_other_seed_other_data(tmp_path):

@@ -66,8 +66,11 @@ class DatasetMeta:
         return attrs
 
     def identity(self) -> dict[str, str]:
-        """The attrs that must agree between shards of one dataset (and on resume)."""
-        attrs = self.root_attrs()
+        """The attrs that must agree between shards of one dataset (and on resume); the env kwargs with the
+        env's defaults filled in, so a shard collected without ``--image-size`` matches one with the default."""
+        from m2r.envs import effective_kwargs
+
+        attrs = {**self.root_attrs(), "env_kwargs": dumps(effective_kwargs(self.env_id, self.env_kwargs))}
         return {k: attrs[k] for k in ("env_id", "env_kwargs", "observation_space", "action_space")}
 
 

@@ -6,7 +6,13 @@ env = gymnasium.make("m2r/EdgeFollow-v0", obs_mode="visuotactile", image_size=64
 
 from __future__ import annotations
 
-from gymnasium.envs.registration import registry
+import contextlib
+import importlib
+import inspect
+from collections.abc import Mapping
+from typing import Any
+
+from gymnasium.envs.registration import EnvSpec, registry
 
 from m2r.envs.base import FEATURE_KEY, OBS_MODES, REWARD_MODES, TactileEnv, modalities
 from m2r.envs.experts import expert_policy
@@ -15,15 +21,40 @@ from m2r.tasks import TASKS, register_tasks
 register_tasks()
 
 
+def _spec(env_id: str) -> EnvSpec | None:
+    """The registration of ``env_id``, also in gymnasium's ``module:EnvId`` form (the module imported first)."""
+    module, sep, name = env_id.rpartition(":")
+    if sep and name not in registry:
+        with contextlib.suppress(ImportError):
+            importlib.import_module(module)
+    return registry.get(name if sep else env_id)
+
+
 def env_class(env_id: str) -> type | None:
     """The class (or creator) registered as ``env_id``, without building an env; ``None`` if unregistered."""
     from gymnasium.envs.registration import load_env_creator
 
-    spec = registry.get(env_id)
+    spec = _spec(env_id)
     if spec is None:
         return None
     entry = spec.entry_point
     return load_env_creator(entry) if isinstance(entry, str) else entry
+
+
+def effective_kwargs(env_id: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """``kwargs`` with every keyword default of ``env_id``'s constructor and registration filled in, so that
+    ``{}`` and ``{"image_size": 64}`` compare equal for an env whose default size is 64; ``kwargs`` as given
+    for an env that is not registered."""
+    spec = _spec(env_id)
+    if spec is None:
+        return dict(kwargs)
+    defaults: dict[str, Any] = {}
+    creator = env_class(env_id)
+    with contextlib.suppress(TypeError, ValueError):  # a creator without a readable signature: no defaults
+        for name, param in inspect.signature(creator).parameters.items():
+            if isinstance(param.default, (str, int, float, bool, type(None))) and param.kind is not param.VAR_KEYWORD:
+                defaults[name] = param.default  # a default that is not a plain value (or none) is left out
+    return {**defaults, **(spec.kwargs or {}), **kwargs}
 
 
 def unscored_state(env_id: str) -> dict[str, str]:
@@ -33,6 +64,6 @@ def unscored_state(env_id: str) -> dict[str, str]:
 
 
 __all__ = [
-    "FEATURE_KEY", "OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "env_class", "expert_policy", "modalities",
-    "unscored_state",
+    "FEATURE_KEY", "OBS_MODES", "REWARD_MODES", "TASKS", "TactileEnv", "effective_kwargs", "env_class",
+    "expert_policy", "modalities", "unscored_state",
 ]  # fmt: skip
