@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import shutil
+import subprocess
 from concurrent.futures import Future
 from pathlib import Path
 
@@ -24,6 +25,17 @@ def _load(file: Path, out: Path | None = None):
     from m2r.study import load_study
 
     return load_study(file, stage_parsers(), out=out)
+
+
+def _committed_files(folder: Path) -> list[Path]:
+    """The files under ``folder`` that git tracks (a checkout's trained runs keep their ignored model.zip,
+    buffers and tb/ beside them), or every file there outside a git checkout."""
+    try:
+        listed = subprocess.run(["git", "ls-files", "-z", "--", str(folder)], cwd=REPO, capture_output=True,
+                                check=True).stdout  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        return sorted(p for p in folder.rglob("*") if p.is_file())
+    return sorted(REPO / name for name in listed.decode().split("\0") if name)
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -76,15 +88,19 @@ def test_every_committed_run_is_a_done_job_of_its_study(file: Path) -> None:
 
     study = _load(file)
     jobs = {j.folder: j for j in study.jobs}
-    committed = sorted(str(p.relative_to(study.out)) for p in [*study.out.glob("runs/*/*"),
-                       *study.out.glob("probes/*/*")] if p.is_dir())  # fmt: skip
+    files = {f.relative_to(study.out.absolute()) for f in _committed_files(study.out.absolute())}
+    held: dict[str, set[str]] = {}  # each committed run or probe folder: the names of its files
+    for f in files:
+        if len(f.parts) >= 4 and f.parts[0] in ("runs", "probes"):
+            held.setdefault("/".join(f.parts[:3]), set()).add("/".join(f.parts[3:]))
+    committed = sorted(held)
     assert not [f for f in committed if f not in jobs], "run or probe folders that are no job of the study file"
     states = study_states(study, study.out.absolute())
     for folder in committed:
         assert states[folder].state == "done", (folder, states[folder].state, states[folder].detail)
         saved = yaml.safe_load((study.out / folder / "config.yaml").read_text())
         assert saved["out"] == folder and saved.get("encoder") == jobs[folder].options.get("encoder"), folder
-        assert {p.name for p in (study.out / folder).iterdir()} <= set(COMMITTED_FILES), folder
+        assert held[folder] <= set(COMMITTED_FILES), folder
     assert not [f for f, s in states.items() if s.state == "conflict"]
     printed: list[str] = []
     assert run_study(study, workers=1, dry_run=True, out=printed.append) == 0
