@@ -3,8 +3,9 @@
 # pretrained on: linear probes fitted on one dataset and scored on every episode of another
 # (`m2r probe --test-data`), of that encoder and of the same recipe pretrained on a policy's states beside the
 # expert's; and SAC on the latter. The policies are the final ones of grid
-# sac_frozen_frame_stack3_readout_lr_linear of studies/object_push.yaml, seeds 0 and 1 (their model.zip is not
-# committed), so that grid runs first:
+# sac_frozen_frame_stack3_readout_lr_linear of studies/object_push.yaml, seeds 0 and 1; their model.zip is not
+# committed, so that grid runs first (the study refuses to start without it, naming the command; from a fresh
+# clone, move that grid's committed run folders away first, or the study finds them done):
 #   m2r study run studies/object_push.yaml --only sac_frozen_frame_stack3_readout_lr_linear
 #   m2r study run studies/object_push_policy_states.yaml
 #   m2r study report studies/object_push_policy_states.yaml      # -> studies/object_push_policy_states/report/
@@ -14,7 +15,7 @@ description: probes of the state-readout encoder on the states SAC's policies vi
 out: object_push_policy_states   # the study folder, beside this file: runs/, probes/ and report/ are committed
 threads: 1
 
-datasets:                        # m2r collect; a policy path is relative to the study folder
+datasets:                        # m2r collect; policy: {study: FILE, run: GRID, seed: N} plays that run's final policy
   expert:                        # the 12 scripted-expert episodes of object_push.yaml's encoders
     env: m2r/ObjectPush-v0
     policy: expert
@@ -24,7 +25,7 @@ datasets:                        # m2r collect; a policy path is relative to the
     seed: 0
   policy_s0: &policy_s0          # 20 episodes of the seed-0 policy (its deterministic actions)
     env: m2r/ObjectPush-v0
-    policy: ../object_push/runs/sac_frozen_frame_stack3_readout_lr_linear/m2r-ObjectPush-v0__sac__frozen__visuotactile__3-frame-stack-state-readout-linear-lr__s0__100k-7d420c81/model.zip
+    policy: {study: object_push.yaml, run: sac_frozen_frame_stack3_readout_lr_linear, seed: 0}   # its final model.zip
     deterministic: true
     episodes: 20
     workers: 1
@@ -33,7 +34,7 @@ datasets:                        # m2r collect; a policy path is relative to the
   policy_s0_fresh: {<<: *policy_s0, episodes: 10, seed: 500}   # 10 more of it, on other episode seeds
   policy_s1_fresh:               # 10 of the seed-1 policy, on those seeds
     {<<: *policy_s0, episodes: 10, seed: 500,
-     policy: ../object_push/runs/sac_frozen_frame_stack3_readout_lr_linear/m2r-ObjectPush-v0__sac__frozen__visuotactile__3-frame-stack-state-readout-linear-lr__s1__100k-106a29b7/model.zip}
+     policy: {study: object_push.yaml, run: sac_frozen_frame_stack3_readout_lr_linear, seed: 1}}
 
 encoders:                        # m2r pretrain
   readout: &readout              # object_push.yaml's frame_stack3_state10_readout: 3 frames, the state loss at

@@ -8,6 +8,7 @@ import csv
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -316,6 +317,90 @@ def test_an_encoder_on_several_datasets_needs_each_and_reads_them_all(tmp_path) 
     file.write_text(text.replace("    dataset: edge\n", "    dataset: [edge, other]\n"))
     with pytest.raises(StudyError, match=r"encoder 'edge': dataset 'other' is not one of"):
         _load(tmp_path / "out", file)
+
+
+SAC0 = "run: edge, algo: sac, seed: 0"  # the smoke study's run of SAC on its frozen encoder, seed 0
+PLAYED = "  played:\n    config: edge_follow_expert\n    policy: {%s}\n    episodes: 1\n    max_episode_steps: 30\n"
+
+
+def _played(text: str, ref: str) -> str:
+    """The study ``text`` with a dataset ``played`` collected by the final policy ``ref`` names."""
+    return text.replace("datasets:\n", "datasets:\n" + PLAYED % ref, 1)
+
+
+def test_a_dataset_plays_a_runs_final_policy_after_that_run(smoke, tmp_path, capsys) -> None:
+    """``policy: {run: GRID, seed: 0, ...}`` names the one cell's model.zip and needs that run: it is resolved and
+    run after it, whatever the file's order; a cell that matches none or several runs, a cycle, a grid the file
+    lacks are errors naming them."""
+    file = tmp_path / "played.yaml"
+    file.write_text(_played(SMOKE.read_text(), "run: edge, algo: sac, seed: 1"))
+    study = _load(tmp_path / "out", file)
+    played = study.job(next(j.folder for j in study.jobs if j.group == "played"))
+    run = next(j for j in study.jobs if j.stage == "finetune" and j.options["algo"] == "sac" and j.options["seed"] == 1)
+    assert played.options["policy"] == f"{run.folder}/model.zip" and played.deps == (run.folder,)
+    assert study.jobs.index(run) < study.jobs.index(played) and study.jobs[-1] is played
+    assert [j.folder for j in _load(tmp_path / "out").jobs] == [j.folder for j in study.jobs if j is not played]
+    # the smoke study's finished runs, and the one dataset left to collect, by that run's policy
+    done, _ = smoke
+    out = tmp_path / "out"
+    shutil.copytree(done, out)
+    assert main(["study", "run", str(file), "--only", "played", "--out", str(out)]) == 0
+    assert "[1/1] done datasets/played" in capsys.readouterr().out
+    from m2r.data import read_info
+
+    info = read_info(out / played.folder)
+    assert len(info.episodes) == 1 and info.meta.collector["policy"] == f"{run.folder}/model.zip"
+    for ref, match in [
+        ("run: edge, algo: sac, seed: 5", r"none of grid edge's 4 run\(s\) match \{'algo': 'sac', 'seed': 5\}"),
+        ("run: edge, seed: 0", r"2 of grid edge's 4 run\(s\) match \{'seed': 0\}; give the options"),
+        ("run: edges, seed: 0", r"run 'edges' is not one of the study's run grids \(edge\)"),
+        ("run: edge, sed: 0", r"policy: unknown m2r finetune option 'sed'"),
+        ("seed: 0", r"policy: expected \{run: <run grid>"),
+    ]:
+        file.write_text(_played(SMOKE.read_text(), ref))
+        with pytest.raises(StudyError, match=match):
+            _load(None, file)
+    # a cycle: the frozen runs' encoder learns from the dataset their policy plays
+    cyclic = _played(SMOKE.read_text(), SAC0).replace("dataset: edge\n", "dataset: played\n")
+    file.write_text(cyclic)
+    with pytest.raises(StudyError, match=r"datasets/played -> runs/edge -> encoders/edge -> datasets/played: each "
+                                         r"needs the next, so none can run first"):  # fmt: skip
+        _load(None, file)
+
+
+def test_a_dataset_plays_another_studys_run_once_that_run_is_done(smoke, tmp_path, capsys) -> None:
+    """``policy: {study: FILE, run: GRID, ...}``: the other study's run, by a path relative to this study's
+    folder; this study refuses to start while that run is not done or has no model.zip, saying how to get it."""
+    done, _ = smoke
+    (tmp_path / "smoke.yaml").write_text(SMOKE.read_text().replace("name: smoke\n", "name: smoke\nout: smoke\n"))
+    file = tmp_path / "mine.yaml"
+    file.write_text("name: mine\nout: mine\n" + _played("datasets:\n", f"study: smoke.yaml, {SAC0}"))
+    study = _load(None, file)
+    (played,) = study.jobs
+    run = next(j for j in _load(None, tmp_path / "smoke.yaml").jobs if j.stage == "finetune"
+               and j.options["algo"] == "sac" and j.options["seed"] == 0)  # fmt: skip
+    assert played.options["policy"] == f"../smoke/{run.folder}/model.zip" and played.deps == ()
+    (moved,) = _load(tmp_path / "deep" / "out", file).jobs  # --out elsewhere: the same job, the path from there
+    assert moved.folder == played.folder and moved.options["policy"] == f"../../smoke/{run.folder}/model.zip"
+    assert main(["study", "run", str(file)]) == 2
+    err = capsys.readouterr().err
+    assert f"plays the final policy of {run.folder} ({tmp_path / 'smoke.yaml'}), which is missing: run m2r study " \
+           f"run {tmp_path / 'smoke.yaml'} --only edge first" in err and not (tmp_path / "mine").exists()  # fmt: skip
+    shutil.copytree(done, tmp_path / "smoke")
+    model = tmp_path / "smoke" / run.folder / MODEL_FILE
+    model.rename(tmp_path / "model.zip")
+    assert main(["study", "run", str(file)]) == 2
+    assert f"which is done but has no model.zip (a committed run keeps only its small files): to train it again, " \
+           f"move {tmp_path / 'smoke' / run.folder} away and run m2r study run {tmp_path / 'smoke.yaml'} --only " \
+           "edge" in capsys.readouterr().err  # fmt: skip
+    (tmp_path / "model.zip").rename(model)
+    assert main(["study", "run", str(file)]) == 0
+    from m2r.data import read_info
+
+    assert len(read_info(tmp_path / "mine" / played.folder).episodes) == 1
+    (tmp_path / "mine.yaml").write_text(file.read_text().replace("study: smoke.yaml", "study: mine.yaml"))
+    with pytest.raises(StudyError, match=r"study mine.yaml is this study, or one that names a run of it"):
+        _load(None, file)
 
 
 def test_a_study_imports_an_env_module_only_when_trusted(tmp_path) -> None:

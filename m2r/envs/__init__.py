@@ -7,8 +7,8 @@ env = gymnasium.make("m2r/EdgeFollow-v0", obs_mode="visuotactile", image_size=64
 from __future__ import annotations
 
 import contextlib
-import importlib
 import inspect
+import sys
 from collections.abc import Mapping
 from typing import Any
 
@@ -22,12 +22,12 @@ register_tasks()
 
 
 def _spec(env_id: str) -> EnvSpec | None:
-    """The registration of ``env_id``, also in gymnasium's ``module:EnvId`` form (the module imported first)."""
+    """The registration of ``env_id``, also in gymnasium's ``module:EnvId`` form once that module is imported
+    (it is never imported here: a name read from a file must not run code)."""
     module, sep, name = env_id.rpartition(":")
-    if sep and name not in registry:
-        with contextlib.suppress(ImportError):
-            importlib.import_module(module)
-    return registry.get(name if sep else env_id)
+    if sep and module in sys.modules:
+        return registry.get(name)
+    return registry.get(env_id)
 
 
 def env_class(env_id: str) -> type | None:

@@ -55,6 +55,15 @@ def digest(stage: str, identity: Mapping[str, Any], defaults: Mapping[str, Any])
     return hashlib.sha256(text.encode()).hexdigest()[:DIGEST_CHARS]
 
 
+@dataclass(frozen=True)
+class Needed:
+    """A job of another study that a job needs done first (a dataset playing another study's run's policy)."""
+
+    file: Path  # that study's file
+    root: Path  # its folder
+    job: Job
+
+
 @dataclass(eq=False)
 class Job:
     """One stage command of a study, with all its options; paths in them are relative to the study folder."""
@@ -68,6 +77,7 @@ class Job:
     where: str = ""  # where the study file declares it, for messages
     cpus: int = 1  # CPUs it keeps busy (Ray reserves them)
     also: tuple[str, ...] = ()  # other probe grids that name the same probe (it runs once, in its first grid)
+    needed: tuple[Needed, ...] = ()  # jobs of other studies it needs done (not run by this study)
 
     @property
     def groups(self) -> tuple[str, ...]:

@@ -35,6 +35,26 @@ def study_states(study: Study, root: Path) -> dict[str, State]:
     return states
 
 
+def _policy_problems(study: Study, job: Job, states: Mapping[str, State], root: Path) -> list[str]:
+    """Why ``job`` (a dataset playing a run's final policy) cannot run: the run of another study is not done, or
+    a done run's model.zip is not there (a committed run keeps only its small files); ``[]`` when it can."""
+    runs = [(study.file, root, study.job(d), states[d]) for d in job.deps if study.job(d).stage == "finetune"]
+    runs += [(n.file, n.root, n.job, job_state(n.job, n.root)) for n in job.needed]
+    problems = []
+    for file, run_root, run, state in runs:
+        where = f"{job.where}: plays the final policy of {run.folder} ({file})"
+        if state.state != DONE:
+            if run in study.jobs:
+                continue  # this study runs it first
+            problems.append(f"{where}, which is {state.label}: run m2r study run {file} --only {run.group} first")
+        elif not (run_root / run.folder / "model.zip").is_file():
+            problems.append(
+                f"{where}, which is done but has no model.zip (a committed run keeps only its small files): to "
+                f"train it again, move {run_root / run.folder} away and run m2r study run {file} --only {run.group}"
+            )
+    return problems
+
+
 def select_jobs(study: Study, names: Sequence[str]) -> Study:
     """``study`` with only the jobs of ``names`` and those they still need: the encoders and datasets of the jobs
     that are not done. A name is a dataset, encoder, run grid or probe grid of the file, or ``datasets/NAME``,
@@ -111,6 +131,10 @@ def run_study(
     todo = held_last([job for job in study.jobs if states[job.folder].state != DONE], states)
     if dry_run:
         return 0
+    unplayable = [why for job in todo for why in _policy_problems(study, job, states, root)]
+    if unplayable:
+        more = f" (and {len(unplayable) - 1} more like it)" if len(unplayable) > 1 else ""
+        raise StudyError(unplayable[0] + more)
     if not todo:
         out("nothing to do: every job is done")
         return 0

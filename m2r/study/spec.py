@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from m2r.study.errors import StudyError, check_name
-from m2r.study.jobs import STAGES, Job, digest
+from m2r.study.jobs import STAGES, Job, Needed, digest
 from m2r.study.options import find_preset, stage_options, typed_value
 from m2r.study.report_spec import ReportSpec, parse_reports
 
@@ -67,7 +67,10 @@ class Study:
 
 
 def load_study(
-    path: str | os.PathLike, parsers: Mapping[str, argparse.ArgumentParser], out: str | os.PathLike | None = None
+    path: str | os.PathLike,
+    parsers: Mapping[str, argparse.ArgumentParser],
+    out: str | os.PathLike | None = None,
+    _loading: frozenset[Path] = frozenset(),
 ) -> Study:
     """Read and resolve a study file; ``parsers``: the ``m2r collect``, ``pretrain`` and ``finetune`` parsers
     (their options, types and choices are what the file may set). ``out``: the study folder (default: the
@@ -95,15 +98,21 @@ def load_study(
     threads = data.get("threads", 1)
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise StudyError(f"{file}: threads={threads!r}: expected a whole number of torch threads per job >= 1")
-    resolver = _Resolver(file, parsers, threads)
-    jobs = resolver.datasets(_section(data, "datasets", file))
-    jobs += resolver.encoders(_section(data, "encoders", file))
-    jobs += resolver.runs(_section(data, "runs", file))
-    jobs += resolver.probes(_section(data, "probes", file))
+    folder = _out(data.get("out"), out, name, file)
+    sections = {key: _section(data, key, file) for key in SECTIONS}
+    home = _out(data.get("out"), None, name, file)  # the file's own folder: the jobs' names do not depend on --out
+    resolver = _Resolver(file, parsers, threads, sections, folder, home, _loading)
+    for name_ in sections["datasets"]:
+        resolver.dataset(name_)
+    for name_ in sections["encoders"]:
+        resolver.encoder(name_)
+    for grid in sections["runs"]:
+        resolver.grid(grid)
+    jobs = resolver.jobs + resolver.probes(sections["probes"])
     reports = parse_reports(data.get("report"), resolver.grid_steps, file, resolver.probe_grids)
     if not jobs and not any(r.studies for r in reports):
         raise StudyError(f"{file}: no jobs: give datasets, encoders, runs or probes (or a summary of other studies)")
-    return Study(name, file, _out(data.get("out"), out, name, file), threads, jobs, reports, parsers)
+    return Study(name, file, folder, threads, jobs, reports, parsers)
 
 
 def _out(value: Any, given: str | os.PathLike | None, name: str, file: Path) -> Path:
@@ -132,14 +141,27 @@ def _section(data: Mapping[str, Any], key: str, file: Path) -> dict[str, dict[st
 class _Resolver:
     """Turns the study file's entries into jobs, checking every option with its stage's parser."""
 
-    def __init__(self, file: Path, parsers: Mapping[str, argparse.ArgumentParser], threads: int) -> None:
-        self.file, self.threads = file, threads
+    def __init__(
+        self,
+        file: Path,
+        parsers: Mapping[str, argparse.ArgumentParser],
+        threads: int,
+        sections: Mapping[str, dict[str, dict[str, Any]]],
+        out: Path,
+        home: Path,
+        loading: frozenset[Path],
+    ) -> None:
+        self.file, self.parsers, self.threads, self.sections = file, parsers, threads, sections
+        self.out, self.home = out, home
+        self.loading = loading | {file.resolve()}  # the study files being resolved (one naming another's run)
         self.actions = {stage: stage_options(parsers[stage]) for stage in STAGES}
+        self.jobs: list[Job] = []  # datasets, encoders and runs, each after the jobs it needs
         self.dataset_jobs: dict[str, Job] = {}
         self.encoder_jobs: dict[str, Job] = {}
         self.grid_steps: dict[str, list[int]] = {}
         self.grid_jobs: dict[str, list[Job]] = {}
         self.probe_grids: list[str] = []
+        self.resolving: list[str] = []  # the entries being resolved, outermost first (a cycle's path)
 
     # -- options ---------------------------------------------------------------------------------
     def _check_keys(self, stage: str, keys: Any, where: str, extra: tuple[str, ...] = ()) -> None:
@@ -182,45 +204,125 @@ class _Resolver:
     def _defaults(self, stage: str) -> dict[str, Any]:
         return {dest: action.default for dest, action in self.actions[stage].items()}
 
-    # -- sections --------------------------------------------------------------------------------
-    def datasets(self, section: dict[str, dict[str, Any]]) -> list[Job]:
-        for name, spec in section.items():
-            where = f"{self.file}: dataset '{name}'"
-            given = {k.replace("-", "_"): v for k, v in spec.items() if k != "config"}
-            self._check_keys("collect", given, where)
-            values = {**self._preset("collect", spec.get("config"), where), **given}
-            values.setdefault("no_progress", True)
-            options = self._options("collect", values, where)
-            if not options.get("env"):
-                raise StudyError(f"{where}: needs env (the task to collect from)")
-            job = self._job("collect", f"datasets/{name}", options, (), name, where, int(options["workers"]))
-            self.dataset_jobs[name] = job
-        return list(self.dataset_jobs.values())
+    # -- entries, each resolved once, when first named ----------------------------------------------
+    def _entry(self, kind: str, name: Any, done: Mapping[str, Any], what: str, where: str, key: str) -> bool:
+        """Whether ``name`` of section ``kind`` still needs resolving (raising when it is no entry of the file, or
+        when resolving it would need itself)."""
+        if isinstance(name, str) and name in done:
+            return False
+        if not isinstance(name, str) or name not in self.sections[kind]:
+            known = ", ".join(self.sections[kind]) or "none"
+            raise StudyError(f"{where}: {key} {name!r} is not one of the study's {what} ({known})")
+        entry = f"{kind}/{name}"
+        if entry in self.resolving:
+            cycle = " -> ".join([*self.resolving[self.resolving.index(entry) :], entry])
+            raise StudyError(f"{self.file}: {cycle}: each needs the next, so none can run first")
+        return True
 
-    def encoders(self, section: dict[str, dict[str, Any]]) -> list[Job]:
-        for name, spec in section.items():
-            where = f"{self.file}: encoder '{name}'"
-            given = {k.replace("-", "_"): v for k, v in spec.items() if k not in ("config", "dataset")}
-            self._check_keys("pretrain", given, where)
-            names = spec.get("dataset")
-            names = names if isinstance(names, list) and names else [names]
-            deps = tuple(self._dataset_folder(d, "dataset", where) for d in names)
-            if len(set(names)) < len(names):
-                raise StudyError(f"{where}: dataset names {', '.join(names)}: each dataset once")
-            values = {**self._preset("pretrain", spec.get("config"), where), **given}
-            values.setdefault("threads", self.threads)
-            values.setdefault("progress_bar", False)
-            values["data"] = deps[0] if len(deps) == 1 else list(deps)  # several: m2r pretrain --data A B
-            options = self._options("pretrain", values, where)
-            job = self._job("pretrain", f"encoders/{name}", options, deps, name, where, int(options["threads"] or 1))
-            self.encoder_jobs[name] = job
-        return list(self.encoder_jobs.values())
+    def dataset(self, name: Any, key: str = "dataset", where: str = "") -> Job:
+        """The collect job of the study's dataset ``name``."""
+        if self._entry("datasets", name, self.dataset_jobs, "datasets", where or str(self.file), key):
+            self.resolving.append(f"datasets/{name}")
+            self.dataset_jobs[name] = job = self._dataset(name, self.sections["datasets"][name])
+            self.resolving.pop()
+            self.jobs.append(job)
+        return self.dataset_jobs[name]
 
-    def runs(self, section: dict[str, dict[str, Any]]) -> list[Job]:
-        jobs: list[Job] = []
-        for grid, spec in section.items():
-            jobs += self._grid(grid, spec)
-        return jobs
+    def encoder(self, name: Any, where: str = "") -> Job:
+        """The pretrain job of the study's encoder ``name``."""
+        if self._entry("encoders", name, self.encoder_jobs, "encoders", where or str(self.file), "encoder"):
+            self.resolving.append(f"encoders/{name}")
+            self.encoder_jobs[name] = job = self._encoder(name, self.sections["encoders"][name])
+            self.resolving.pop()
+            self.jobs.append(job)
+        return self.encoder_jobs[name]
+
+    def grid(self, grid: Any, where: str = "") -> list[Job]:
+        """The finetune jobs of the study's run grid ``grid``, one per cell."""
+        if self._entry("runs", grid, self.grid_jobs, "run grids", where or str(self.file), "run"):
+            self.resolving.append(f"runs/{grid}")
+            jobs = self._grid(grid, self.sections["runs"][grid])
+            self.resolving.pop()
+            self.jobs += jobs
+        return self.grid_jobs[grid]
+
+    def _dataset(self, name: str, spec: dict[str, Any]) -> Job:
+        where = f"{self.file}: dataset '{name}'"
+        given = {k.replace("-", "_"): v for k, v in spec.items() if k != "config"}
+        deps: tuple[str, ...] = ()
+        needed: tuple[Needed, ...] = ()
+        played = None  # the path of another study's run's policy from this study's folder
+        if isinstance(given.get("policy"), dict):  # the final policy of a run of this study (or of another)
+            given["policy"], played, deps, needed = self._run_policy(given["policy"], f"{where}: policy")
+        self._check_keys("collect", given, where)
+        values = {**self._preset("collect", spec.get("config"), where), **given}
+        values.setdefault("no_progress", True)
+        options = self._options("collect", values, where)
+        if not options.get("env"):
+            raise StudyError(f"{where}: needs env (the task to collect from)")
+        job = self._job("collect", f"datasets/{name}", options, deps, name, where, int(options["workers"]))
+        if played is not None:  # named by the path from the file's own folder, run with the one from --out's
+            job = dataclasses.replace(job, options={**job.options, "policy": played})
+        return dataclasses.replace(job, needed=needed)
+
+    def _run_policy(
+        self, ref: dict[str, Any], where: str
+    ) -> tuple[str, str | None, tuple[str, ...], tuple[Needed, ...]]:
+        """``policy: {run: GRID, <option>: <value>, ...}``: the model.zip of the one cell of run grid GRID with
+        those options (``study: FILE``, relative to this file: a grid of that study; it must be done first), as
+        a path relative to this study's folder (for another study's: from the file's own folder, and from the
+        folder it runs in), the job of this study it needs, or the other study's run."""
+        ref = {k.replace("-", "_"): v for k, v in ref.items()}
+        grid, other = ref.pop("run", None), ref.pop("study", None)
+        if not isinstance(grid, str):
+            raise StudyError(f"{where}: expected {{run: <run grid>, <option>: <value> ...}} naming one run, got "
+                             f"run={grid!r}")  # fmt: skip
+        self._check_keys("finetune", ref, where)
+        if other is None:
+            cells, root = self.grid(grid, where), self.out
+        else:
+            study = self._other_study(other, where)
+            cells = [j for j in study.jobs if j.stage == "finetune" and j.group == grid]
+            if not cells:
+                known = ", ".join(sorted({j.group for j in study.jobs if j.stage == "finetune"})) or "none"
+                raise StudyError(f"{where}: run {grid!r} is not one of {study.file}'s run grids ({known})")
+            root = study.out
+        chosen = [j for j in cells if _matches(ref, j.options)]
+        if len(chosen) != 1:
+            found = "none of" if not chosen else f"{len(chosen)} of"
+            raise StudyError(f"{where}: {found} grid {grid}'s {len(cells)} run(s) match {ref or '{}'}; give the "
+                             "options (seed: 0, ...) that pick one")  # fmt: skip
+        model = f"{chosen[0].folder}/model.zip"
+        if other is None:
+            return model, None, (chosen[0].folder,), ()
+        path = root.absolute() / model
+        from_home, from_out = (os.path.relpath(path, folder.absolute()) for folder in (self.home, self.out))
+        return from_home, from_out, (), (Needed(study.file, root, chosen[0]),)
+
+    def _other_study(self, value: Any, where: str) -> Study:
+        """The study file ``value`` (relative to this file's folder) resolved with the same parsers."""
+        if not isinstance(value, str) or not value.strip():
+            raise StudyError(f"{where}: study={value!r}: expected a study file, relative to this file's folder")
+        path = self.file.parent / value
+        if path.resolve() in self.loading:
+            raise StudyError(f"{where}: study {value} is this study, or one that names a run of it")
+        return load_study(path, self.parsers, _loading=self.loading)
+
+    def _encoder(self, name: str, spec: dict[str, Any]) -> Job:
+        where = f"{self.file}: encoder '{name}'"
+        given = {k.replace("-", "_"): v for k, v in spec.items() if k not in ("config", "dataset")}
+        self._check_keys("pretrain", given, where)
+        names = spec.get("dataset")
+        names = names if isinstance(names, list) and names else [names]
+        deps = tuple(self._dataset_folder(d, "dataset", where) for d in names)
+        if len(set(names)) < len(names):
+            raise StudyError(f"{where}: dataset names {', '.join(names)}: each dataset once")
+        values = {**self._preset("pretrain", spec.get("config"), where), **given}
+        values.setdefault("threads", self.threads)
+        values.setdefault("progress_bar", False)
+        values["data"] = deps[0] if len(deps) == 1 else list(deps)  # several: m2r pretrain --data A B
+        options = self._options("pretrain", values, where)
+        return self._job("pretrain", f"encoders/{name}", options, deps, name, where, int(options["threads"] or 1))
 
     def _grid(self, grid: str, spec: dict[str, Any]) -> list[Job]:
         where = f"{self.file}: runs '{grid}'"
@@ -299,10 +401,7 @@ class _Resolver:
     def _probe_job(self, grid: str, values: dict[str, Any], where: str) -> Job:
         encoder, dataset = values.pop("encoder"), values.pop("dataset", None)
         test_dataset = values.pop("test_dataset", None)
-        if encoder not in self.encoder_jobs:
-            known = ", ".join(self.encoder_jobs) or "none"
-            raise StudyError(f"{where}: encoder {encoder!r} is not one of the study's encoders ({known})")
-        job = self.encoder_jobs[encoder]
+        job = self.encoder(encoder, where)
         # the encoder's own (first) dataset unless one is named
         data = job.deps[0] if dataset is None else self._dataset_folder(dataset, "dataset", where)
         values.setdefault("threads", self.threads)
@@ -318,10 +417,7 @@ class _Resolver:
 
     def _dataset_folder(self, name: Any, key: str, where: str) -> str:
         """The folder of the study's dataset ``name``; an error naming the ones there are otherwise."""
-        if not isinstance(name, str) or name not in self.dataset_jobs:
-            known = ", ".join(self.dataset_jobs) or "none"
-            raise StudyError(f"{where}: {key} {name!r} is not one of the study's datasets ({known})")
-        return self.dataset_jobs[name].folder
+        return self.dataset(name, key, where).folder
 
     def _run_job(self, grid: str, values: dict[str, Any], where: str, name_encoder: bool) -> Job:
         from m2r.report import fmt_steps
@@ -332,11 +428,8 @@ class _Resolver:
         encoder = values.pop("encoder", None)
         deps: tuple[str, ...] = ()
         if encoder is not None:
-            if encoder not in self.encoder_jobs:
-                known = ", ".join(self.encoder_jobs) or "none"
-                raise StudyError(f"{where}: encoder {encoder!r} is not one of the study's encoders ({known})")
-            deps = (self.encoder_jobs[encoder].folder,)
-            values["encoder"] = f"{self.encoder_jobs[encoder].folder}/encoder.pt"
+            deps = (self.encoder(encoder, where).folder,)
+            values["encoder"] = f"{deps[0]}/encoder.pt"
         values.setdefault("threads", self.threads)
         options = self._options("finetune", values, where)
         for key in ("env", "algo"):
