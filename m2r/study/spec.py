@@ -205,46 +205,41 @@ class _Resolver:
         return {dest: action.default for dest, action in self.actions[stage].items()}
 
     # -- entries, each resolved once, when first named ----------------------------------------------
-    def _entry(self, kind: str, name: Any, done: Mapping[str, Any], what: str, where: str, key: str) -> bool:
-        """Whether ``name`` of section ``kind`` still needs resolving (raising when it is no entry of the file, or
-        when resolving it would need itself)."""
+    def dataset(self, name: Any, key: str = "dataset", where: str = "") -> Job:
+        """The collect job of the study's dataset ``name``."""
+        return self._resolved("datasets", name, where, key)
+
+    def encoder(self, name: Any, where: str = "") -> Job:
+        """The pretrain job of the study's encoder ``name``."""
+        return self._resolved("encoders", name, where, "encoder")
+
+    def grid(self, grid: Any, where: str = "") -> list[Job]:
+        """The finetune jobs of the study's run grid ``grid``, one per cell."""
+        return self._resolved("runs", grid, where, "run")
+
+    def _resolved(self, kind: str, name: Any, where: str, key: str) -> Any:
+        """The job(s) of entry ``name`` of section ``kind``, resolved (and added to :attr:`jobs`, after those
+        they need) when first named; an error when the file has no such entry, or when it would need itself."""
+        done: dict[str, Any] = {"datasets": self.dataset_jobs, "encoders": self.encoder_jobs,
+                                "runs": self.grid_jobs}[kind]  # fmt: skip
         if isinstance(name, str) and name in done:
-            return False
+            return done[name]
         if not isinstance(name, str) or name not in self.sections[kind]:
             known = ", ".join(self.sections[kind]) or "none"
-            raise StudyError(f"{where}: {key} {name!r} is not one of the study's {what} ({known})")
+            what = "run grids" if kind == "runs" else kind
+            raise StudyError(f"{where or self.file}: {key} {name!r} is not one of the study's {what} ({known})")
         entry = f"{kind}/{name}"
         if entry in self.resolving:
             cycle = " -> ".join([*self.resolving[self.resolving.index(entry) :], entry])
             raise StudyError(f"{self.file}: {cycle}: each needs the next, so none can run first")
-        return True
-
-    def dataset(self, name: Any, key: str = "dataset", where: str = "") -> Job:
-        """The collect job of the study's dataset ``name``."""
-        if self._entry("datasets", name, self.dataset_jobs, "datasets", where or str(self.file), key):
-            self.resolving.append(f"datasets/{name}")
-            self.dataset_jobs[name] = job = self._dataset(name, self.sections["datasets"][name])
-            self.resolving.pop()
-            self.jobs.append(job)
-        return self.dataset_jobs[name]
-
-    def encoder(self, name: Any, where: str = "") -> Job:
-        """The pretrain job of the study's encoder ``name``."""
-        if self._entry("encoders", name, self.encoder_jobs, "encoders", where or str(self.file), "encoder"):
-            self.resolving.append(f"encoders/{name}")
-            self.encoder_jobs[name] = job = self._encoder(name, self.sections["encoders"][name])
-            self.resolving.pop()
-            self.jobs.append(job)
-        return self.encoder_jobs[name]
-
-    def grid(self, grid: Any, where: str = "") -> list[Job]:
-        """The finetune jobs of the study's run grid ``grid``, one per cell."""
-        if self._entry("runs", grid, self.grid_jobs, "run grids", where or str(self.file), "run"):
-            self.resolving.append(f"runs/{grid}")
-            jobs = self._grid(grid, self.sections["runs"][grid])
-            self.resolving.pop()
-            self.jobs += jobs
-        return self.grid_jobs[grid]
+        self.resolving.append(entry)
+        made = {"datasets": self._dataset, "encoders": self._encoder, "runs": self._grid}[kind](
+            name, self.sections[kind][name]
+        )
+        self.resolving.pop()
+        done[name] = made
+        self.jobs += made if isinstance(made, list) else [made]
+        return made
 
     def _dataset(self, name: str, spec: dict[str, Any]) -> Job:
         where = f"{self.file}: dataset '{name}'"
