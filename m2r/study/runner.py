@@ -46,7 +46,10 @@ def _policy_problems(study: Study, job: Job, states: Mapping[str, State], root: 
         if state.state != DONE:
             if run in study.jobs:
                 continue  # this study runs it first
-            problems.append(f"{where}, which is {state.label}: run m2r study run {file} --only {run.group} first")
+            if is_running(run, run_root):
+                problems.append(f"{where}, which is running now: run this study again once it is done")
+            else:
+                problems.append(f"{where}, which is {state.state}: run m2r study run {file} --only {run.group} first")
         elif not (run_root / run.folder / "model.zip").is_file():
             problems.append(
                 f"{where}, which is done but has no model.zip (a committed run keeps only its small files): to "
