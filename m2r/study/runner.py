@@ -14,6 +14,7 @@ from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
 
+from m2r.run_folder import MODEL_FILE
 from m2r.study.jobs import CONFLICT, DONE, Job, State, is_running, job_state
 from m2r.study.progress import completion_line, fmt_duration, measured_rates, plan_table, seconds_left
 from m2r.study.spec import Study, StudyError
@@ -50,7 +51,7 @@ def _policy_problems(study: Study, job: Job, states: Mapping[str, State], root: 
                 problems.append(f"{where}, which is running now: run this study again once it is done")
             else:
                 problems.append(f"{where}, which is {state.state}: run m2r study run {file} --only {run.group} first")
-        elif not (run_root / run.folder / "model.zip").is_file():
+        elif not (run_root / run.folder / MODEL_FILE).is_file():
             problems.append(
                 f"{where}, which is done but has no model.zip (a committed run keeps only its small files): to "
                 f"train it again, move {run_root / run.folder} away and run m2r study run {file} --only {run.group}"

@@ -287,7 +287,9 @@ class _Resolver:
             found = "none of" if not chosen else f"{len(chosen)} of"
             raise StudyError(f"{where}: {found} grid {grid}'s {len(cells)} run(s) match {ref or '{}'}; give the "
                              "options (seed: 0, ...) that pick one")  # fmt: skip
-        model = f"{chosen[0].folder}/model.zip"
+        from m2r.run_folder import MODEL_FILE
+
+        model = f"{chosen[0].folder}/{MODEL_FILE}"
         if other is None:
             return model, None, (chosen[0].folder,), ()
         path = root.absolute() / model
