@@ -1,12 +1,13 @@
 # ObjectPush (m2r/ObjectPush-v0): SAC on frozen pretrained encoders from pixels (64 px and 128 px, 3 stacked
 # frames to 30k, and to 100k with a constant and a falling learning rate, with 2 updates per step and batch 512
 # to 30k, on the encoder pretrained with the auxiliary state loss (also with γ 0.99 and with 3-step returns) and on
-# the one that appends its state readout (with plain and per-goal shaping) to 100k, a 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
+# the one that appends its state readout (with plain and per-goal shaping) to 100k, both also at 128 px, a
+# 60-episode encoder, with Tactile Gym 2's extended feature beside the images and its untrained control,
 # a 3-step feature stack and the levers tried on it), RAD-SAC fine-tuning the 3-frame encoder, joint M2CURL-SAC and
 # plain SAC from pixels on 3 frames to 20k, 15k and 10k, SAC-state; the PPO family from pixels to 30k, and with the KL cap 0.02 to 100k and
 # 500k, on the images, the images and the extended feature, and touch and the feature; PPO-state. Linear probes of
 # the encoders, one frame and a 3-step feature stack against random encoders (velocities), and the 3-frame encoder
-# pretrained without and with the auxiliary state loss at three weights (poses).
+# pretrained without and with the auxiliary state loss at three weights, and at 128 px (poses).
 # docs/study.md and docs/rl-tuning.md read their tables from the report.
 # Runs holding eval_50_episodes.csv also had their last policy played on 50 fresh episodes (`m2r eval
 # RUN/model.zip --episodes 50 --seed 12345 --csv RUN/eval_50_episodes.csv`), which a grid with
@@ -42,6 +43,8 @@ datasets:                        # m2r collect
     workers: 1
     image_size: 64
     seed: 100
+  noisy_expert60_128px: {env: m2r/ObjectPush-v0, policy: expert, expert_noise: 0.3, episodes: 60, workers: 1,
+                         image_size: 128, seed: 100}   # the same at 128 px
 
 encoders:                        # m2r pretrain: 64 features per modality, 256-wide heads, batch 64
   default:                       # the default recipe: 200 steps on the 12 expert episodes
@@ -96,6 +99,10 @@ encoders:                        # m2r pretrain: 64 features per modality, 256-w
   frame_stack3_state10_readout_wide: {<<: *frame_stack3_state, dataset: [expert, noisy_expert60], state_weight: 10.0,
                                       state_readout: true, max_steps: 1000, val_every: 500, ckpt_every: 500}
                                  # the same on the 12 expert and 60 noisy-expert episodes, 1k steps
+  frame_stack3_state10_128px: {<<: *frame_stack3_state, dataset: expert_128px, state_weight: 10.0}   # the state
+                                 # loss at weight 10 on the 128 px expert episodes
+  frame_stack3_state10_readout_128px: {<<: *frame_stack3_state, dataset: expert_128px, state_weight: 10.0,
+                                       state_readout: true}   # the same, the state head kept (the readout)
   noisy_expert60_2k:             # 2k steps on the 60 noisy-expert episodes
     config: default
     dataset: noisy_expert60
@@ -187,6 +194,12 @@ runs:
   sac_frozen_frame_stack3_readout_wide_lr_linear:   # the same on the readout encoder of the wider data
     {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout_wide, lr_schedule: linear, seed: 0,
      variant: "3-frame stack, state readout, wider data, linear lr"}
+  sac_frozen_frame_stack3_state_128px:   # the state-loss encoder at 128 px (the goal marker is a few pixels at 64)
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_128px, image_size: 128, lr_schedule: linear, seed: 0,
+     variant: "128 px, 3-frame stack, state loss, linear lr"}
+  sac_frozen_frame_stack3_readout_128px:   # the readout encoder at 128 px
+    {<<: *frame_stack3_100k, encoder: frame_stack3_state10_readout_128px, image_size: 128, lr_schedule: linear,
+     seed: 0, variant: "128 px, 3-frame stack, state readout, linear lr"}
   sac_frozen_frame_stack3_utd2:  # the 3-frame encoder, 2 gradient steps per env step (the preset: 1), to 30k
     {<<: *frame_stack3_100k, gradient_steps: 2, steps: 30000, variant: "3-frame stack, 2 updates per step"}
   sac_frozen_frame_stack3_batch512:  # the same with batches of 512 (the preset: 256) and one update per step
@@ -407,10 +420,13 @@ probes:
   poses_frame_stack3_state10: {encoder: frame_stack3_state10, dataset: noisy_expert60, val_fraction: 0.2}
   poses_frame_stack3_state100: {encoder: frame_stack3_state100, dataset: noisy_expert60, val_fraction: 0.2}
   poses_frame_stack3_state10_1k: {encoder: frame_stack3_state10_1k, dataset: noisy_expert60, val_fraction: 0.2}
+  poses_frame_stack3_state10_128px: {encoder: frame_stack3_state10_128px, dataset: noisy_expert60_128px,
+                                     val_fraction: 0.2}   # at 128 px, on the noisy-expert episodes at 128 px
 
 report:
   - milestones: [5000, 10000, 20000, 40000, 100000, 240000, 500000]   # every run grid: report/
   - {name: velocities, kind: probes, grids: [velocities, velocities_random, velocities_stack3,
                                             velocities_stack3_random]}
   - {name: poses, kind: probes, grids: [poses_frame_stack3, poses_frame_stack3_state, poses_frame_stack3_state10,
-                                       poses_frame_stack3_state100, poses_frame_stack3_state10_1k]}
+                                       poses_frame_stack3_state100, poses_frame_stack3_state10_1k,
+                                       poses_frame_stack3_state10_128px]}

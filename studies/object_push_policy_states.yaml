@@ -35,6 +35,17 @@ datasets:                        # m2r collect; policy: {study: FILE, run: GRID,
   policy_s1_fresh:               # 10 of the seed-1 policy, on those seeds
     {<<: *policy_s0, episodes: 10, seed: 500,
      policy: {study: object_push.yaml, run: sac_frozen_frame_stack3_readout_lr_linear, seed: 1}}
+  expert_128px: {env: m2r/ObjectPush-v0, policy: expert, episodes: 12, workers: 1, image_size: 128, seed: 0}
+                                 # the expert's episodes at 128 px
+  policy_128px_s0: &policy_128px_s0   # 20 episodes of the seed-0 policy on the 128 px state-loss encoder
+    env: m2r/ObjectPush-v0
+    policy: {study: object_push.yaml, run: sac_frozen_frame_stack3_state_128px, seed: 0}
+    deterministic: true
+    episodes: 20
+    workers: 1
+    image_size: 128
+    seed: 600
+  policy_128px_s0_fresh: {<<: *policy_128px_s0, episodes: 10, seed: 500}   # 10 more of it, on other seeds
 
 encoders:                        # m2r pretrain
   readout: &readout              # object_push.yaml's frame_stack3_state10_readout: 3 frames, the state loss at
@@ -52,6 +63,8 @@ encoders:                        # m2r pretrain
     seed: 0
   readout_policy_states: {<<: *readout, dataset: [expert, policy_s0]}   # the same on the expert's 12 episodes and
                                                                           # the seed-0 policy's 20
+  state_128px: {<<: *readout, dataset: expert_128px, state_readout: false}   # object_push.yaml's
+                                 # frame_stack3_state10_128px: the same at 128 px, without the readout
 
 probes:                          # m2r probe: fitted on dataset's training episodes (the encoder's split)
   expert_held_out: {encoder: [readout, readout_policy_states], dataset: expert}   # scored on held-out expert ones
@@ -59,6 +72,9 @@ probes:                          # m2r probe: fitted on dataset's training episo
                 test_dataset: [policy_s0_fresh, policy_s1_fresh]}
   from_policy: {encoder: [readout, readout_policy_states], dataset: policy_s0,      # fitted on the seed-0 policy's
                 test_dataset: [policy_s0_fresh, policy_s1_fresh]}                    # states instead
+  at_128px_held_out: {encoder: state_128px, dataset: expert_128px}                  # at 128 px: held-out expert
+  at_128px: {encoder: state_128px, dataset: [expert_128px, policy_128px_s0],         # fitted on the expert's and
+             test_dataset: policy_128px_s0_fresh}                                    # on the policy's frames
 
 runs:
   sac_frozen_readout_policy_states:   # SAC on the frozen readout_policy_states encoder, otherwise grid
@@ -78,3 +94,4 @@ runs:
 report:
   - milestones: [10000, 20000, 40000, 100000]
   - {name: policy_states, kind: probes, grids: [expert_held_out, from_expert, from_policy]}
+  - {name: policy_states_128px, kind: probes, grids: [at_128px_held_out, at_128px]}

@@ -120,8 +120,8 @@ report:                          # scores at each budget (one seed: no interval)
   # ObjectPush: SAC on the frozen encoder pretrained on 3 stacked frames, to 100k, beside the 3-step feature stack
   # of the default encoder, each with a constant and a linearly falling learning rate, that rate reaching 0 at 50k,
   # the encoder pretrained with the auxiliary state loss (with γ 0.99 and with 3-step returns; and its state
-  # readout, with plain and per-goal shaping, on wider data, and on a policy's states: object_push_policy_states.yaml),
-  # and 2 updates per env step or batches of 512 to 30k (runs.md)
+  # readout, with plain and per-goal shaping, on wider data, and on a policy's states: object_push_policy_states.yaml;
+  # both at 128 px), and 2 updates per env step or batches of 512 to 30k (runs.md)
   - name: frame_stack
     kind: summary
     grids: []
@@ -141,6 +141,8 @@ report:                          # scores at each budget (one seed: no interval)
       - SAC (frozen, 3-frame stack, state readout, per-goal shaping, linear lr)
       - SAC (frozen, 3-frame stack, state readout, wider data, linear lr)
       - SAC (frozen, 3-frame stack, state readout, policy states, linear lr)
+      - SAC (frozen, 128 px, 3-frame stack, state loss, linear lr)
+      - SAC (frozen, 128 px, 3-frame stack, state readout, linear lr)
       - SAC (frozen, 3-frame stack, 2 updates per step)
       - SAC (frozen, 3-frame stack, batch 512)
   # ObjectPush: the encoder trained by the critic's gradient (RAD-SAC fine-tuning the 3-frame encoder) and jointly
