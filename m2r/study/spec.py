@@ -6,7 +6,8 @@ A study file (YAML) names ``datasets`` (``m2r collect`` options), ``encoders`` (
 ``overrides`` set options of the cells they ``match``; ``encoder: <name>`` names an encoder) and ``probes``
 grids (``m2r probe`` options; ``encoder: <name>``, ``dataset: <name>`` (default: the encoder's),
 ``test_dataset: <name>`` (``m2r probe --test-data``) and ``init_seed`` may be lists), the ``report`` it
-makes, and the folder it writes to (``out``, relative to the file; docs/studies.md).
+makes, and the folder it writes to (``out``, relative to the file; docs/studies.md). A dataset's
+``policy: {run: <grid>, seed: 0}`` plays that run's final policy (``study: FILE`` for another study's run).
 Each entry may start from a preset (``config: rl/edge_follow_sac.yaml``). Options are checked with the
 stage's own parser (the command line's types and choices), so anything a flag sets can be set here.
 """
@@ -274,14 +275,13 @@ class _Resolver:
                              f"run={grid!r}")  # fmt: skip
         self._check_keys("finetune", ref, where)
         if other is None:
-            cells, root = self.grid(grid, where), self.out
+            cells = self.grid(grid, where)
         else:
             study = self._other_study(other, where)
             cells = [j for j in study.jobs if j.stage == "finetune" and j.group == grid]
             if not cells:
                 known = ", ".join(sorted({j.group for j in study.jobs if j.stage == "finetune"})) or "none"
                 raise StudyError(f"{where}: run {grid!r} is not one of {study.file}'s run grids ({known})")
-            root = study.out
         chosen = [j for j in cells if _matches(ref, j.options)]
         if len(chosen) != 1:
             found = "none of" if not chosen else f"{len(chosen)} of"
@@ -292,9 +292,9 @@ class _Resolver:
         model = f"{chosen[0].folder}/{MODEL_FILE}"
         if other is None:
             return model, None, (chosen[0].folder,), ()
-        path = root.absolute() / model
+        path = study.out.absolute() / model
         from_home, from_out = (os.path.relpath(path, folder.absolute()) for folder in (self.home, self.out))
-        return from_home, from_out, (), (Needed(study.file, root, chosen[0]),)
+        return from_home, from_out, (), (Needed(study.file, study.out, chosen[0]),)
 
     def _other_study(self, value: Any, where: str) -> Study:
         """The study file ``value`` (relative to this file's folder) resolved with the same parsers."""
