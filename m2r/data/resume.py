@@ -21,9 +21,10 @@ def check_resumable(path: Path, meta: DatasetMeta) -> None:
     """Refuse to resume ``path`` with another env, spaces or collector settings than it was made with."""
     with open_h5(path) as f:
         old = read_meta(path, f)
+    before = old.identity()
     for key, value in meta.identity().items():
-        if old.identity()[key] != value:
-            raise CollectError(f"cannot resume {path}: it has {key}={old.identity()[key]}, this run has {value}")
+        if before[key] != value:
+            raise CollectError(f"cannot resume {path}: it has {key}={before[key]}, this run has {value}")
     for key in RESUME_KEYS:
         if old.collector.get(key) != meta.collector.get(key):
             raise CollectError(

@@ -32,11 +32,13 @@ def _spec(env_id: str) -> EnvSpec | None:
 
 def env_class(env_id: str) -> type | None:
     """The class (or creator) registered as ``env_id``, without building an env; ``None`` if unregistered."""
+    spec = _spec(env_id)
+    return None if spec is None else _creator(spec)
+
+
+def _creator(spec: EnvSpec) -> Any:
     from gymnasium.envs.registration import load_env_creator
 
-    spec = _spec(env_id)
-    if spec is None:
-        return None
     entry = spec.entry_point
     return load_env_creator(entry) if isinstance(entry, str) else entry
 
@@ -49,7 +51,7 @@ def effective_kwargs(env_id: str, kwargs: Mapping[str, Any]) -> dict[str, Any]:
     if spec is None:
         return dict(kwargs)
     defaults: dict[str, Any] = {}
-    creator = env_class(env_id)
+    creator = _creator(spec)
     with contextlib.suppress(TypeError, ValueError):  # a creator without a readable signature: no defaults
         for name, param in inspect.signature(creator).parameters.items():
             if isinstance(param.default, (str, int, float, bool, type(None))) and param.kind is not param.VAR_KEYWORD:

@@ -39,7 +39,7 @@ def study_states(study: Study, root: Path) -> dict[str, State]:
 def _policy_problems(study: Study, job: Job, states: Mapping[str, State], root: Path) -> list[str]:
     """Why ``job`` (a dataset playing a run's final policy) cannot run: the run of another study is not done, or
     a done run's model.zip is not there (a committed run keeps only its small files); ``[]`` when it can."""
-    runs = [(study.file, root, study.job(d), states[d]) for d in job.deps if study.job(d).stage == "finetune"]
+    runs = [(study.file, root, dep, states[dep.folder]) for dep in map(study.job, job.deps) if dep.stage == "finetune"]
     runs += [(n.file, n.root, n.job, job_state(n.job, n.root)) for n in job.needed]
     problems = []
     for file, run_root, run, state in runs:

@@ -155,6 +155,7 @@ class _Resolver:
         self.file, self.parsers, self.threads, self.sections = file, parsers, threads, sections
         self.out, self.home = out, home
         self.loading = loading | {file.resolve()}  # the study files being resolved (one naming another's run)
+        self.others: dict[Path, Study] = {}  # the other study files its datasets name runs of, each resolved once
         self.actions = {stage: stage_options(parsers[stage]) for stage in STAGES}
         self.jobs: list[Job] = []  # datasets, encoders and runs, each after the jobs it needs
         self.dataset_jobs: dict[str, Job] = {}
@@ -303,7 +304,9 @@ class _Resolver:
         path = self.file.parent / value
         if path.resolve() in self.loading:
             raise StudyError(f"{where}: study {value} is this study, or one that names a run of it")
-        return load_study(path, self.parsers, _loading=self.loading)
+        if path.resolve() not in self.others:
+            self.others[path.resolve()] = load_study(path, self.parsers, _loading=self.loading)
+        return self.others[path.resolve()]
 
     def _encoder(self, name: str, spec: dict[str, Any]) -> Job:
         where = f"{self.file}: encoder '{name}'"
@@ -363,7 +366,6 @@ class _Resolver:
             if not used[i]:
                 raise StudyError(f"{where}: overrides[{i}] matches no cell (match {override['match']})")
         self.grid_steps[grid] = sorted({j.total for j in jobs})
-        self.grid_jobs[grid] = jobs
         return jobs
 
     def probes(self, section: dict[str, dict[str, Any]]) -> list[Job]:
